@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
 import sys
 import numpy as np
 
@@ -210,30 +212,190 @@ def _broken_pipe() -> None:
     raise BrokenPipeError
 
 
-def write_table(report: Report, out, precision: int) -> None:
+def table_width(out) -> int | None:
+    """The width tables are fitted to: ``COLUMNS`` when set (a terminal or not), else the
+    terminal's width (None: rich asks the terminal), else no limit (a file or pipe)."""
+    columns = os.environ.get("COLUMNS", "").strip()
+    if columns.isdigit() and int(columns) > 0:
+        return int(columns)
+    if getattr(out, "isatty", lambda: False)():
+        return None
+    return NOT_A_TERMINAL_WIDTH
+
+
+def console_for(out):
+    """A rich Console on ``out`` at :func:`table_width`: colour only on a terminal
+    (rich's rule; ``NO_COLOR`` respected), long lines never cut by rich."""
     from rich.console import Console
+
+    console = Console(file=out, highlight=False, soft_wrap=True, width=table_width(out))
+    console.on_broken_pipe = _broken_pipe  # rich would exit 1; the CLI stops quietly (exit 0)
+    return console
+
+
+def wrap_line(text: str, width: int) -> list[str]:
+    """``text`` cut into lines of at most ``width`` characters, only at spaces, so that
+    no number or word is ever split. A break after ``", "`` is preferred when it leaves the
+    line at least half full (``q1 = 0.5 rad (30°), q2 = …`` breaks between joints).
+    A word longer than ``width`` stays whole on a line of its own."""
+    from rich.cells import cell_len
+
+    lines = []
+    while cell_len(text) > width:
+        spaces = [m.start() for m in re.finditer(" ", text) if cell_len(text[:m.start()]) <= width]
+        if not spaces:  # the first word is longer than the line: keep it whole
+            cut = text.find(" ")
+            if cut < 0:
+                break
+        else:
+            commas = [k for k in spaces if text[k - 1] == "," and cell_len(text[:k]) >= width // 2]
+            cut = commas[-1] if commas else spaces[-1]
+        if not text[:cut].strip():
+            break
+        lines.append(text[:cut].rstrip())
+        text = text[cut:].lstrip(" ")
+    return lines + [text]
+
+
+def _print_line(console, line) -> None:
+    """A header or footer line, wrapped at spaces to the console width (markup kept)."""
+    from rich.text import Text
+
+    text = Text.from_markup(line)
+    pieces = wrap_line(text.plain, console.width)
+    if len(pieces) == 1:
+        console.print(text)
+        return
+    pos, offsets = 0, []
+    for piece in pieces:  # the offsets of the pieces in the plain text
+        pos = text.plain.index(piece, pos)
+        offsets.append(pos)
+        pos += len(piece)
+    offsets.append(len(text.plain))
+    for a, b in zip(offsets, offsets[1:]):
+        piece = text[a:b]
+        piece.rstrip()
+        console.print(piece)
+
+
+def wrap_expression(text: str, width: int) -> str:
+    """A closed form (``a*c1 - b*s1*s2 + …``) on lines of at most ``width``: broken before
+    a ``+`` or ``-`` between terms (outside parentheses), else at a space; a symbol or a
+    number is never split."""
+    if len(text) <= width:
+        return text
+    depth, breaks = 0, []
+    for k, ch in enumerate(text):
+        depth += (ch == "(") - (ch == ")")
+        if depth == 0 and ch == " " and text[k + 1:k + 3] in ("+ ", "- "):
+            breaks.append(k)
+    if not breaks:
+        return "\n".join(wrap_line(text, width))
+    lines, start = [], 0
+    for a, b in zip(breaks, breaks[1:] + [len(text)]):
+        if b - start > width and a > start:
+            lines.append(text[start:a])
+            start = a + 1
+    lines.append(text[start:])
+    return "\n".join(piece for line in lines for piece in (wrap_line(line, width) if len(line) > width else [line]))
+
+
+BOX = 3  # a column of a rich table (box style) takes its text width + 2 padding + 1 rule
+
+
+def column_blocks(widths: list[int], fixed: int, width: int) -> list[tuple[int, int]]:
+    """Split columns of text ``widths`` into consecutive blocks ``[(start, stop), …]``
+    that each fit ``width`` beside ``fixed`` characters (the row-label column and the
+    table's left edge), as numpy and MATLAB print a wide matrix. The fewest blocks
+    that fit, as even in size as they can be (7 columns: 4 and 3, not 6 and 1)."""
+    room = width - fixed
+    greedy, start, used = [], 0, 0
+    for c, w in enumerate(widths):
+        if c > start and used + w + BOX > room:
+            greedy.append((start, c))
+            start, used = c, 0
+        used += w + BOX
+    greedy.append((start, len(widths)))
+    k, n = len(greedy), len(widths)
+    if k == 1:
+        return greedy
+    sizes = [n // k + (b < n % k) for b in range(k)]  # even sizes, the larger first
+    bounds = [sum(sizes[:b]) for b in range(k + 1)]
+    even = list(zip(bounds, bounds[1:]))
+    if all(sum(widths[a:b]) + BOX * (b - a) <= room for a, b in even):
+        return even
+    return greedy
+
+
+def _cell_text(v, precision: int) -> str:
+    return v if isinstance(v, str) else fmt_number(float(v), precision)
+
+
+def _block_tables(block: Block, precision: int, width: int):
+    """The rich Tables of one block: one, or several column blocks labelled with the
+    columns they hold when the matrix is wider than ``width``."""
+    from rich.cells import cell_len
     from rich.markup import escape
     from rich.table import Table
 
-    # A file or pipe has no width to fit: tables keep their natural width there (at 80
-    # columns rich would cut numbers to "-0.1871…"); on a terminal a number too wide for
-    # its column folds onto a second line, never loses digits.
-    tty = getattr(out, "isatty", lambda: False)()
-    console = Console(file=out, highlight=False, soft_wrap=True, width=None if tty else NOT_A_TERMINAL_WIDTH)
-    console.on_broken_pipe = _broken_pipe  # rich would exit 1; the CLI stops quietly (exit 0)
+    cells = [[_cell_text(v, precision) for v in row] for row in np.atleast_2d(block.data)]
+    labels = [str(x) for x in block.rows]
+    label_w = max([cell_len(x) for x in labels] + [0])
+    fixed = 1 + label_w + BOX
+    ncols = len(block.cols)
+    room = max(width - fixed - BOX, 1)  # the widest one column may be
+
+    def natural(c):
+        texts = [block.cols[c]] + [line for row in cells for line in row[c].split("\n")]
+        return max(cell_len(t) for t in texts)
+
+    widths = []
+    for c in range(ncols):
+        if natural(c) > room:  # a long closed form: wrapped between its terms
+            for row in cells:
+                row[c] = wrap_expression(row[c], room)
+        widths.append(natural(c))
+    parts = column_blocks(widths, fixed, width) if ncols else [(0, 0)]
+    tables = []
+    for a, b in parts:
+        if len(parts) == 1:
+            title = block.title
+        else:
+            span = f"column {block.cols[a]}" if b - a == 1 else f"columns {block.cols[a]}–{block.cols[b - 1]}"
+            title = f"{block.title}, {span} (of {ncols})"
+        table = Table(show_lines=False)
+        table.add_column("", style="bold", justify="right", no_wrap=True)
+        for c in range(a, b):
+            table.add_column(escape(block.cols[c]), justify="right", no_wrap=True)
+        for label, row in zip(labels, cells):
+            table.add_row(escape(label), *(escape(v) for v in row[a:b]))
+        tables.append((title, table, fixed + sum(widths[a:b]) + BOX * (b - a)))
+    return tables
+
+
+def write_table(report: Report, out, precision: int) -> None:
+    """Rich tables fitted to :func:`table_width`: a matrix wider than it is printed in
+    labelled column blocks, header and footer lines wrap at spaces; a number, a joint
+    name or a symbol is never split across lines. To a file or pipe without ``COLUMNS``
+    nothing is fitted (each table keeps its natural width)."""
+    from rich.markup import escape
+
+    console = console_for(out)
     for line in report.header:
-        console.print(line)
+        _print_line(console, line)
     for block in report.blocks:
-        table = Table(title=escape(block.title), title_justify="left", show_lines=False)
-        table.add_column("", style="bold", justify="right")
-        for col in block.cols:
-            table.add_column(escape(col), justify="right", overflow="fold")
-        for label, row in zip(block.rows, np.atleast_2d(block.data)):
-            table.add_row(label, *(escape(v) if isinstance(v, str) else fmt_number(float(v), precision)
-                                   for v in row))
-        console.print(table)
+        for title, table, natural in _block_tables(block, precision, console.width):
+            _print_line(console, f"[italic]{escape(title)}[/italic]" if title else "")
+            width = console.width
+            if natural > width:  # one column wider than the screen: let the terminal wrap it
+                console.width = natural
+            console.print(table)
+            console.width = width
     for line in report.footer:
-        console.print(line() if callable(line) else line)
+        if callable(line):
+            console.print(line())
+        else:
+            _print_line(console, line)
 
 
 def _needs_blocks(writer):

@@ -14,6 +14,12 @@ from jaccli.transforms import unskew
 BUILTINS = robots.names()
 
 
+@pytest.fixture(autouse=True)
+def _no_columns(monkeypatch):
+    """Tables fit COLUMNS when it is set; the tests choose it themselves (test_tables)."""
+    monkeypatch.delenv("COLUMNS", raising=False)
+
+
 @pytest.fixture
 def run():
     """run(*args, input=None) -> click Result, with stdout and stderr kept apart."""

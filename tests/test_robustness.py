@@ -139,7 +139,7 @@ def test_table_to_a_pipe_keeps_every_digit(run):
         assert cells == [f"{v:.6f}".replace("-0.000000", "0.000000") for v in row]
 
 
-def test_table_on_a_narrow_terminal_folds_numbers_instead_of_cutting_them(monkeypatch):
+def test_table_on_a_narrow_terminal_splits_columns_instead_of_cutting_numbers(monkeypatch):
     import io
 
     from jaccli.kinematics import jacobian
@@ -158,8 +158,8 @@ def test_table_on_a_narrow_terminal_folds_numbers_instead_of_cutting_them(monkey
 
     text = re.sub(r"\x1b\[[0-9;]*m", "", out.getvalue())  # bold labels on a terminal
     assert max(map(len, text.splitlines())) <= 60 and "…" not in text
-    digits = sum(ch.isdigit() for ch in text)  # every digit of every entry is there (7 from q1..q7)
-    assert digits == 7 + sum(ch.isdigit() for v in J.ravel() for ch in f"{v:.6f}")
+    cells = [c.strip() for line in text.splitlines() if line.startswith("│") for c in line.split("│")[2:-1]]
+    assert sorted(cells) == sorted(f"{v:.6f}".replace("-0.000000", "0.000000") for v in J.ravel())
 
 
 def test_latex_writes_infinity_as_latex(run):
