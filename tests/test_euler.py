@@ -571,7 +571,8 @@ def test_readme_examples_run(run):
 def test_per_configuration_functions_are_batched():
     """The Result builders behind `euler-zyz ROBOT -q` and `jacobian --analytic` take N
     configurations at once (for batch input): each report equals the one-configuration one."""
-    from jaccli.cli import _analytic_result, _euler_of_chain
+    from jaccli.commands.euler_zyz import _euler_of_chain
+    from jaccli.commands.jacobian import _analytic_result
     from jaccli.errors import InputError
     from jaccli.kinematics import forward
 

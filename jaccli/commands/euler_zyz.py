@@ -1,0 +1,239 @@
+"""jaccli euler-zyz: Z-Y-Z Euler angles of a rotation, or the rotation of given angles.
+
+In: a rotation from --matrix, JSON on stdin, or ROBOT -q (the tool orientation, per
+configuration as for fk); or --angles for the forward map. Out: a Result/Report with
+both solutions, the singular flag and what is determined at a singularity. The
+angles come from :mod:`jaccli.euler`.
+"""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from .options import stderr, format_options, per_configuration
+
+
+EULER_CONVENTIONS = """\b
+Z-Y-Z Euler angles:
+  R = Rz(phi) * Ry(theta) * Rz(psi)   (about z, then the new y', then the new z'')
+  regular     two solutions, angles in (-180, 180]: the first with theta in (0, 180),
+              theta = atan2(+sqrt(r31^2 + r32^2), r33), phi = atan2(r23, r13),
+              psi = atan2(r32, -r31) (computed as the equal atan2 of Ry(theta)^T Rz(phi)^T R,
+              which stays accurate near theta = 0 or 180); the second (phi + 180, -theta,
+              psi + 180), which gives the same R
+  singular    |sin theta| <= --tol (theta = 0 or 180): only phi + psi (theta = 0) or
+              phi - psi (theta = 180) is determined; one solution with the lecture's
+              convention phi = 0: theta = 0, psi = atan2(-r12, r11);
+              theta = 180, psi = atan2(r12, -r11)  (RTB tr2eul also sets phi = 0;
+              scipy and KDL set psi = 0 instead)
+  rotation    input must satisfy |R^T R - I| <= 1e-6 (Frobenius) and |det R - 1| <= 1e-6
+  exit        0 success, 2 bad input or usage
+"""
+
+
+@click.command("euler-zyz", epilog=EULER_CONVENTIONS)
+@click.argument("source", required=False, metavar="[ROBOT | -]")
+@click.option("--matrix", "matrix_text", metavar="R11,...,R33",
+              help="The rotation, 9 numbers row-major (or 16 of a 4x4 transform, whose rotation part is used). "
+                   "Expressions allowed: sqrt(3)/2.")
+@click.option("--angles", "angles_text", metavar="PHI,THETA,PSI",
+              help="Forward map: the rotation of these Z-Y-Z angles (radians, or degrees with --deg).")
+@click.option("-q", "q_text", metavar="VALUES", help="With ROBOT: joint values (as for fk); the tool orientation is used.")
+@click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
+              help="With ROBOT: override a parameter of the robot file (repeatable).")
+@click.option("--deg", is_flag=True,
+              help="Angles in degrees: the output angles, --angles, and revolute -q values.")
+@click.option("--tol", type=click.FloatRange(0, 1, max_open=True), default=1e-12, show_default=True,
+              help="Singular when |sin theta| <= TOL; below it the reported angles reproduce R "
+                   "to within |sin theta|, above it to rounding.")
+@click.option("--orthonormalize", is_flag=True,
+              help="Project a matrix that is not a rotation onto the nearest one (SVD), with a note on stderr.")
+@click.option("--homogeneous", is_flag=True, help="With --angles: also give the 4x4 transform.")
+@click.option("--base", metavar="LINK", help="With a URDF ROBOT: the chain's first link.")
+@click.option("--tip", metavar="LINK", help="With a URDF ROBOT: the chain's last link.")
+@click.option("--batch", metavar="FILE", help="With ROBOT: many configurations, one per line ('-' for stdin), as for fk.")
+@click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
+@format_options
+def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthonormalize, homogeneous,
+              base, tip, batch, keep_going, fmt, as_json, precision):
+    """Z-Y-Z Euler angles of a rotation (both solutions), or the rotation of given angles.
+
+    The rotation comes from one of: --matrix with 9 (or 16) numbers; '-' for a
+    JSON document on stdin (the output of `jaccli fk ... --json`, its T, or a bare
+    3x3 or 4x4 nested list); or ROBOT -q VALUES for the robot's tool orientation
+    (ROBOT as for fk: a built-in name or a YAML file; here '-' is always the
+    JSON rotation, not a robot). --angles does the forward
+    map instead. JSON: solutions ([[phi, theta, psi], ...] in `unit`), unit,
+    singular, R (the 3x3 used); with --angles: angles, unit, R (and T).
+
+    \b
+    Examples:
+      jaccli euler-zyz --matrix "0,-1,0, 0,0,-1, 1,0,0" --deg
+      jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --json | jaccli euler-zyz - --deg
+      jaccli euler-zyz puma560 -q 0,45,-45,0,30,0 --deg --json
+      jaccli euler-zyz --angles 30,45,60 --deg --homogeneous
+    """
+    from ..errors import InputError
+
+    given = [name for name, v in (("ROBOT or -", source), ("--matrix", matrix_text), ("--angles", angles_text))
+             if v is not None]
+    if len(given) != 1:
+        raise InputError(("give only one of " if given else "give a rotation: ") +
+                         "--matrix R11,...,R33, '-' (JSON on stdin), ROBOT -q VALUES, or --angles PHI,THETA,PSI")
+    from ..output import write
+
+    fmt = "json" if as_json else fmt
+    robot = source not in (None, "-")
+    if not robot and (q_text is not None or params or base or tip or batch or keep_going):
+        raise InputError("-q, -p, --base, --tip and --batch go with a ROBOT argument: "
+                         "jaccli euler-zyz ROBOT -q VALUES")
+    if homogeneous and angles_text is None:
+        raise InputError("--homogeneous goes with --angles (the forward map)")
+    if angles_text is not None:
+        if orthonormalize:
+            raise InputError("--orthonormalize applies to an input rotation, not to --angles")
+        return write(_euler_forward(angles_text, deg, homogeneous), fmt, precision)
+    if robot:
+        return _euler_of_robot(robot=source, params=params, base=base, tip=tip, q_text=q_text, deg=deg,
+                               batch=batch, keep_going=keep_going, fmt=fmt, as_json=as_json,
+                               precision=precision, tol=tol, orthonormalize=orthonormalize, out_deg=deg)
+    if matrix_text is not None:
+        R, where = _matrix_option(matrix_text), "--matrix"
+    else:
+        R, where = _matrix_from_stdin(), "stdin"
+    result = _euler_inverse(_checked_rotation(R[None], orthonormalize, where), tol, deg)
+    write(result.report_with(0, {}, header=[f"R from {where}"]), fmt, precision)
+
+
+def _euler_of_chain(chain, Q, tol, orthonormalize, out_deg):
+    """Per configuration (N, n): the ZYZ angles of the tool orientation of ``chain`` at ``Q``."""
+    from ..kinematics import forward
+
+    R = forward(chain, Q).T[:, :3, :3]
+    return _euler_inverse(_checked_rotation(R, orthonormalize, f"{chain.name} tool orientation"), tol, out_deg)
+
+
+#: The ROBOT -q / --batch form, through the same machinery as fk (loading, -q, --batch, writing).
+_euler_of_robot = per_configuration(_euler_of_chain)
+
+
+def _matrix_option(text):
+    from ..errors import InputError
+    from ..inputs import parse_vector
+
+    values = parse_vector(text, "--matrix")
+    if len(values) not in (9, 16):
+        raise InputError(f"--matrix: expected 9 numbers (3x3, row-major) or 16 (4x4), got {len(values)}")
+    return values.reshape(3, 3) if len(values) == 9 else values.reshape(4, 4)[:3, :3]
+
+
+def _matrix_from_stdin():
+    """A 3x3 from JSON on stdin: an object with T (fk --json) or R (euler-zyz --json), or a nested list."""
+    import json
+
+    from ..errors import InputError
+    from ..robotfile import read_text
+
+    text, _ = read_text("-", "rotation (JSON)")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"stdin: not valid JSON ({exc}); expected the output of `jaccli fk ... --json`, "
+                         "or a 3x3 or 4x4 nested list") from None
+    if isinstance(doc, dict):
+        key = next((k for k in ("T", "R") if k in doc), None)
+        if key is None:
+            raise InputError("stdin: the JSON object has no 'T' (as `jaccli fk --json` gives) or 'R'")
+        doc, where = doc[key], f"stdin: {key}"
+    else:
+        where = "stdin"
+    rows = doc if isinstance(doc, list) and all(isinstance(r, list) for r in doc) else None
+    shape = (len(rows), *{len(r) for r in rows}) if rows else ()
+    if shape not in ((3, 3), (4, 4)):
+        raise InputError(f"{where}: expected a 3x3 or 4x4 matrix (a list of rows)")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for r in rows for v in r):
+        raise InputError(f"{where}: every entry must be a number")
+    M = np.array(rows, dtype=float)
+    if not np.isfinite(M).all():
+        raise InputError(f"{where}: every entry must be a finite number")
+    return M[:3, :3]
+
+
+def _checked_rotation(R, orthonormalize, where):
+    """``R`` (N, 3, 3) if each is a rotation; else projected (--orthonormalize) or an error."""
+    from ..errors import InputError
+    from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
+
+    ok = is_rotation(R)
+    if ok.all():
+        return R
+    off, det = rotation_error(R)
+    k = int(np.argmin(ok))
+    at = f" (configuration {k + 1})" if len(R) > 1 else ""
+    how = f"|R^T R - I| = {off[k]:.3g}, det R = {det[k]:.9g}"
+    if not orthonormalize:
+        raise InputError(f"{where}{at}: not a rotation matrix: {how} (each must be within {ORTHO_TOL:g}); "
+                         "--orthonormalize projects it onto the nearest rotation")
+    s = np.linalg.svd(R[~ok], compute_uv=False)
+    if (s[:, -1] <= 1e-9 * s[:, 0]).any():
+        raise InputError(f"{where}{at}: the matrix is singular (rank < 3), so no rotation is nearest to it")
+    projected = R.copy()
+    projected[~ok] = nearest_rotation(R[~ok])
+    moved = np.linalg.norm(projected[k] - R[k])
+    stderr(f"Note: {where}{at} is not a rotation ({how}); using the nearest rotation "
+           f"(SVD projection, |R_used - R_given| = {moved:.3g})")
+    return projected
+
+
+def _euler_inverse(R, tol, out_deg):
+    """Result fields of the inverse problem for rotations ``R`` (N, 3, 3)."""
+    from ..euler import matrix_to_zyz
+    from ..output import T_COLS, T_ROWS, Field, Result
+
+    solutions, singular = matrix_to_zyz(R, tol)
+    s_theta = np.hypot(R[:, 2, 0], R[:, 2, 1])
+    unit = "deg" if out_deg else "rad"
+    shown = np.degrees(solutions) if out_deg else solutions
+    listed = [sol[:1] if sing else sol for sol, sing in zip(shown, singular)]
+    determined = [None if not sing else
+                  {"expression": "phi+psi", "value": sol[0, 2] + 0.0} if sol[0, 1] == 0 else
+                  {"expression": "phi-psi", "value": 0.0 - sol[0, 2]} for sol, sing in zip(shown, singular)]
+
+    def lines(i):
+        if singular[i]:
+            d = determined[i]
+            theta = "0" if d["expression"] == "phi+psi" else ("180" if out_deg else "pi")
+            op = d["expression"][3]
+            return [f"Singular (theta = {theta}): the representation singularity; only phi {op} psi = "
+                    f"{d['value']:.6g} {unit} is determined, shown with the convention phi = 0"]
+        if s_theta[i] < 1e-6:
+            return [f"Note: |sin theta| = {s_theta[i]:.3g}, near the representation singularity: "
+                    f"phi and psi are each ill-conditioned, phi {'+' if R[i, 2, 2] > 0 else '-'} psi is not"]
+        return []
+
+    title = f"Z-Y-Z Euler angles ({unit}), R = Rz(phi) Ry(theta) Rz(psi)"
+    return Result({"solutions": listed, "singular": singular, "determined": determined, "R": R},
+                  constants={"unit": unit, "tol": tol},
+                  show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
+                        Field("solutions", title, r"(\phi, \theta, \psi)", ["solution 1", "solution 2"],
+                              ["phi", "theta", "psi"])],
+                  lines=lines)
+
+
+def _euler_forward(angles_text, deg, homogeneous):
+    from ..euler import zyz_to_matrix
+    from ..inputs import parse_vector
+    from ..output import T_COLS, T_ROWS, Block, Report
+    from ..transforms import homogeneous as to_T
+
+    unit = "deg" if deg else "rad"
+    angles = parse_vector(angles_text, "--angles", 3, ["phi", "theta", "psi"], unit)
+    R = zyz_to_matrix(np.radians(angles) if deg else angles)
+    given = ", ".join(f"{n} = {v:.6g}" for n, v in zip(("phi", "theta", "psi"), angles))
+    data = {"angles": angles, "unit": unit, "R": R}
+    blocks = [Block(f"R = Rz(phi) Ry(theta) Rz(psi), {given} {unit}", "R", R, T_ROWS[:3], T_COLS[:3])]
+    if homogeneous:
+        data["T"] = to_T(R)
+        blocks.append(Block("T (homogeneous, no translation)", "T", data["T"], T_ROWS, T_COLS))
+    return Report(data, blocks)

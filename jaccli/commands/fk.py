@@ -1,0 +1,45 @@
+"""jaccli fk: the tool transform T (and with --all every link frame T_0^i).
+
+In: the chain and Q (N, n) from :func:`per_configuration`; out: a Result with T (N, 4, 4)
+and its table fields. Closed forms (--symbolic) come from :func:`jaccli.symbolic.fk_report`.
+"""
+
+from __future__ import annotations
+
+import click
+
+from .options import CONVENTIONS, per_configuration, symbolic_options
+
+
+@click.command(epilog=CONVENTIONS)
+@click.option("--all", "all_frames", is_flag=True, help="Also give every link frame T_0^i.")
+@symbolic_options("fk_report")
+@per_configuration
+def fk(chain, Q, all_frames):
+    """Forward kinematics: the 4x4 transform base -> tool.
+
+    Columns of T are the tool's x, y, z axes (n, o, a) and origin p, in base
+    coordinates. With --all, also each joint's link frame T_0^i (DH frame i),
+    the frames the Jacobian is built from.
+
+    \b
+    Examples:
+      jaccli fk planar-2r -q 30,45 --deg
+      jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --all --format latex
+      jaccli fk stanford -q 0,0,0.5,0,0,0 --json | jq .T
+      jaccli fk planar-2r --symbolic --short
+    """
+    from ..kinematics import forward
+    from ..output import T_COLS, T_ROWS, Field, Result
+
+    pose = forward(chain, Q, frames=all_frames)
+    result = Result({"T": pose.T}, show=[Field("T", f"T: base -> tool ({chain.name})", "T", T_ROWS, T_COLS)])
+    if all_frames:
+        names = [j.name for j in chain.joints]
+        result.fields["frames"] = [[{"joint": name, "T": F[k]} for k, name in enumerate(names)]
+                                   for F in pose.frames]
+        frames = [Field(f"T_0^{k + 1}", f"T_0^{k + 1}: link frame of {name}", f"T_0^{{{k + 1}}}", T_ROWS, T_COLS)
+                  for k, name in enumerate(names)]
+        result.matrices = {f.name: pose.frames[:, k] for k, f in enumerate(frames)}
+        result.show = frames + result.show
+    return result

@@ -1,0 +1,240 @@
+"""What the commands share: options, option types, the conventions epilog, stderr.
+
+A command module under jaccli/commands/ stacks these decorators on its click command:
+:func:`per_configuration` (ROBOT, -p, -q/--batch, --deg and the output options; the
+function gets ``chain`` and ``Q`` (N, n) and returns a :class:`jaccli.output.Result`),
+:func:`robot_options` + :func:`output_options` (ROBOT in, a Report out), and
+:func:`symbolic_options` (--symbolic through :mod:`jaccli.symbolic`).
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+import sys
+
+import click
+
+
+CONVENTIONS = """\b
+Conventions:
+  twists      [v; w]: rows vx vy vz wx wy wz; v is the velocity of the tool origin
+  --frame     base: base axes (RTB jacob0, Pinocchio LOCAL_WORLD_ALIGNED)
+              tool: tool axes (RTB jacobe, Pinocchio LOCAL)
+  transform   T = base * A_1(q_1) ... A_n(q_n) * tool
+  DH          standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
+              modified (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
+  units       radians and the file's length unit (metres for built-ins);
+              --deg reads revolute values in degrees
+  Euler ZYZ   R = Rz(phi) Ry(theta) Rz(psi); angles in (-pi, pi], first solution
+              theta in [0, pi]; at sin(theta) = 0 only phi+-psi is fixed: phi = 0
+  wrench      F = [f; n] the tool exerts on the environment, at the tool origin;
+              tau = J^T F are the joint torques that hold it
+  exit        0 success, 1 a check failed, 2 bad input or usage
+"""
+
+
+def stderr(message: str) -> None:
+    click.echo(message, err=True)
+
+
+# ---------------------------------------------------------------- shared options
+
+
+def robot_options(f):
+    """ROBOT argument, ``-p/--param`` overrides, and ``--base``/``--tip`` for URDFs."""
+
+    @click.argument("robot")
+    @click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
+                  help="Override a parameter of the robot file (repeatable).")
+    @click.option("--base", metavar="LINK", help="URDF only: the chain's first link (default: the root).")
+    @click.option("--tip", metavar="LINK",
+                  help="URDF only: the chain's last link (default: the only leaf below --base).")
+    @functools.wraps(f)
+    def wrapper(robot, params, base=None, tip=None, **kw):
+        from ..robotfile import load
+
+        return f(chain=load(robot, parse_params(params), base=base, tip=tip), **kw)
+
+    return wrapper
+
+
+def parse_params(params) -> dict[str, str]:
+    """``-p NAME=VALUE`` items as {NAME: VALUE}."""
+    from ..errors import InputError
+
+    overrides = {}
+    for item in params:
+        key, sep, val = item.partition("=")
+        if not sep or not key.strip():
+            raise InputError(f"-p {item!r}: expected NAME=VALUE, e.g. -p L1=0.5")
+        overrides[key.strip()] = val.strip()
+    return overrides
+
+
+def format_options(f):
+    """The click options ``--format``, ``--json`` and ``--precision`` (no wrapper)."""
+    f = click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
+                     help="Decimals in table and latex output.")(f)
+    f = click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")(f)
+    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]),
+                        default="table", show_default=True, help="Output format.")(f)
+
+
+def output_options(f):
+    """``--format``, ``--json`` and ``--precision``; the command returns a Report."""
+
+    @format_options
+    @functools.wraps(f)
+    def wrapper(fmt, as_json, precision, **kw):
+        from ..output import write
+
+        report = f(**kw)
+        write(report, "json" if as_json else fmt, precision)
+
+    return wrapper
+
+
+BATCH_HELP = """\b
+Batch (--batch FILE, '-' for stdin): one configuration per line, as for -q
+  (comma-separated, or whitespace-separated when a line has no comma), or a JSON
+  array/object per line; NAME=VALUE pairs too; --deg applies; blank lines, # comments
+  and a first line of joint names are skipped. Read, computed and written in chunks.
+  --format json: JSON Lines, each line the single-configuration --json object.
+  --format csv: a header (joint names, then e.g. J_vx_q1) and one row per line;
+  joint values in radians and lengths; full double precision in both.
+  table/latex: each configuration as on its own, a blank line between.
+  A bad line stops with 'Error: line N: ...' (exit 2) after the lines before it;
+  --keep-going reports and skips bad lines, exit 1 at the end if any.
+"""
+
+
+def per_configuration(f):
+    """A command computed per configuration: ROBOT, ``-p``, ``-q``/``--batch``, ``--deg`` and output.
+
+    ``f(chain, Q, **options)`` gets ``Q`` of shape (N, n) (radians, lengths) and returns
+    a :class:`jaccli.output.Result` with one entry per row of ``Q``. With ``-q`` N is 1
+    and the Report of that configuration is written; with ``--batch`` the input is fed
+    through ``f`` in chunks (:func:`jaccli.batch.run`) and written as it goes.
+    """
+
+    @robot_options
+    @click.option("-q", "q_text", metavar="VALUES",
+                  help="Joint values in chain order, comma-separated (or NAME=VALUE,...). "
+                       "Expressions allowed: pi/2, 90deg, 0.1+0.05.")
+    @click.option("--deg", is_flag=True, help="Revolute values are degrees (prismatic are lengths).")
+    @click.option("--batch", "batch", metavar="FILE",
+                  help="Many configurations, one per line ('-' for stdin); see Batch below.")
+    @click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    @format_options
+    @functools.wraps(f)
+    def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, **kw):
+        from ..errors import InputError
+
+        fmt = "json" if as_json else fmt
+        if batch is None:
+            from ..inputs import limit_warnings, parse_q
+            from ..output import write
+
+            if keep_going:
+                raise InputError("--keep-going goes with --batch FILE")
+            q = parse_q(q_text, chain, deg)
+            for warning in limit_warnings(chain, q):
+                stderr(f"Warning: {warning}")
+            write(f(chain=chain, Q=q[None, :], **kw).report(0, chain, q), fmt, precision)
+            return
+        if q_text is not None:
+            raise InputError("give the configuration with -q or many with --batch FILE, not both")
+        from ..batch import run
+
+        status = run(chain, batch, deg, lambda Q: f(chain=chain, Q=Q, **kw), fmt, precision,
+                     keep_going, err=stderr)
+        if status:
+            sys.exit(status)
+
+    wrapper.per_configuration = True  # lets tests find every such command
+    if wrapper.__doc__ is not None:
+        import inspect  # already loaded by click
+
+        wrapper.__doc__ = inspect.cleandoc(wrapper.__doc__) + "\n\n" + BATCH_HELP
+    return wrapper
+
+
+def symbolic_options(builder: str):
+    """``--symbolic`` and ``--short`` on a command decorated with :func:`per_configuration`.
+
+    With --symbolic the command takes another path: the robot's exact model
+    (:func:`jaccli.symbolic.load`), ``-q`` optional (given values are substituted
+    exactly, ``-q q2=0`` fixes some joints), and ``jaccli.symbolic.<builder>(model, fmt,
+    short, **options)`` makes the Report of closed forms. The builder takes the command's
+    options it has a closed form for (by name); any other option given is an error.
+    """
+
+    def decorate(f):
+        @click.option("--symbolic", is_flag=True,
+                      help="Closed form in the joint variables and the file's parameters, for a DH file (needs sympy: "
+                           "pip install 'jaccli[symbolic]'); -q then optional, its values substituted.")
+        @click.option("--short", is_flag=True, help="With --symbolic: write s1, c12 for sin q1, cos(q1+q2).")
+        @functools.wraps(f)
+        def wrapper(symbolic, short, **kw):
+            import inspect
+
+            from ..errors import InputError
+
+            if not symbolic:
+                if short:
+                    raise InputError("--short goes with --symbolic")
+                return f(**kw)
+            from .. import symbolic as sym
+            from ..output import write
+
+            model = sym.load(kw.pop("robot"), parse_params(kw.pop("params")))
+            q_text, deg = kw.pop("q_text"), kw.pop("deg")
+            if q_text is not None:
+                model = sym.substitute(model, sym.parse_q(q_text, model, deg))
+            as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
+            fmt = "json" if as_json else fmt
+            build = getattr(sym, builder)
+            accepted = inspect.signature(build).parameters
+            ctx = click.get_current_context()
+            flags = {p.name: p.opts[0] for p in ctx.command.params}
+            for name in kw:
+                source = ctx.get_parameter_source(name)
+                if name not in accepted and source not in (None, click.core.ParameterSource.DEFAULT):
+                    raise InputError(f"{flags.get(name, name)} does not combine with --symbolic")
+            write(build(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted}), fmt, precision)
+
+        return wrapper
+
+    return decorate
+
+
+_NUMBER_START = re.compile(r"^-[\d.(]|^-(pi|e)\b")
+
+
+class VectorOptionCommand(click.Command):
+    """A command whose ``--gravity`` takes an optional vector that may start with ``-``.
+
+    click reads ``--gravity -9.81,0,0`` (and even ``--gravity=-9.81,0,0``) as an option
+    ``-9`` when the option's value is optional; a value that starts like a number is
+    passed on with a leading space, which the vector parser ignores.
+    """
+
+    optional_vectors = ("--gravity",)
+
+    def parse_args(self, ctx, args):
+        fixed = []
+        for arg in args:
+            name, eq, val = arg.partition("=")
+            if eq and name in self.optional_vectors and _NUMBER_START.match(val):
+                fixed += [name, " " + val]
+            elif fixed and fixed[-1] in self.optional_vectors and _NUMBER_START.match(arg):
+                fixed.append(" " + arg)
+            else:
+                fixed.append(arg)
+        return super().parse_args(ctx, fixed)
+
+
+DAMPING = click.option("--damping", type=click.FloatRange(0, min_open=True), metavar="LAMBDA",
+                        help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
+                             "the inverse / pseudo-inverse (finite rates at a singularity).")

@@ -1,0 +1,147 @@
+"""jaccli path: resolved-rate motion along a straight line, with an optional plot.
+
+In: a chain, a start configuration and a constant task velocity; out: a Report with
+q(t), qdot(t), p(t) and sigma_min, warnings on stderr, and the --plot PNG. Numbers from
+:func:`jaccli.velocity.resolved_rate_path`.
+"""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from ..rows import row_options
+from .options import CONVENTIONS, stderr, robot_options, output_options, DAMPING
+
+
+@click.command(epilog=CONVENTIONS)
+@robot_options
+@click.option("-q", "q_text", metavar="VALUES", help="Start configuration, as for every command (see -q of fk).")
+@click.option("--deg", is_flag=True, help="Revolute values of -q are degrees.")
+@click.option("--velocity", "velocity_text", required=True, metavar="XDOT",
+              help="Constant task velocity in base axes, one value per selected row (--rows/--task).")
+@row_options
+@click.option("--duration", type=click.FloatRange(0, min_open=True), required=True, metavar="T",
+              help="Length of the motion in seconds.")
+@click.option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True,
+              help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")
+@DAMPING
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), metavar="FILE.png",
+              help="Also draw the joint rates and sigma_min against t into FILE.png (needs matplotlib).")
+@output_options
+def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file):
+    """Resolved-rate motion along a straight line: joint rates qdot = J_s^-1 xdot.
+
+    The tool moves from the start configuration with the constant velocity
+    xdot on the selected rows (base axes): x_d(t) = x_0 + xdot t (positions;
+    for angular rows a constant rotation R_d = exp(S(w t)) R_0). Each step is an
+    RK4 step of qdot = J_s^-1(q) xdot (pinv or dls as in `velocity`), then
+    Newton corrections q += J_s^-1 (x_d(t) - x(q)) until the tool is within
+    1e-10 of the line, so it does not drift. A step that cannot get within
+    1e-6 ends the path with a warning (the line runs into a singularity or out
+    of the workspace). Per sample: t, q, qdot, tool position p, sigma_min of J_s.
+
+    Starting on a singularity (sigma_min <= 1e-10 sigma_max) is an error; with
+    --damping the path starts with damped least squares and says so (the rates
+    reported are then the damped ones; the correction still keeps the tool on
+    the line). A warning names the times where the condition number of J_s
+    exceeds 100.
+
+    The lecture's example: planar 2R, L1 = L2 = 1, the tool at unit speed along
+    x from near A = (2, 0) towards B = (0.01, 0). Start at q = (-1, 2) deg (the
+    tool at x = 2 cos 1deg, the q2 > 0 branch, elbow below the x axis): the rates
+    are huge near A (q2 -> 0, qdot2 = 1/sin(q2/2)) and tend to (-0.5, 1) rad/s
+    near B (q2 -> 180deg); sigma_min is small at both ends.
+
+    CSV: three blocks, a blank line apart: t,q...; t,qdot...; t,px,py,pz,sigma_min.
+
+    \b
+    Examples:
+      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy --duration 1.99 --steps 199
+      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy --duration 1.99 --plot rates.png
+      jaccli path planar-2r -q 0,0 --velocity -1,1 --rows vx,vy --duration 0.5 --damping 0.05
+      jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 --task position --duration 1 --json
+    """
+    from .. import velocity as vel
+    from ..errors import InputError
+    from ..inputs import limit_warnings, parse_q, parse_vector
+    from ..output import Block, Report, q_line
+    from ..rows import names as row_names
+
+    q0 = parse_q(q_text, chain, deg)
+    names = row_names(rows)
+    xdot = parse_vector(velocity_text, "--velocity", len(names), names)
+    try:
+        P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
+    except vel.StartSingular as exc:
+        raise InputError(f"the start configuration is a singularity of J (rows {','.join(names)}): {exc}; "
+                         f"J_s^-1 does not exist there. Start slightly away from it, or give --damping "
+                         f"LAMBDA to start with damped least squares") from None
+    except vel.Unreachable as exc:
+        raise InputError(f"--velocity cannot be produced at the start with rows {','.join(names)} ({exc}); "
+                         f"select the rows the arm can move in, e.g. --rows vx,vy for a planar arm") from None
+    if damping is not None and P.condition_number[0] > 1 / vel.SINGULAR_RTOL:
+        stderr(f"Note: starting on a singularity (sigma_min = {P.sigma_min[0]:.3g}); damped least squares "
+               f"(lambda = {damping:g}) keeps the rates finite")
+    for t0, t1 in vel.near_singular_spans(P.t, P.condition_number):
+        span = f"t = {t0:.6g}" if t0 == t1 else f"t = {t0:.6g} .. {t1:.6g}"
+        stderr(f"Warning: near a singularity at {span} (condition number > {vel.NEAR_SINGULAR_CONDITION:g})")
+    for k, q in enumerate(P.q):
+        found = limit_warnings(chain, q)
+        if found:
+            stderr(f"Warning: at t = {P.t[k]:.6g}: {found[0]}")
+            break
+    if P.stopped:
+        stderr(f"Warning: path stopped: {P.stopped}")
+    if P.error.max() > vel.LINE_TOL:
+        stderr(f"Warning: the tool is up to {P.error.max():.3g} from the line (correction tolerance {vel.LINE_TOL:g})")
+
+    steps_out = [{"t": P.t[k], "q": P.q[k], "qdot": P.qdot[k], "p": P.p[k], "sigma_min": P.sigma_min[k],
+                  "condition_number": P.condition_number[k], "method": P.method[k], "error": P.error[k]}
+                 for k in range(len(P.t))]
+    data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": names, "velocity": xdot,
+            "duration": duration, "damping": damping, "steps": steps_out,
+            "max_error": float(P.error.max()), "stopped": P.stopped}
+    labels = [str(k) for k in range(len(P.t))]
+    blocks = [Block("q(t)", "q(t)", np.column_stack([P.t, P.q]), labels, ["t", *chain.variables]),
+              Block("qdot(t) = J_s^-1 xdot", "\\dot{q}(t)", np.column_stack([P.t, P.qdot]), labels,
+                    ["t", *(f"d{n}/dt" for n in chain.variables)]),
+              Block("tool position p(t) and sigma_min of J_s", "p(t)", np.column_stack([P.t, P.p, P.sigma_min]),
+                    labels, ["t", "px", "py", "pz", "sigma_min"])]
+    k_min, k_fast = int(np.argmin(P.sigma_min)), int(np.argmax(np.abs(P.qdot).max(axis=1)))
+    footer = [f"min sigma_min = {P.sigma_min[k_min]:.6g} at t = {P.t[k_min]:.6g}",
+              f"max |qdot| = {np.abs(P.qdot[k_fast]).max():.6g} at t = {P.t[k_fast]:.6g}",
+              f"max distance from the line = {P.error.max():.3g}"]
+    if P.stopped:
+        footer.append(f"stopped {P.stopped}")
+    header = [q_line(chain, q0),
+              f"xdot = ({', '.join(f'{v:g}' for v in xdot)}) on rows {','.join(names)} (base axes), "
+              f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")]
+    if plot_file:
+        _plot_path(plot_file, chain, P, names, xdot)
+    return Report(data, blocks, header=header, footer=footer)
+
+
+def _plot_path(filename, chain, P, names, xdot):
+    from ..errors import InputError
+    from ..plotting import pyplot
+
+    plt = pyplot()
+    fig, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6), height_ratios=[3, 1])
+    for k, name in enumerate(chain.variables):
+        ax.plot(P.t, P.qdot[:, k], label=f"d{name}/dt")
+    ax.set_ylabel("joint rate (rad/s or length/s)")
+    ax.set_title(f"{chain.name}: xdot = ({', '.join(f'{v:g}' for v in xdot)}) on {','.join(names)}")
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    ax2.plot(P.t, P.sigma_min, color="k")
+    ax2.set_ylabel("sigma_min of J")
+    ax2.set_xlabel("t (s)")
+    ax2.grid(True, alpha=0.3)
+    fig.tight_layout()
+    try:
+        fig.savefig(filename, dpi=120)
+    except OSError as exc:
+        raise InputError(f"--plot {filename}: {exc.strerror or exc}") from None
+    finally:
+        plt.close(fig)

@@ -1,0 +1,304 @@
+"""jaccli singularities: measures at -q, a search (--search), a map (--grid).
+
+In: the chain and Q (N, n) for the measures; the whole robot for --search/--grid.
+Out: a Result with singular values, rank, det, manipulability, lost directions and
+their sentences; or a Report with the singular families (table) or the grid map
+(numbers, PNG). Numbers from :mod:`jaccli.singular`.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import sys
+
+import click
+import numpy as np
+
+from ..rows import row_options
+from .options import CONVENTIONS, robot_options, output_options, per_configuration, symbolic_options
+
+
+SINGULARITY_NOTES = """\b
+Singularity conventions:
+  J_s         the rows of J chosen with --rows/--task (default: all six), r x n
+  rank        number of singular values s_i > tol * s_1 (--tol, relative)
+  singular    rank < min(r, n); condition_number is then null in JSON (inf in tables)
+  w           Yoshikawa manipulability sqrt(det(J_s J_s^T)) = s_1 ... s_r (|det J_s|
+              when square; 0 when r > n, so arms with n < 6 need a row selection)
+  wrist       two revolute axes among the last three joints on one line (z3 || z5)
+  --search    families of singular configurations inside the joint limits
+              (+-180 deg for a revolute joint without limits)
+"""
+
+
+def _singularity_modes(f):
+    """``--search`` and ``--grid`` beside the per-configuration form (``-q``).
+
+    Without either, the command is the per-configuration ``f``. With one, the robot is
+    loaded, rows selected and the Report written by the same shared decorators, used as
+    plain functions around :func:`_whole_robot`; ``-q`` is then optional.
+    """
+
+    @click.option("--search", is_flag=True,
+                  help="Search the joint space for singular configurations and describe their families.")
+    @click.option("--samples", type=click.IntRange(1, 1_000_000), default=None,
+                  help="--search: random starting configurations.  [default: 2000]")
+    @click.option("--seed", type=int, default=None,
+                  help="--search: random seed (same seed, same answer).  [default: 0]")
+    @click.option("--grid", "grid_text", metavar="QI,QJ",
+                  help="Map s_min (|det J_s| when square) over two joints, the others at -q (default 0).")
+    @click.option("--steps", type=click.IntRange(2, 1001), default=None,
+                  help="--grid: points along each joint, ends included.  [default: 181]")
+    @click.option("--plot", "plot_path", metavar="FILE.png", help="--grid: also draw the map into a PNG file.")
+    @functools.wraps(f)
+    def wrapper(search, samples, seed, grid_text, steps, plot_path, **kw):
+        from ..errors import InputError
+
+        if search and grid_text:
+            raise InputError("give --search or --grid, not both")
+        if not search and (samples is not None or seed is not None):
+            raise InputError("--samples and --seed belong to --search")
+        if not grid_text and (steps is not None or plot_path):
+            raise InputError("--steps and --plot belong to --grid, e.g. --grid q1,q2 --plot map.png")
+        if plot_path and not plot_path.lower().endswith(".png"):
+            raise InputError(f"--plot {plot_path!r}: the map is written as PNG; give a file name ending in .png")
+        if search and kw.get("q_text") is not None:
+            raise InputError("--search covers the whole joint space; drop -q")
+        if not (search or grid_text):
+            return f(**kw)
+        if kw.pop("symbolic") or kw.pop("short"):
+            raise InputError("--symbolic and --short give det J and its factors for every configuration; "
+                             "drop --search/--grid")
+        table = kw["fmt"] == "table" and not kw["as_json"]
+        return _WHOLE_ROBOT(**kw, table=table, search=search, samples=samples or 2000,
+                            seed=0 if seed is None else seed, grid_text=grid_text, steps=steps or 181,
+                            plot_path=plot_path)
+
+    return wrapper
+
+
+@click.command(epilog=SINGULARITY_NOTES + CONVENTIONS)
+@_singularity_modes
+@row_options
+@symbolic_options("det_report")
+@click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
+              help="Axes of J (the singular values of all six rows do not depend on it).")
+@click.option("--tol", type=click.FloatRange(0, 1, min_open=True), default=1e-8, show_default=True,
+              help="Relative rank tolerance: s_i <= tol * s_1 counts as zero.")
+@per_configuration
+def singularities(chain, Q, rows, frame, tol):
+    """Singularities: measures at -q, a search (--search), a map (--grid).
+
+    At a configuration: the singular values of J_s (the selected rows of J), its rank,
+    det J_s (square selections), manipulability w, condition number, whether it is
+    singular, the task directions the tool cannot move in and the joint motions that
+    do nothing, and aligned wrist axes.
+
+    \b
+    Examples:
+      jaccli singularities planar-2r -q 30,0 --deg --rows vx,vy
+      jaccli singularities puma560 -q 0,45,-45,0,0,0 --deg --json
+      jaccli singularities puma560 --search --seed 1
+      jaccli singularities planar-2r --rows vx,vy --search --json | jq .singularities
+      jaccli singularities planar-2r --rows vx,vy --grid q1,q2 --plot map.png
+      jaccli singularities puma560 --symbolic --short
+    """
+    from ..output import Field, Result
+    from ..singular import measures
+
+    m = measures(chain, Q, rows, frame, tol)
+    N, k = m.sigma.shape
+    square = m.det is not None
+    shown = ([m.det] if square else []) + [m.manipulability, np.where(m.singular, np.inf, m.condition_number),
+                                           m.sigma_min]
+    labels = (["det J"] if square else []) + ["manipulability w", "condition number", "σ_min"]
+    fields = {"singular_values": m.sigma, "rank": m.rank, "tolerance": m.tolerance,
+              "det": [None] * N if m.det is None else m.det, "manipulability": m.manipulability,
+              "condition_number": m.condition_number, "sigma_min": m.sigma_min, "singular": m.singular,
+              "lost_directions": m.lost_directions, "null_motions": m.null_motions,
+              "wrist": [[list(p) for p in pairs] for pairs in m.wrist]}
+    show = [Field("singular_values", f"Singular values of J (rows {', '.join(m.rows)}, {frame} frame)", "\\sigma",
+                  ["σ"], [f"σ{i + 1}" for i in range(k)]),
+            Field("measures", "Measures", "m", labels, ["value"])]
+    return Result(fields, constants={"rows": m.rows, "frame": frame, "relative_tolerance": tol}, show=show,
+                  matrices={"measures": np.stack(shown, axis=1)[:, :, None]},
+                  lines=lambda i: _singularity_lines(chain, m, i))
+
+
+def _singularity_lines(chain, m, i):
+    """The measures of configuration i in words."""
+    r, n = len(m.rows), chain.dof
+    k = min(r, n)
+    out = [f"Rank tolerance: σ ≤ {m.relative_tolerance:g}·σ1 = {m.tolerance[i]:.3g} counts as zero."]
+    if m.singular[i]:
+        det = "" if m.det is None else f", det J = {m.det[i]:.3g}"
+        out.append(f"[bold]Singular[/bold]: rank {m.rank[i]} of {k}{det}; condition number: none (infinite).")
+    else:
+        out.append(f"Not singular: rank {m.rank[i]} of {k}, condition number {m.condition_number[i]:.6g}.")
+    for d in m.lost_directions[i]:
+        out.append(f"The tool cannot move along {_combo(d, m.rows)}.")
+    for v in m.null_motions[i]:
+        out.append(f"Joint motion {_combo(v, chain.variables)} does nothing (J q̇ = 0).")
+    for a, b in m.wrist[i]:
+        out.append(f"Wrist singularity: the axes of {a} and {b} line up.")
+    if r > n:
+        out.append(f"J has {r} rows for {n} joints, so w = 0 and {r - n} direction(s) are never reachable; "
+                   "choose rows with --rows or --task (e.g. --rows vx,vy for a planar arm).")
+    elif n > r:
+        out.append(f"J has {n} joints for {r} rows: {n - r} joint motion(s) (self-motion) always do nothing.")
+    return out
+
+
+def _combo(v, names):
+    from ..output import escape_markup
+    from ..singular import combination
+
+    return escape_markup(combination(v, names))
+
+
+def _whole_robot(chain, rows, frame, tol, q_text, deg, table, search, samples, seed, grid_text, steps, plot_path,
+                 **per_configuration_only):
+    """The Report of ``singularities --search`` or ``--grid`` (see :func:`_singularity_modes`).
+
+    ``per_configuration_only``: options of the ``-q`` form that these modes do not take.
+    """
+    from ..errors import InputError
+
+    given = [k for k, v in per_configuration_only.items() if v not in (None, False, (), "")]
+    if given:
+        raise InputError(f"--{'search' if search else 'grid'} does not take --{given[0].replace('_', '-')}")
+    if search:
+        return _search_report(chain, rows, frame, tol, samples, seed, table)
+    return _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_path, table)
+
+
+def _search_report(chain, rows, frame, tol, samples, seed, table):
+    from ..output import Block, Report, escape_markup
+    from ..singular import search
+
+    progress = _progress_bar() if sys.stderr.isatty() else None
+    try:
+        found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol, progress=progress)
+    finally:
+        if progress:
+            progress.stop()
+    data = {"robot": chain.name, "joints": chain.variables, "rows": found.rows, "frame": frame,
+            "relative_tolerance": tol, "samples": found.samples, "seed": found.seed,
+            "generic_rank": found.generic_rank,
+            "converged": found.converged, "singularities": [f.as_dict() for f in found.families]}
+    header = [f"[bold]{escape_markup(chain.name)}[/bold]: singular configurations of J (rows {', '.join(found.rows)}), "
+              f"{samples} samples, seed {seed}; generic rank {found.generic_rank}."]
+    report = Report(data, header=header)
+    if not found.families:
+        report.header.append("No singular configuration found inside the joint limits.")
+    if len(found.rows) == 6 and chain.dof < 6:
+        report.header.append(f"Note: all six rows with {chain.dof} joints; for a planar arm try --rows vx,vy.")
+    if table and found.families:
+        report.footer = [lambda: _families_table(chain, found.families)]
+        equations = {f.joints[0]: f.equation for f in found.families if f.value is not None and f.equation}
+        report.footer += [f"Over the whole circle of {k}: {eq}" for k, eq in equations.items()]
+    else:
+        report.blocks = [Block(f.condition or f"condition on {', '.join(f.joints)}", "q", f.examples,
+                               [f"example {e + 1}" for e in range(len(f.examples))], chain.variables)
+                         for f in found.families]
+        if not report.blocks:
+            report.blocks = [Block("no singular configuration found", "q", np.zeros((0, chain.dof)), [],
+                                   chain.variables)]
+    return report
+
+
+def _families_table(chain, families):
+    from rich.console import Group
+    from rich.table import Table
+
+    t = Table(title="Singular families", title_justify="left")
+    for col in ("#", "condition", "joints", "inside limits", "found"):
+        t.add_column(col, justify="right" if col in ("#", "found") else "left")
+    ex = Table(title="An example of each (revolute joints in degrees)", title_justify="left")
+    ex.add_column("#", justify="right")
+    for name in chain.variables:
+        ex.add_column(name, justify="right")
+    for k, f in enumerate(families, 1):
+        t.add_row(str(k), f.condition or "(no simple condition found)", ", ".join(f.joints),
+                  "yes" if f.within_limits else "no", str(f.count))
+        if len(f.examples):
+            ex.add_row(str(k), *_short_q(chain, f.examples[0]))
+    return Group(t, ex)
+
+
+def _short_q(chain, q):
+    """``-94.93``, ``0.1``: revolute values in degrees, 4 significant digits."""
+    return [f"{round(math.degrees(v), 6) + 0.0:.4g}" if j.type == "revolute" else f"{round(v, 9) + 0.0:.4g}"
+            for j, v in zip(chain.variable_joints, q)]
+
+
+def _progress_bar():
+    """A rich progress bar on stderr; ``bar(total)`` returns the step callable."""
+    from rich.console import Console
+    from rich.progress import Progress
+
+    bar = Progress(console=Console(stderr=True), transient=True)
+
+    def start(total):
+        bar.start()
+        task = bar.add_task("searching", total=total)
+        return lambda: bar.advance(task)
+
+    start.stop = bar.stop
+    return start
+
+
+def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_path, table):
+    from ..errors import InputError
+    from ..inputs import parse_q
+    from ..output import Block, Report, escape_markup
+    from ..singular import grid_map, plot_map, value_text, zero_lines
+
+    names = [s.strip() for s in grid_text.split(",")]
+    if len(names) != 2:
+        raise InputError(f"--grid {grid_text!r}: expected two joint names, e.g. --grid {','.join(chain.variables[:2])}")
+    for nm in names:
+        if nm not in chain.variables:
+            raise InputError(f"--grid {grid_text!r}: no joint {nm!r} (joints: {', '.join(chain.variables)})")
+    if names[0] == names[1]:
+        raise InputError(f"--grid {grid_text!r}: two different joints, please")
+    q0 = parse_q(q_text, chain, deg) if q_text is not None else np.zeros(chain.dof)
+    i, j = (chain.variables.index(nm) for nm in names)
+    gm = grid_map(chain, q0, i, j, rows, frame, steps, tol)
+    what = "|det J|" if gm.measure == "abs_det" else "σ_min of J"
+    if plot_path:
+        try:
+            plot_map(gm, chain, plot_path, f"{chain.name}: {what} over {names[0]}, {names[1]}")
+        except OSError as exc:
+            raise InputError(f"--plot {plot_path!r}: {exc.strerror or exc}") from None
+    data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": gm.rows, "frame": frame,
+            "relative_tolerance": tol, "plot": plot_path,
+            "grid": {"joints": gm.joints, "x": gm.x, "y": gm.y, "values": gm.values, "measure": gm.measure}}
+    others = [nm for nm in chain.variables if nm not in names]
+    rest = f", {', '.join(others)} {'as in -q' if q_text is not None else 'at 0'}" if others else ""
+    header = [f"[bold]{escape_markup(chain.name)}[/bold]: {what} (rows {', '.join(gm.rows)}) on a {steps}×{steps} "
+              f"grid of {names[0]} × {names[1]}{rest}."]
+    report = Report(data, header=header)
+    if table:
+        zx, zy = zero_lines(gm)
+        report.footer = [f"min {gm.values.min():.6g}, max {gm.values.max():.6g}; singular at "
+                         f"{int(gm.singular.sum())} of {gm.singular.size} grid points."]
+        for k, zs in ((i, zx), (j, zy)) if not gm.singular.all() else ():
+            if zs:
+                texts = sorted({value_text(chain, k, v) for v in zs})
+                report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
+        report.footer.append("The numbers: --format csv or --json."
+                             + ("" if plot_path else " A picture: --plot map.png."))
+        if plot_path:
+            report.footer.append(f"Map written to {escape_markup(plot_path)}.")
+    else:
+        report.blocks = [Block(f"{names[0]} values", names[0], gm.x[None], [names[0]], [""] * steps),
+                         Block(f"{names[1]} values", names[1], gm.y[None], [names[1]], [""] * steps),
+                         Block(f"{what}: rows {names[1]}, columns {names[0]}", "M", gm.values,
+                               [""] * steps, [""] * steps)]
+    return report
+
+
+# The shared decorators, used as plain functions: load ROBOT (-p), select rows, write.
+_WHOLE_ROBOT = row_options(robot_options(output_options(_whole_robot)))

@@ -1,0 +1,43 @@
+"""jaccli validate: check robot files against the schema and the DH rules.
+
+In: file names; out: each problem with its place (or `valid`) on stdout, exit 1 if any.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+
+@click.command()
+@click.argument("files", nargs=-1, required=True)
+@click.option("--json", "as_json", is_flag=True, help="Report as JSON.")
+def validate(files, as_json):
+    """Check robot files against the schema and the DH rules.
+
+    Exit status 0 when every file is valid, 1 otherwise; each problem is listed
+    with its place (file:line: joints[2].alpha: ...).
+
+    \b
+    Examples:
+      jaccli validate examples/*.yaml
+      jaccli validate my_robot.yaml --json
+    """
+    import json
+
+    from ..robotfile import problems
+
+    results = {f: problems(f) for f in files}
+    if as_json:
+        click.echo(json.dumps({"files": [{"file": f, "valid": not p, "problems": p}
+                                         for f, p in results.items()]}))
+    else:
+        for f, found in results.items():
+            if found:
+                for p in found:
+                    click.echo(p)
+            else:
+                click.echo(f"{f}: valid")
+    if any(results.values()):
+        sys.exit(1)

@@ -1,0 +1,121 @@
+"""jaccli velocity: twists from joint rates, or joint rates from a twist.
+
+In: the chain and Q (N, n), --qdot or --twist; out: a Result with the twist (N, 6) or
+the rates (N, n), the method, residual and condition number, and warnings on stderr
+near a singularity. Numbers from :mod:`jaccli.velocity`.
+"""
+
+from __future__ import annotations
+
+import click
+import numpy as np
+
+from ..rows import row_options
+from .options import CONVENTIONS, stderr, per_configuration, DAMPING
+
+
+def _rate_warnings(rates, xi, rows, i, prefix=""):
+    """Warnings for configuration i of a Rates: singular, near singular, not reachable."""
+    from ..rows import names as row_names
+    from ..velocity import NEAR_SINGULAR_CONDITION, SINGULAR_RTOL
+
+    out = []
+    kappa, method = rates.condition_number[i], rates.method[i]
+    what = f"J (rows {','.join(row_names(rows))})"
+    if not kappa < 1 / SINGULAR_RTOL:
+        how = "damped least squares" if method == "dls" else "pseudo-inverse: least squares, minimum norm"
+        out.append(f"{prefix}{what} is singular (condition number {kappa:.3g}); using the {how}")
+    elif kappa > NEAR_SINGULAR_CONDITION:
+        out.append(f"{prefix}{what} is near a singularity: condition number {kappa:.3g} > "
+                   f"{NEAR_SINGULAR_CONDITION:g}; the joint rates are sensitive to the twist")
+    if method != "dls" and rates.residual[i] > 1e-9 * max(1.0, float(np.linalg.norm(xi))):
+        hint = " (fewer rows, e.g. --rows vx,vy for a planar arm?)" if len(rows) > rates.qdot.shape[1] else ""
+        out.append(f"{prefix}the twist is not reachable here: residual |J qdot - xi| = {rates.residual[i]:.3g}{hint}")
+    return out
+
+
+@click.command(epilog=CONVENTIONS)
+@click.option("--qdot", "qdot_text", metavar="RATES",
+              help="Joint rates in chain order (rad/s; length/s for prismatic): gives xi = J qdot.")
+@click.option("--twist", "twist_text", metavar="XI",
+              help="A twist vx,vy,vz,wx,wy,wz (or the components named by --rows/--task): "
+                   "gives the joint rates.")
+@click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
+              help="Axes of the twist: base or tool.")
+@click.option("--point", "point_text", metavar="X,Y,Z",
+              help="A point fixed in the tool frame, coordinates in tool axes: the twist is "
+                   "that point's, v_P = v_O + w x r, instead of the tool origin's.")
+@DAMPING
+@row_options
+@per_configuration
+def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
+    """Twists from joint rates (--qdot), or joint rates from a twist (--twist).
+
+    Forward: xi = [v; w] = J(q) qdot, the velocity v of the tool origin and the
+    angular velocity w. With --point P (tool axes): v_P = v_O + w x r, where
+    r = R P is the point's offset from the tool origin in the output axes.
+
+    Inverse, on the rows of J selected by --rows/--task (J_s): qdot = J_s^-1 xi
+    when J_s is square and regular (method inverse); otherwise the
+    pseudo-inverse, the least-squares and minimum-norm rates (pinv); with
+    --damping LAMBDA damped least squares qdot = J_s^T (J_s J_s^T + LAMBDA^2 I)^-1 xi
+    (dls). Reported: the residual |J_s qdot - xi| and the condition number
+    sigma_max/sigma_min of J_s. Singular values <= 1e-10 sigma_max count as zero
+    (singular); a warning on stderr when the condition number exceeds 100
+    (near a singularity) or the twist cannot be reached (residual > 1e-9).
+
+    \b
+    Examples:
+      jaccli velocity planar-2r -q 30,45 --deg --qdot 1,0.5
+      jaccli velocity puma560 -q 0,45,-45,0,30,0 --deg --qdot 0.1,0,0,0,0,0.2 --point 0,0,0.1
+      jaccli velocity planar-2r -q 30,45 --deg --twist -1,0 --rows vx,vy
+      jaccli velocity planar-2r -q 0,0 --twist 0,1 --rows vx,vy --damping 0.05 --json
+      jaccli velocity ur5 -q 0,-90,90,0,90,0 --deg --twist 0,0,0.1,0,0,0 --frame tool
+    """
+    from ..errors import InputError
+    from ..inputs import parse_vector
+    from ..output import TWIST_ROWS, Field, Result
+    from ..rows import ROWS, names as row_names
+    from .. import velocity as vel
+
+    if (qdot_text is None) == (twist_text is None):
+        raise InputError("give --qdot (forward: the twist) or --twist (inverse: the joint rates), one of them")
+    point = None if point_text is None else parse_vector(point_text, "--point", 3, ["x", "y", "z"])
+    constants = {"frame": frame}
+    if point is not None:
+        constants["point"] = point
+    where = f"point P = ({', '.join(f'{c:g}' for c in point)}) in tool axes" if point is not None else "the tool origin"
+    if qdot_text is not None:
+        if damping is not None:
+            raise InputError("--damping is for the inverse (--twist); --qdot gives the twist directly")
+        if len(rows) != len(ROWS):
+            raise InputError("--rows/--task select the components of --twist; the forward twist has all six")
+        qdot = parse_vector(qdot_text, "--qdot", chain.dof, chain.variables)
+        xi = vel.twist(chain, Q, qdot, frame, point)
+        constants["qdot"] = qdot
+        return Result({"v": xi[:, :3], "omega": xi[:, 3:], "twist": xi}, constants=constants,
+                      matrices={"xi": xi[:, :, None]},
+                      show=[Field("xi", f"xi = J qdot ({frame} axes, [v; w] of {where})", "\\xi", TWIST_ROWS, ["xi"])])
+    names = row_names(rows)
+    xi = parse_vector(twist_text, "--twist", len(names), names)
+    rates = vel.joint_rates(chain, Q, xi, rows, damping, frame, point)
+    N = Q.shape[0]
+    for i in range(N):
+        for warning in _rate_warnings(rates, xi, rows, i, f"configuration {i + 1}: " if N > 1 else ""):
+            stderr(f"Warning: {warning}")
+    constants.update({"rows": names, "twist": xi})
+    if damping is not None:
+        constants["damping"] = damping
+
+    def lines(i):
+        method = {"inverse": "J_s^-1 xi", "pinv": "pseudo-inverse (least squares, minimum norm)",
+                  "dls": f"damped least squares, lambda = {damping}"}[rates.method[i]]
+        return [f"method: {rates.method[i]} ({method}); rows {','.join(names)}; twist of {where}",
+                f"residual |J_s qdot - xi| = {rates.residual[i]:.3g}",
+                f"condition number of J_s = {rates.condition_number[i]:.6g}"]
+
+    return Result({"qdot": rates.qdot, "residual": rates.residual, "method": list(rates.method),
+                   "condition_number": rates.condition_number}, constants=constants,
+                  matrices={"qdot_col": rates.qdot[:, :, None]}, lines=lines,
+                  show=[Field("qdot_col", f"qdot from xi ({frame} axes, rows {','.join(names)})", "\\dot{q}",
+                              chain.variables, ["qdot"])])
