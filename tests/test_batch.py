@@ -8,6 +8,7 @@ a command added later is covered without touching this file.
 import io
 import json
 import math
+import re
 import shlex
 import subprocess
 import sys
@@ -31,7 +32,7 @@ def per_configuration_commands() -> list[str]:
 def example_args(command: str) -> list[str]:
     """ROBOT and options of the command's first ``--help`` example with ``-q``, without
     -q, --deg and the output options."""
-    for line in main.commands[command].help.splitlines():
+    for line in re.sub(r" \\\n\s+", " ", main.commands[command].help).splitlines():
         line = line.strip()
         if not line.startswith(f"jaccli {command} ") or " -q " not in line:
             continue

@@ -7,6 +7,7 @@ typing slips, with robot files of any size) and says what the right behaviour is
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -71,6 +72,7 @@ def _help_examples():
     out = []
     for name in [None, *sorted(main.commands)]:
         text = CliRunner().invoke(main, [name, "--help"] if name else ["--help"]).output
+        text = re.sub(r" \\\n\s+", " ", text)  # an example continued on the next line
         assert "Examples:" in text, f"{name or 'jaccli'} --help has no examples"
         for line in text.split("Examples:", 1)[1].splitlines()[1:]:
             if not line.strip():

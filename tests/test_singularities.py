@@ -9,6 +9,7 @@ d4·sin(q2+q3) = 0, written out here from the DH numbers), and roboticstoolbox-p
 
 import json
 import math
+import re
 import warnings
 
 import numpy as np
@@ -462,7 +463,7 @@ def test_bad_input_exits_2(run, args, expect):
 
 def test_help_examples_run(run, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    text = run("singularities", "--help").stdout
+    text = re.sub(r" \\\n\s+", " ", run("singularities", "--help").stdout)
     lines = text.split("Examples:\n", 1)[1].split("\n\n", 1)[0].strip().splitlines()
     assert len(lines) >= 4
     for line in lines:

@@ -167,3 +167,16 @@ def test_wrapping_keeps_words_and_terms():
     expr = "0.15005*c1 - 0.4318*c2*s1 - 0.0203*c23*s1 + 0.4318*s1*s23"
     lines = wrap_expression(expr, 31).split("\n")
     assert lines == ["0.15005*c1 - 0.4318*c2*s1", "- 0.0203*c23*s1 + 0.4318*s1*s23"]
+
+
+def test_every_help_fits_80_columns():
+    """--help of the group and of every command, on an 80-column terminal."""
+    from click.testing import CliRunner
+
+    from jaccli.cli import main
+
+    for name in [None, *sorted(main.commands)]:
+        res = CliRunner().invoke(main, [name, "--help"] if name else ["--help"], terminal_width=80)
+        assert res.exit_code == 0
+        too_long = [line for line in res.output.splitlines() if len(line) > 80]
+        assert not too_long, (name, too_long)

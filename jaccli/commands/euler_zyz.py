@@ -16,18 +16,22 @@ from .options import stderr, format_options, per_configuration
 
 EULER_CONVENTIONS = """\b
 Z-Y-Z Euler angles:
-  R = Rz(phi) * Ry(theta) * Rz(psi)   (about z, then the new y', then the new z'')
-  regular     two solutions, angles in (-180, 180]: the first with theta in (0, 180),
-              theta = atan2(+sqrt(r31^2 + r32^2), r33), phi = atan2(r23, r13),
-              psi = atan2(r32, -r31) (computed as the equal atan2 of Ry(theta)^T Rz(phi)^T R,
-              which stays accurate near theta = 0 or 180); the second (phi + 180, -theta,
-              psi + 180), which gives the same R
-  singular    |sin theta| <= --tol (theta = 0 or 180): only phi + psi (theta = 0) or
-              phi - psi (theta = 180) is determined; one solution with the lecture's
-              convention phi = 0: theta = 0, psi = atan2(-r12, r11);
-              theta = 180, psi = atan2(r12, -r11)  (RTB tr2eul also sets phi = 0;
-              scipy and KDL set psi = 0 instead)
-  rotation    input must satisfy |R^T R - I| <= 1e-6 (Frobenius) and |det R - 1| <= 1e-6
+  R = Rz(phi) * Ry(theta) * Rz(psi)
+              (about z, then the new y', then the new z'')
+  regular     two solutions, angles in (-180, 180]: the first with
+              theta in (0, 180), theta = atan2(+sqrt(r31^2 + r32^2), r33),
+              phi = atan2(r23, r13), psi = atan2(r32, -r31) (computed as
+              the equal atan2 of Ry(theta)^T Rz(phi)^T R, which stays
+              accurate near theta = 0 or 180); the second
+              (phi + 180, -theta, psi + 180), which gives the same R
+  singular    |sin theta| <= --tol (theta = 0 or 180): only phi + psi
+              (theta = 0) or phi - psi (theta = 180) is determined; one
+              solution with the lecture's convention phi = 0:
+              theta = 0, psi = atan2(-r12, r11);
+              theta = 180, psi = atan2(r12, -r11)
+              (RTB tr2eul also sets phi = 0; scipy and KDL set psi = 0)
+  rotation    input must satisfy |R^T R - I| <= 1e-6 (Frobenius) and
+              |det R - 1| <= 1e-6
   exit        0 success, 2 bad input or usage
 """
 

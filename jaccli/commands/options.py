@@ -18,19 +18,21 @@ import click
 
 CONVENTIONS = """\b
 Conventions:
-  twists      [v; w]: rows vx vy vz wx wy wz; v is the velocity of the tool origin
-  --frame     base: base axes (RTB jacob0, Pinocchio LOCAL_WORLD_ALIGNED)
-              tool: tool axes (RTB jacobe, Pinocchio LOCAL)
-  transform   T = base * A_1(q_1) ... A_n(q_n) * tool
-  DH          standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
-              modified (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
-  units       radians and the file's length unit (metres for built-ins);
-              --deg reads revolute values in degrees
-  Euler ZYZ   R = Rz(phi) Ry(theta) Rz(psi); angles in (-pi, pi], first solution
-              theta in [0, pi]; at sin(theta) = 0 only phi+-psi is fixed: phi = 0
-  wrench      F = [f; n] the tool exerts on the environment, at the tool origin;
-              tau = J^T F are the joint torques that hold it
-  exit        0 success, 1 a check failed, 2 bad input or usage
+  twists     [v; w]: rows vx vy vz wx wy wz; v: velocity of the tool origin
+  --frame    base: base axes (RTB jacob0, Pinocchio LOCAL_WORLD_ALIGNED)
+             tool: tool axes (RTB jacobe, Pinocchio LOCAL)
+  transform  T = base * A_1(q_1) ... A_n(q_n) * tool
+  DH         standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
+             modified (Craig):
+             A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
+  units      radians and the file's length unit (metres for built-ins);
+             --deg reads revolute values in degrees
+  Euler ZYZ  R = Rz(phi) Ry(theta) Rz(psi); angles in (-pi, pi], first
+             solution theta in [0, pi]; at sin(theta) = 0 only phi+-psi
+             is fixed: phi = 0
+  wrench     F = [f; n] the tool exerts on the environment, at the tool
+             origin; tau = J^T F are the joint torques that hold it
+  exit       0 success, 1 a check failed, 2 bad input or usage
 """
 
 
@@ -96,16 +98,19 @@ def output_options(f):
 
 
 BATCH_HELP = """\b
-Batch (--batch FILE, '-' for stdin): one configuration per line, as for -q
-  (comma-separated, or whitespace-separated when a line has no comma), or a JSON
-  array/object per line; NAME=VALUE pairs too; --deg applies; blank lines, # comments
-  and a first line of joint names are skipped. Read, computed and written in chunks.
-  --format json: JSON Lines, each line the single-configuration --json object.
-  --format csv: a header (joint names, then e.g. J_vx_q1) and one row per line;
-  joint values in radians and lengths; full double precision in both.
-  table/latex: each configuration as on its own, a blank line between.
-  A bad line stops with 'Error: line N: ...' (exit 2) after the lines before it;
-  --keep-going reports and skips bad lines, exit 1 at the end if any.
+Batch (--batch FILE, '-' for stdin): one configuration per line, as
+  for -q (comma-separated, or whitespace-separated when a line has no
+  comma), or a JSON array/object per line; NAME=VALUE pairs too; --deg
+  applies; blank lines, # comments and a first line of joint names are
+  skipped. Read, computed and written in chunks.
+  --format json: JSON Lines, each line the single-configuration --json
+  object. --format csv: a header (joint names, then e.g. J_vx_q1) and
+  one row per line; joint values in radians and lengths; full double
+  precision in both. table/latex: each configuration as on its own, a
+  blank line between.
+  A bad line stops with 'Error: line N: ...' (exit 2) after the lines
+  before it; --keep-going reports and skips bad lines, exit 1 at the end
+  if any.
 """
 
 

@@ -57,10 +57,14 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
 
     \b
     Examples:
-      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy --duration 1.99 --steps 199
-      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy --duration 1.99 --plot rates.png
-      jaccli path planar-2r -q 0,0 --velocity -1,1 --rows vx,vy --duration 0.5 --damping 0.05
-      jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 --task position --duration 1 --json
+      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy \\
+          --duration 1.99 --steps 199
+      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy \\
+          --duration 1.99 --plot rates.png
+      jaccli path planar-2r -q 0,0 --velocity -1,1 --rows vx,vy --duration 0.5 \\
+          --damping 0.05
+      jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 \\
+          --task position --duration 1 --json
     """
     from .. import velocity as vel
     from ..errors import InputError

@@ -21,14 +21,18 @@ from .options import CONVENTIONS, robot_options, output_options, per_configurati
 
 SINGULARITY_NOTES = """\b
 Singularity conventions:
-  J_s         the rows of J chosen with --rows/--task (default: all six), r x n
-  rank        number of singular values s_i > tol * s_1 (--tol, relative)
-  singular    rank < min(r, n); condition_number is then null in JSON (inf in tables)
-  w           Yoshikawa manipulability sqrt(det(J_s J_s^T)) = s_1 ... s_r (|det J_s|
-              when square; 0 when r > n, so arms with n < 6 need a row selection)
-  wrist       two revolute axes among the last three joints on one line (z3 || z5)
-  --search    families of singular configurations inside the joint limits
-              (+-180 deg for a revolute joint without limits)
+  J_s       the rows of J chosen with --rows/--task (default: all six),
+            r x n
+  rank      number of singular values s_i > tol * s_1 (--tol, relative)
+  singular  rank < min(r, n); condition_number is then null in JSON
+            (inf in tables)
+  w         Yoshikawa manipulability sqrt(det(J_s J_s^T)) = s_1 ... s_r
+            (|det J_s| when square; 0 when r > n, so arms with n < 6
+            need a row selection)
+  wrist     two revolute axes among the last three joints on one line
+            (z3 || z5)
+  --search  families of singular configurations inside the joint limits
+            (+-180 deg for a revolute joint without limits)
 """
 
 
@@ -100,7 +104,8 @@ def singularities(chain, Q, rows, frame, tol):
       jaccli singularities planar-2r -q 30,0 --deg --rows vx,vy
       jaccli singularities puma560 -q 0,45,-45,0,0,0 --deg --json
       jaccli singularities puma560 --search --seed 1
-      jaccli singularities planar-2r --rows vx,vy --search --json | jq .singularities
+      jaccli singularities planar-2r --rows vx,vy --search --json \\
+          | jq .singularities
       jaccli singularities planar-2r --rows vx,vy --grid q1,q2 --plot map.png
       jaccli singularities puma560 --symbolic --short
     """

@@ -48,8 +48,10 @@ def statics(chain, Q, wrench_text, wrench_frame, method, gravity_text):
 
     \b
     Examples:
-      jaccli statics planar-2r -q 30,45 --deg --wrench 1,2,0,0,0,0 --wrench-frame tool
-      jaccli statics puma560 -q 0,45,-45,0,30,0 --deg --wrench 0,0,-10,0,0,0 --method both
+      jaccli statics planar-2r -q 30,45 --deg --wrench 1,2,0,0,0,0 \\
+          --wrench-frame tool
+      jaccli statics puma560 -q 0,45,-45,0,30,0 --deg --wrench 0,0,-10,0,0,0 \\
+          --method both
       jaccli statics ur5 -q 0,-90,90,0,90,0 --deg --gravity --json
     """
     from ..errors import InputError

@@ -67,10 +67,12 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     \b
     Examples:
       jaccli velocity planar-2r -q 30,45 --deg --qdot 1,0.5
-      jaccli velocity puma560 -q 0,45,-45,0,30,0 --deg --qdot 0.1,0,0,0,0,0.2 --point 0,0,0.1
+      jaccli velocity puma560 -q 0,45,-45,0,30,0 --deg --qdot 0.1,0,0,0,0,0.2 \\
+          --point 0,0,0.1
       jaccli velocity planar-2r -q 30,45 --deg --twist -1,0 --rows vx,vy
-      jaccli velocity planar-2r -q 0,0 --twist 0,1 --rows vx,vy --damping 0.05 --json
-      jaccli velocity ur5 -q 0,-90,90,0,90,0 --deg --twist 0,0,0.1,0,0,0 --frame tool
+      jaccli velocity planar-2r -q 0,0 --twist 0,1 --rows vx,vy --damping 0.05
+      jaccli velocity ur5 -q 0,-90,90,0,90,0 --deg --twist 0,0,0.1,0,0,0 \\
+          --frame tool
     """
     from ..errors import InputError
     from ..inputs import parse_vector
