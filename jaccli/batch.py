@@ -242,17 +242,20 @@ def _json_items(s: str, where: str) -> list[str]:
     raise InputError(f"{where}: expected a JSON array or object, got {json.dumps(doc)}")
 
 
-def read_configurations(stream, chain, deg: bool = False, size: int = CHUNK_BYTES):
+def read_configurations(stream, chain, deg: bool = False, size: int = CHUNK_BYTES, on_block=None):
     """Parse the binary ``stream`` chunk by chunk: yields ``(lines, Q, bad)``.
 
     ``lines`` (k,) are the 1-based line numbers of the k configurations ``Q`` (k, n),
     in radians and length units; ``bad`` lists ``(line, message)`` for lines that do
     not parse, in order. Lines before a bad one in the same chunk are in ``Q``, and so
-    are those after it (the caller decides whether to stop).
+    are those after it (the caller decides whether to stop). ``on_block(nbytes, lines)``,
+    when given, is told the size of each block read and the lines read so far.
     """
     parser = _Parser(chain, deg)
     for block in read_blocks(stream, size):
         lines, Q, bad = parser.parse(block)
+        if on_block is not None:
+            on_block(len(block), parser.line)
         if len(Q) or bad:
             yield lines, Q, bad
 
@@ -297,26 +300,59 @@ def _compute(compute, Q: np.ndarray, lines: np.ndarray, keep_going: bool):
     return (compute(Q) if len(Q) else None), lines, Q, refused
 
 
+MAX_WARNINGS = 20  # warnings about single lines shown; the rest are counted
+
+
+def _size(stream) -> int | None:
+    """The size in bytes of a regular file (None for a pipe)."""
+    import os
+    import stat
+
+    try:
+        st = os.fstat(stream.fileno())
+    except (OSError, ValueError, AttributeError):
+        return None
+    return st.st_size if stat.S_ISREG(st.st_mode) and st.st_size else None
+
+
 def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, keep_going: bool = False,
-        out=None, err=None, size: int = CHUNK_BYTES) -> int:
+        out=None, err=None, size: int = CHUNK_BYTES, progress=None) -> int:
     """Compute ``compute(Q)`` (a :class:`jaccli.output.Result`) for every configuration
     of ``source`` (a path, ``-`` for stdin) and write it in ``fmt`` as it goes.
 
     A bad line (one that does not parse, or a configuration ``compute`` refuses with an
     InputError) stops the run with ``InputError("line N: …")`` after the lines before it
-    are written; with ``keep_going`` it is reported on ``err`` and skipped. Returns the
-    exit status: 0, or 1 when lines were skipped.
+    are written; with ``keep_going`` it is reported on ``err`` and skipped. The Result's
+    warnings are written on ``err`` with their input line (``Warning: line N: …``, the
+    first :data:`MAX_WARNINGS`, then a count). Returns the exit status: 0; 1 when lines
+    were skipped or a result failed (a warning marked failed, such as an unreachable twist).
+
+    ``progress``: a :class:`jaccli.progress.Progress` (default: one on stderr, shown when
+    stderr is a terminal, stdout is not, and the run takes more than 2 s).
     """
     from .output import batch_writer
 
     err = err or (lambda message: print(message, file=sys.stderr))
-    writer = batch_writer(fmt, chain, out or sys.stdout, precision)
+    out = out or sys.stdout
+    writer = batch_writer(fmt, chain, out, precision)
     stream, close = _open(source)
+    if progress is None:
+        from .progress import Progress
+
+        progress = Progress("configurations", unit="lines", enabled=sys.stderr.isatty() and not _isatty(out))
+    total = _size(stream)
+    seen = [0]
+
+    def on_block(nbytes, lines_read):
+        seen[0] += nbytes
+        progress.update(done=lines_read, fraction=seen[0] / total if total else None)
+
     lo = np.array([j.limits[0] if j.limits else -np.inf for j in chain.variable_joints]) - 1e-12
     hi = np.array([j.limits[1] if j.limits else np.inf for j in chain.variable_joints]) + 1e-12
     outside, first_outside, skipped = 0, None, 0
+    warned, failed = 0, 0
     try:
-        for lines, Q, bad in read_configurations(stream, chain, deg, size):
+        for lines, Q, bad in read_configurations(stream, chain, deg, size, on_block):
             if bad and not keep_going:
                 keep = lines < bad[0][0]
                 lines, Q = lines[keep], Q[keep]
@@ -328,6 +364,11 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
                 if first_outside is None:
                     k = int(np.argmax(off))
                     first_outside = (int(lines[k]), limit_warnings(chain, Q[k])[0])
+            for i, message, fails in (result.warnings if result is not None else []):
+                failed += bool(fails)
+                warned += 1
+                if warned <= MAX_WARNINGS:
+                    err(f"Warning: line {lines[i]}: {message}")
             if len(Q):
                 writer.write(result, Q, lines)
             if bad and not keep_going:
@@ -337,13 +378,22 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
             skipped += len(bad)
         writer.close(lambda: compute(np.zeros((1, chain.dof))))
     finally:
+        progress.close()
+        if warned > MAX_WARNINGS:
+            err(f"Warning: {warned - MAX_WARNINGS} more warnings not shown ({warned} in all)")
         if first_outside is not None:
             line, message = first_outside
             many = f"{outside} configurations are" if outside > 1 else "1 configuration is"
             err(f"Warning: {many} outside the joint limits (first: line {line}: {message})")
         if close:
             stream.close()
+    if failed:
+        err(f"Error: {failed} configuration{'s' if failed > 1 else ''} did not give what was asked "
+            "(see the warnings); exit status 1")
     if skipped:
         err(f"Error: {skipped} bad line{'s' if skipped > 1 else ''} skipped")
-        return 1
-    return 0
+    return 1 if skipped or failed else 0
+
+
+def _isatty(stream) -> bool:
+    return bool(getattr(stream, "isatty", lambda: False)())

@@ -82,17 +82,19 @@ class Field(_Record):
 class Result(_Record):
     """What a per-configuration command computes for a batch ``Q`` of N configurations.
 
-    ``Result(fields, constants={}, show=[], matrices={}, lines=None)``. ``fields``:
+    ``Result(fields, constants={}, show=[], matrices={}, lines=None, warnings=[])``. ``fields``:
     per-configuration values (arrays with leading axis N, or lists of N), written to
     JSON under their names. ``constants``: the same for every configuration
     (``frame``). ``matrices``: per-configuration arrays shown but not written to JSON
     under that name. ``show``: the fields or matrices shown as labelled matrices in
     table/latex/csv output. ``lines(i)``: optional lines for people about configuration
-    i (table output only).
+    i (table output only). ``warnings``: ``(i, message, failed)`` for configuration i, written
+    on stderr (``Warning: line N: …`` in a batch); ``failed`` marks a result that does not
+    do what was asked (an unreachable twist), which makes the command exit 1.
     """
 
-    _fields = ("fields", "constants", "show", "matrices", "lines")
-    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None}
+    _fields = ("fields", "constants", "show", "matrices", "lines", "warnings")
+    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None, "warnings": list}
 
     def values(self, name: str):
         """The shown matrix or field ``name`` for every configuration (leading axis N)."""

@@ -481,3 +481,53 @@ def test_a_configuration_the_command_refuses_is_a_bad_line(run):
     second = run("jacobian", "puma560", "-q", good[1], "--deg", "--analytic", "zyz", "--json").stdout
     assert res.exit_code == 1 and res.stdout == first + second
     assert "Error: line 2: --analytic zyz" in res.stderr and "(skipped)" in res.stderr
+
+
+def test_batch_default_is_json_lines_and_table_only_when_asked(run):
+    text = "0.1,0.2\n0.3,0.4\n"
+    res = run("jacobian", "planar-2r", "--batch", "-", input=text)
+    assert res.exit_code == 0
+    lines = [json.loads(line) for line in res.stdout.splitlines()]
+    assert [d["q"] for d in lines] == [[0.1, 0.2], [0.3, 0.4]]
+    table = run("jacobian", "planar-2r", "--batch", "-", "--format", "table", input=text).stdout
+    assert table.count("┏") == 2 and "q1 = 0.1 rad" in table
+    assert run("jacobian", "planar-2r", "-q", "0.1,0.2").stdout.count("┏") == 1  # -q: still a table
+    euler = run("euler-zyz", "puma560", "--batch", "-", input="0,0.1,0.2,0,0.3,0\n")
+    assert euler.exit_code == 0 and "solutions" in json.loads(euler.stdout)
+    help_text = " ".join(run("jacobian", "--help").stdout.split())
+    assert "[default: table; with --batch: json, JSON Lines]" in help_text
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_line_shows_lines_and_rate_only_when_asked_for(tmp_path):
+    from jaccli.batch import run as run_batch
+    from jaccli.progress import Progress
+
+    chain = load("planar-2r")
+    path_text = "".join(f"{k / 1000},{k / 2000}\n" for k in range(3000))
+    compute = _jacobian_compute(chain)
+    screen, out = _Terminal(), io.StringIO()
+    bar = Progress("configurations", unit="lines", delay=0, stream=screen)
+    assert bar.enabled  # a terminal
+    source = tmp_path / "configs.csv"
+    source.write_text(path_text)
+    status = run_batch(chain, str(source), False, compute, "json", out=out, err=lambda m: None, size=4096,
+                       progress=bar)
+    assert status == 0 and len(out.getvalue().splitlines()) == 3000
+    shown = screen.getvalue()
+    assert "configurations" in shown and "lines/s" in shown and "3,000 lines" in shown and "100%" in shown
+    quiet = Progress("configurations", unit="lines", delay=3600, stream=_Terminal())
+    quiet.update(done=10)
+    assert quiet.stream.getvalue() == ""  # a run shorter than the delay shows nothing
+    assert not Progress("x", stream=io.StringIO()).enabled  # not a terminal: never
+
+
+def _jacobian_compute(chain):
+    from jaccli.kinematics import jacobian
+    from jaccli.output import TWIST_ROWS, Field, Result
+
+    return lambda Q: Result({"J": jacobian(chain, Q, "base")}, show=[Field("J", "J", "J", TWIST_ROWS, chain.variables)])

@@ -7,6 +7,7 @@ closed forms for the 2-link arm on the x axis (x = 2 cos(q2/2), q1 = −q2/2).
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -219,12 +220,31 @@ def test_velocity_warns_near_and_at_a_singularity(run):
     check_schema("velocity", data)
     assert data["method"] == "pinv" and data["condition_number"] is None and data["residual"] == pytest.approx(1)
     assert "singular" in res.stderr and "not reachable" in res.stderr
+    assert res.exit_code == 1  # the rates written do not give the twist asked for
     res = run("velocity", "planar-2r", "-q", "0,0", "--twist", "1,0", "--rows", "vx,vy", "--damping", "0.1", "--json")
+    assert res.exit_code == 0  # damped least squares was asked for: its rates are the answer
     data = json.loads(res.stdout)
     check_schema("velocity", data)
     assert data["method"] == "dls" and data["damping"] == 0.1 and all(map(math.isfinite, data["qdot"]))
     res = run("velocity", "planar-2r", "-q", "30,45", "--deg", "--twist", "-1,0,0,0,0,0")
-    assert res.exit_code == 0 and "not reachable" in res.stderr and "--rows" in res.stderr
+    assert res.exit_code == 1 and "not reachable" in res.stderr and "--rows" in res.stderr
+    assert "qdot" in res.stdout  # everything computed is still written
+
+
+def test_unreachable_twists_in_a_batch_name_their_lines_and_exit_1(run):
+    """Warnings give the input line (comments and blank lines counted), every line is
+    written, and the run exits 1 when a twist could not be reached."""
+    text = "# header comment\n30,45\n\n0,0\n10,20\n0,0\n"
+    res = run("velocity", "planar-2r", "--deg", "--batch", "-", "--twist", "1,0", "--rows", "vx,vy", input=text)
+    assert res.exit_code == 1
+    assert len(res.stdout.splitlines()) == 4  # JSON Lines, the default for --batch
+    warned = [line for line in res.stderr.splitlines() if "not reachable" in line]
+    assert [w.split(":")[1].strip() for w in warned] == ["line 4", "line 6"]
+    assert "2 configurations did not give what was asked" in res.stderr
+    res = run("velocity", "planar-2r", "--deg", "--batch", "-", "--twist", "1,0", "--rows", "vx,vy",
+              "--damping", "0.1", input=text)
+    assert res.exit_code == 0 and "not reachable" not in res.stderr
+    assert "Warning: line 4: J (rows vx,vy) is singular" in res.stderr
 
 
 @pytest.mark.parametrize("args, expect", [
@@ -410,7 +430,7 @@ def test_path_csv_and_plot(run, tmp_path):
 
 def test_help_states_the_example_and_thresholds(run):
     res = run("path", "--help")
-    assert " ".join(EXAMPLE) in res.stdout.replace("\n", " ") or " ".join(EXAMPLE) in res.stdout
+    assert " ".join(EXAMPLE) in re.sub(r" \\\n\s+", " ", res.stdout)  # the example, continued with \\
     res = run("velocity", "--help")
     assert "Examples:" in res.stdout and "100" in res.stdout and "1e-10" in res.stdout
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import stderr, format_options, per_configuration
+from .options import chosen_format, stderr, format_options, per_configuration
 
 
 EULER_CONVENTIONS = """\b
@@ -87,7 +87,7 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
                          "--matrix R11,...,R33, '-' (JSON on stdin), ROBOT -q VALUES, or --angles PHI,THETA,PSI")
     from ..output import write
 
-    fmt = "json" if as_json else fmt
+    fmt = chosen_format(fmt, as_json, batch is not None)
     robot = source not in (None, "-")
     if not robot and (q_text is not None or params or base or tip or batch or keep_going):
         raise InputError("-q, -p, --base, --tip and --batch go with a ROBOT argument: "

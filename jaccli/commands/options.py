@@ -79,8 +79,16 @@ def format_options(f):
     f = click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
                      help="Decimals in table and latex output.")(f)
     f = click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")(f)
-    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]),
-                        default="table", show_default=True, help="Output format.")(f)
+    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]), default=None,
+                        help="Output format.  [default: table; with --batch: json, JSON Lines]")(f)
+
+
+def chosen_format(fmt, as_json, batch: bool = False) -> str:
+    """--json, else --format, else the default: JSON Lines for a batch, a table otherwise
+    (a table per line of a long batch is slow to make and hard to use)."""
+    if as_json:
+        return "json"
+    return fmt or ("json" if batch else "table")
 
 
 def output_options(f):
@@ -92,7 +100,7 @@ def output_options(f):
         from ..output import write
 
         report = f(**kw)
-        write(report, "json" if as_json else fmt, precision)
+        write(report, chosen_format(fmt, as_json), precision)
 
     return wrapper
 
@@ -103,14 +111,16 @@ Batch (--batch FILE, '-' for stdin): one configuration per line, as
   comma), or a JSON array/object per line; NAME=VALUE pairs too; --deg
   applies; blank lines, # comments and a first line of joint names are
   skipped. Read, computed and written in chunks.
-  --format json: JSON Lines, each line the single-configuration --json
-  object. --format csv: a header (joint names, then e.g. J_vx_q1) and
+  The default format is json: JSON Lines, each line the single-configuration
+  --json object. --format csv: a header (joint names, then e.g. J_vx_q1) and
   one row per line; joint values in radians and lengths; full double
   precision in both. table/latex: each configuration as on its own, a
   blank line between.
   A bad line stops with 'Error: line N: ...' (exit 2) after the lines
   before it; --keep-going reports and skips bad lines, exit 1 at the end
-  if any.
+  if any. Warnings name the input line ('Warning: line N: ...'). With
+  stderr on a terminal and stdout not, a run longer than 2 s shows a
+  progress line (lines done, rate) on stderr.
 """
 
 
@@ -136,7 +146,7 @@ def per_configuration(f):
     def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, **kw):
         from ..errors import InputError
 
-        fmt = "json" if as_json else fmt
+        fmt = chosen_format(fmt, as_json, batch is not None)
         if batch is None:
             from ..inputs import limit_warnings, parse_q
             from ..output import write
@@ -146,7 +156,12 @@ def per_configuration(f):
             q = parse_q(q_text, chain, deg)
             for warning in limit_warnings(chain, q):
                 stderr(f"Warning: {warning}")
-            write(f(chain=chain, Q=q[None, :], **kw).report(0, chain, q), fmt, precision)
+            result = f(chain=chain, Q=q[None, :], **kw)
+            for _, message, _ in result.warnings:
+                stderr(f"Warning: {message}")
+            write(result.report(0, chain, q), fmt, precision)
+            if any(failed for _, _, failed in result.warnings):
+                sys.exit(1)
             return
         if q_text is not None:
             raise InputError("give the configuration with -q or many with --batch FILE, not both")
@@ -198,7 +213,7 @@ def symbolic_options(builder: str):
             if q_text is not None:
                 model = sym.substitute(model, sym.parse_q(q_text, model, deg))
             as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
-            fmt = "json" if as_json else fmt
+            fmt = chosen_format(fmt, as_json)
             build = getattr(sym, builder)
             accepted = inspect.signature(build).parameters
             ctx = click.get_current_context()

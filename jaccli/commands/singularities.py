@@ -10,13 +10,12 @@ from __future__ import annotations
 
 import functools
 import math
-import sys
 
 import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, robot_options, output_options, per_configuration, symbolic_options
+from .options import CONVENTIONS, chosen_format, robot_options, output_options, per_configuration, symbolic_options
 
 
 SINGULARITY_NOTES = """\b
@@ -74,7 +73,7 @@ def _singularity_modes(f):
         if kw.pop("symbolic") or kw.pop("short"):
             raise InputError("--symbolic and --short give det J and its factors for every configuration; "
                              "drop --search/--grid")
-        table = kw["fmt"] == "table" and not kw["as_json"]
+        table = chosen_format(kw["fmt"], kw["as_json"]) == "table"
         return _WHOLE_ROBOT(**kw, table=table, search=search, samples=samples or 2000,
                             seed=0 if seed is None else seed, grid_text=grid_text, steps=steps or 181,
                             plot_path=plot_path)
@@ -182,12 +181,15 @@ def _search_report(chain, rows, frame, tol, samples, seed, table):
     from ..output import Block, Report, escape_markup
     from ..singular import search
 
-    progress = _progress_bar() if sys.stderr.isatty() else None
-    try:
-        found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol, progress=progress)
-    finally:
-        if progress:
-            progress.stop()
+    from ..progress import Progress
+
+    with Progress("searching", delay=0.5, count=False) as bar:
+        def start(total):
+            bar.total = total
+            return lambda: bar.update(advance=1)
+
+        found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol,
+                       progress=start if bar.enabled else None)
     data = {"robot": chain.name, "joints": chain.variables, "rows": found.rows, "frame": frame,
             "relative_tolerance": tol, "samples": found.samples, "seed": found.seed,
             "generic_rank": found.generic_rank,
@@ -236,22 +238,6 @@ def _short_q(chain, q):
     """``-94.93``, ``0.1``: revolute values in degrees, 4 significant digits."""
     return [f"{round(math.degrees(v), 6) + 0.0:.4g}" if j.type == "revolute" else f"{round(v, 9) + 0.0:.4g}"
             for j, v in zip(chain.variable_joints, q)]
-
-
-def _progress_bar():
-    """A rich progress bar on stderr; ``bar(total)`` returns the step callable."""
-    from rich.console import Console
-    from rich.progress import Progress
-
-    bar = Progress(console=Console(stderr=True), transient=True)
-
-    def start(total):
-        bar.start()
-        task = bar.add_task("searching", total=total)
-        return lambda: bar.advance(task)
-
-    start.stop = bar.stop
-    return start
 
 
 def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_path, table):

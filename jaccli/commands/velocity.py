@@ -11,11 +11,12 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, stderr, per_configuration, DAMPING
+from .options import CONVENTIONS, per_configuration, DAMPING
 
 
-def _rate_warnings(rates, xi, rows, i, prefix=""):
-    """Warnings for configuration i of a Rates: singular, near singular, not reachable."""
+def _rate_warnings(rates, xi, rows, i):
+    """``(message, failed)`` for configuration i of a Rates: singular, near singular, and
+    not reachable (failed: the rates do not give the twist asked for)."""
     from ..rows import names as row_names
     from ..velocity import NEAR_SINGULAR_CONDITION, SINGULAR_RTOL
 
@@ -24,14 +25,18 @@ def _rate_warnings(rates, xi, rows, i, prefix=""):
     what = f"J (rows {','.join(row_names(rows))})"
     if not kappa < 1 / SINGULAR_RTOL:
         how = "damped least squares" if method == "dls" else "pseudo-inverse: least squares, minimum norm"
-        out.append(f"{prefix}{what} is singular (condition number {kappa:.3g}); using the {how}")
+        out.append((f"{what} is singular (condition number {kappa:.3g}); using the {how}", False))
     elif kappa > NEAR_SINGULAR_CONDITION:
-        out.append(f"{prefix}{what} is near a singularity: condition number {kappa:.3g} > "
-                   f"{NEAR_SINGULAR_CONDITION:g}; the joint rates are sensitive to the twist")
-    if method != "dls" and rates.residual[i] > 1e-9 * max(1.0, float(np.linalg.norm(xi))):
+        out.append((f"{what} is near a singularity: condition number {kappa:.3g} > "
+                    f"{NEAR_SINGULAR_CONDITION:g}; the joint rates are sensitive to the twist", False))
+    if method != "dls" and rates.residual[i] > REACH_TOL * max(1.0, float(np.linalg.norm(xi))):
         hint = " (fewer rows, e.g. --rows vx,vy for a planar arm?)" if len(rows) > rates.qdot.shape[1] else ""
-        out.append(f"{prefix}the twist is not reachable here: residual |J qdot - xi| = {rates.residual[i]:.3g}{hint}")
+        out.append((f"the twist is not reachable here: residual |J qdot - xi| = {rates.residual[i]:.3g}"
+                    f" > {REACH_TOL:g}{hint}", True))
     return out
+
+
+REACH_TOL = 1e-9  # relative residual above which a twist counts as not reachable
 
 
 @click.command(epilog=CONVENTIONS)
@@ -62,7 +67,10 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     (dls). Reported: the residual |J_s qdot - xi| and the condition number
     sigma_max/sigma_min of J_s. Singular values <= 1e-10 sigma_max count as zero
     (singular); a warning on stderr when the condition number exceeds 100
-    (near a singularity) or the twist cannot be reached (residual > 1e-9).
+    (near a singularity) or the twist cannot be reached (residual > 1e-9 |xi|).
+
+    Exit status 1 when the twist cannot be reached without --damping (the rates,
+    least squares, are still written): the result is not what was asked for.
 
     \b
     Examples:
@@ -101,10 +109,8 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     names = row_names(rows)
     xi = parse_vector(twist_text, "--twist", len(names), names)
     rates = vel.joint_rates(chain, Q, xi, rows, damping, frame, point)
-    N = Q.shape[0]
-    for i in range(N):
-        for warning in _rate_warnings(rates, xi, rows, i, f"configuration {i + 1}: " if N > 1 else ""):
-            stderr(f"Warning: {warning}")
+    warnings = [(i, message, failed) for i in range(Q.shape[0])
+                for message, failed in _rate_warnings(rates, xi, rows, i)]
     constants.update({"rows": names, "twist": xi})
     if damping is not None:
         constants["damping"] = damping
@@ -118,6 +124,6 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
 
     return Result({"qdot": rates.qdot, "residual": rates.residual, "method": list(rates.method),
                    "condition_number": rates.condition_number}, constants=constants,
-                  matrices={"qdot_col": rates.qdot[:, :, None]}, lines=lines,
+                  matrices={"qdot_col": rates.qdot[:, :, None]}, lines=lines, warnings=warnings,
                   show=[Field("qdot_col", f"qdot from xi ({frame} axes, rows {','.join(names)})", "\\dot{q}",
                               chain.variables, ["qdot"])])
