@@ -33,6 +33,17 @@ PRISMATIC = "prismatic"
 
 
 @dataclass(frozen=True)
+class Variable:
+    """A chain variable that belongs to no joint of the chain: a joint off the chain that
+    mimic joints on it follow (a gripper's other finger). Named after that joint; ``type``
+    REVOLUTE or PRISMATIC; ``limits`` on its value."""
+
+    name: str
+    type: str
+    limits: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
 class Joint:
     """One moving joint of a chain (see the module docstring for the formula)."""
 
@@ -48,6 +59,7 @@ class Joint:
     mimic: str | None = None  # name of the joint followed, for mimic joints
     mass: float | None = None  # kg, link carried by this joint
     com: np.ndarray | None = None  # (3,) centre of mass in the link frame (after post)
+    variable: Variable | None = None  # set on the first joint that follows an off-chain joint
 
 
 @dataclass(frozen=True)
@@ -55,7 +67,9 @@ class Chain:
     """A serial chain: joints in order from base to tool, and its variables.
 
     ``variables`` are the independent joint values a user gives with ``-q`` (mimic
-    joints are not among them); ``joints[i].source`` indexes into them.
+    joints are not among them); ``joints[i].source`` indexes into them. A joint off the
+    chain that mimic joints on it follow is one variable too, named after it, in the
+    place of the first joint that follows it (:attr:`Joint.variable`).
     """
 
     name: str
@@ -65,24 +79,22 @@ class Chain:
     source: str = ""  # where the chain came from: a path or a built-in name
     convention: str = "chain"  # standard | modified | urdf | chain
     table: tuple[dict, ...] = ()  # the parsed rows, for ``info``
+    warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
 
     @property
     def variables(self) -> list[str]:
         """Names of the independent joint variables, in chain order."""
-        names: list[str] = []
-        for j in self.joints:
-            if j.mimic is None:
-                names.append(j.name)
-        return names
+        return [v.name for v in self.variable_joints]
 
     @property
     def dof(self) -> int:
         return len(self.variables)
 
     @property
-    def variable_joints(self) -> list[Joint]:
-        """The joint that owns each variable, in variable order."""
-        return [j for j in self.joints if j.mimic is None]
+    def variable_joints(self) -> list[Joint | Variable]:
+        """What owns each variable, in variable order: its joint, or the off-chain joint's
+        :class:`Variable` (both have ``name``, ``type`` and ``limits``)."""
+        return [j.variable or j for j in self.joints if j.mimic is None or j.variable is not None]
 
     @property
     def variable_types(self) -> list[str]:

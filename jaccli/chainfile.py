@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .chain import PRISMATIC, REVOLUTE, Chain, Joint
+from .chain import PRISMATIC, REVOLUTE, Chain, Joint, Variable
 
 CONTINUOUS = "continuous"
 FIXED = "fixed"
@@ -74,13 +74,34 @@ def lump(parts) -> tuple[float | None, np.ndarray | None]:
     if all(c is None for _, c in parts):  # masses without a centre of mass stay without one
         return m, None
     coms = [np.zeros(3) if c is None else np.asarray(c, dtype=float) for _, c in parts]
-    c = sum(p[0] * ck for p, ck in zip(parts, coms)) / m if m > 0 else np.zeros(3)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge masses: the caller checks c is finite
+        c = sum(p[0] * ck for p, ck in zip(parts, coms)) / m if m > 0 else np.zeros(3)
     return m, c
 
 
 def moved(T: np.ndarray, com) -> np.ndarray | None:
     """A point given in a frame, in the frame ``T`` is expressed in: ``R c + p``."""
     return None if com is None else T[:3, :3] @ np.asarray(com, dtype=float) + T[:3, 3]
+
+
+def unit_axis(axis, fail) -> np.ndarray:
+    """``axis / ‖axis‖`` with its sign kept, computed as ``u = a / max|a_i|`` then
+    ``u / ‖u‖`` so that no square overflows (``[1e200, 1e200, 0]`` is ``[1, 1, 0]/√2``)
+    or underflows; ``fail(message)`` for an axis without a direction (zero, below 1e-12,
+    or not finite)."""
+    a = np.asarray(axis, dtype=float)
+    scale = float(np.abs(a).max()) if a.size else 0.0
+    if not np.all(np.isfinite(a)) or not scale > 0:
+        fail(f"joint axis {list(map(float, a))} has no direction")
+    u = a / scale
+    norm = float(np.linalg.norm(u))
+    if not norm * scale > 1e-12:
+        fail(f"joint axis {list(map(float, a))} has no direction")
+    return u / norm
+
+
+def _finite(values) -> bool:
+    return all(v is None or bool(np.all(np.isfinite(v))) for v in values)
 
 
 class _Link:
@@ -92,11 +113,13 @@ class _Link:
 
 
 def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source: str = "",
-          convention: str = "chain") -> Chain:
+          convention: str = "chain", off_chain: dict[str, Variable] | None = None,
+          warnings: tuple[str, ...] = ()) -> Chain:
     """Compile joint specs, in chain order, to a :class:`Chain` (see the module docstring).
 
     ``fail(k, key, message)`` raises the caller's error for spec ``k`` (``k`` None: the
-    chain as a whole); it must not return.
+    chain as a whole); it must not return. ``off_chain``: the joints off the chain that
+    mimic joints may follow, by name; each one followed becomes one variable.
     """
     links: list[_Link] = []
     acc = np.eye(4)  # fixed transforms since the last link frame
@@ -115,10 +138,7 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
             if links:
                 links[-1].parts.append((s.mass, moved(acc, s.com if s.com is not None else np.zeros(3))))
             continue
-        norm = float(np.linalg.norm(s.axis))
-        if not norm > 1e-12 or not np.all(np.isfinite(s.axis)):
-            fail(k, "axis", f"joint axis {list(map(float, s.axis))} has no direction")
-        s.axis = np.asarray(s.axis, dtype=float) / norm
+        s.axis = unit_axis(s.axis, lambda msg: fail(k, "axis", msg))
         if s.limits is not None and not s.limits[0] < s.limits[1]:
             fail(k, "limits", f"lower limit must be below the upper one, got [{s.limits[0]:g}, {s.limits[1]:g}]")
         if s.mimic is not None and s.offset != 0:
@@ -130,53 +150,77 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     if not links:
         fail(None, "joints", "the chain has no moving joints (only fixed ones)")
     tool_T = acc @ (np.eye(4) if tool is None else tool)
+    for link in links:
+        if not _finite([link.pre]):
+            fail(link.k, "origin", "the transforms up to this joint overflow to infinity (numbers too large)")
+    if not _finite([tool_T]):
+        fail(None, "joints", "the transform after the last joint overflows to infinity (numbers too large)")
 
-    # mimic joints: resolve θ = m θ_src + o down to an independent variable
+    # mimic joints: resolve θ = m θ_src + o down to an independent variable: a joint of
+    # the chain without a mimic, or a joint off the chain (``off_chain``)
+    off_chain = off_chain or {}
     index = {link.spec.name: i for i, link in enumerate(links)}
-    variables = [i for i, link in enumerate(links) if link.spec.mimic is None]
-    var_of = {i: v for v, i in enumerate(variables)}
     fixed_names = {s.name for s in specs if s.type == FIXED}
 
-    resolved: dict[int, tuple[int, float, float]] = {}
+    resolved: dict[int, tuple[object, float, float]] = {}
 
-    def resolve(i: int) -> tuple[int, float, float]:
-        """(variable index, multiplier, offset) with θ_i = multiplier · q[var] + offset,
-        following θ_cur = m θ_src + o down to a joint with a variable (θ = q + offset)."""
+    def resolve(i: int) -> tuple[object, float, float]:
+        """(root, multiplier, offset) with θ_i = multiplier · q[root] + offset, following
+        θ_cur = m θ_src + o down to a joint with a variable (θ = q + offset; root its
+        index) or an off-chain joint (θ = q; root its name)."""
         path, on, cur = [], set(), i
+        root = None
         while cur not in resolved and links[cur].spec.mimic is not None:
             src, k = links[cur].spec.mimic[0], links[cur].k
-            if src in fixed_names:
-                fail(k, "mimic", f"mimics {src!r}, a fixed joint")
-            if src not in index:
-                fail(k, "mimic", f"mimics {src!r}, which is not a moving joint of this chain "
-                     f"(joints: {', '.join(link.spec.name for link in links)})")
             path.append(cur)
             on.add(cur)
-            cur = index[src]
+            if src in index:
+                cur = index[src]
+            elif src in off_chain:
+                root = (src, 1.0, 0.0)
+                break
+            elif src in fixed_names:
+                fail(k, "mimic", f"mimics {src!r}, a fixed joint")
+            else:
+                fail(k, "mimic", f"mimics {src!r}, which is not a moving joint of this chain "
+                     f"(joints: {', '.join(link.spec.name for link in links)})")
             if cur in on:
                 loop = path[path.index(cur):] + [cur]
                 fail(k, "mimic", "mimic joints follow each other in a cycle: "
                      + " -> ".join(links[t].spec.name for t in loop))
-        if cur not in resolved:
-            resolved[cur] = (var_of[cur], 1.0, links[cur].spec.offset)
-        v, mult, off = resolved[cur]
+        if root is None:
+            if cur not in resolved:
+                resolved[cur] = (cur, 1.0, links[cur].spec.offset)
+            root = resolved[cur]
+        v, mult, off = root
         for p in reversed(path):
             _, m, o = links[p].spec.mimic
             mult, off = m * mult, m * off + o
             resolved[p] = (v, mult, off)
-        return resolved[i]
+        return resolved[i] if i in resolved else root
+
+    roots = [resolve(i) for i in range(len(links))]
+    # variables in chain order: a joint's own at its place, an off-chain joint's at the
+    # place of the first joint that follows it
+    first: dict[object, int] = {}
+    for i, (root, _, _) in enumerate(roots):
+        first.setdefault(root, root if isinstance(root, int) else i)
+    var_of = {root: v for v, root in enumerate(sorted(first, key=first.get))}
 
     joints, table = [], []
     for i, link in enumerate(links):
         s = link.spec
-        v, mult, off = resolve(i)
+        root, mult, off = roots[i]
         mass, com = lump(link.parts)
+        if not _finite([mass, com]):
+            fail(link.k, "mass", "the centre of mass of this joint's link overflows (numbers too large)")
         rev = s.type != PRISMATIC
         joints.append(Joint(
             name=s.name, type=REVOLUTE if rev else PRISMATIC, axis=s.axis, pre=link.pre,
-            post=s.post, source=v, multiplier=mult, offset=off,
+            post=s.post, source=var_of[root], multiplier=mult, offset=off,
             limits=s.limits if s.mimic is None else None,
-            mimic=s.mimic[0] if s.mimic else None, mass=mass, com=com))
+            mimic=s.mimic[0] if s.mimic else None, mass=mass, com=com,
+            variable=off_chain[root] if root in off_chain and first[root] == i else None))
         xyz, rpy = xyz_rpy_of(link.pre)
         table.append({
             "name": s.name, "type": s.type, "parent": s.parent, "child": s.child,
@@ -189,7 +233,8 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     if specs[-1].child:
         table[-1]["tip"] = specs[-1].child  # the link the chain ends at (after any fixed joints)
     return Chain(name=name, joints=tuple(joints), base=np.eye(4) if base is None else base,
-                 tool=tool_T, source=source, convention=convention, table=tuple(table))
+                 tool=tool_T, source=source, convention=convention, table=tuple(table),
+                 warnings=tuple(warnings))
 
 
 def specs_from_document(data: dict, ctx) -> list[JointSpec]:
@@ -226,6 +271,22 @@ def specs_from_document(data: dict, ctx) -> list[JointSpec]:
     return specs
 
 
+def off_chain_from_document(data: dict, ctx) -> dict[str, Variable]:
+    """The ``off_chain`` entries of a chain-form document: {name: :class:`Variable`}
+    (revolute limits in the file's ``angle_unit``)."""
+    out = {}
+    for k, row in enumerate(data.get("off_chain") or []):
+        path = ["off_chain", k]
+        if row["name"] in out:
+            ctx.fail(path + ["name"], f"off-chain joint {row['name']!r} is listed twice")
+        jtype = row.get("type", REVOLUTE)
+        if jtype == CONTINUOUS and "limits" in row:
+            ctx.fail(path + ["limits"], "a continuous joint has no limits (use type: revolute)")
+        out[row["name"]] = Variable(row["name"], PRISMATIC if jtype == PRISMATIC else REVOLUTE,
+                                    ctx.limits(row, path, jtype != PRISMATIC))
+    return out
+
+
 # ---------------------------------------------------------------- export
 
 
@@ -257,6 +318,14 @@ def xyz_rpy_of(T: np.ndarray) -> tuple[list[float], list[float]]:
 def _transform_entry(T: np.ndarray) -> dict:
     xyz, rpy = xyz_rpy_of(T)
     return {"xyz": xyz, "rpy": rpy}
+
+
+MAX_TEXT = 5000  # characters in a chain-form file's source and description (schemas/robot.schema.json)
+
+
+def _text(text: str) -> str:
+    """Free text cut to what the schema allows (a long path makes a long description)."""
+    return text if len(text) <= MAX_TEXT else text[:MAX_TEXT - 3] + "..."
 
 
 def _is_identity(T: np.ndarray) -> bool:
@@ -292,7 +361,7 @@ def export_document(chain: Chain) -> dict:
         else:
             src = variables[j.source]
             entry["mimic"] = {"joint": src.name, "multiplier": float(j.multiplier),
-                              "offset": _clean(j.offset - j.multiplier * src.offset)}
+                              "offset": _clean(j.offset - j.multiplier * getattr(src, "offset", 0.0))}
             if row.get("limits"):
                 entry["limits"] = [float(v) for v in row["limits"]]
         if j.mass is not None:
@@ -303,11 +372,15 @@ def export_document(chain: Chain) -> dict:
             if row.get(key):
                 entry[key] = row[key]
         joints.append(entry)
-    doc = {"name": chain.name, "source": f"jaccli export of {chain.source} ({chain.convention})"}
+    doc = {"name": chain.name, "source": _text(f"jaccli export of {chain.source} ({chain.convention})")}
     if chain.table and chain.table[0].get("parent") and chain.table[-1].get("tip"):
-        doc["description"] = (f"The chain from link {chain.table[0]['parent']} to link "
-                              f"{chain.table[-1]['tip']} of {chain.source}.")
+        doc["description"] = _text(f"The chain from link {chain.table[0]['parent']} to link "
+                                   f"{chain.table[-1]['tip']} of {chain.source}.")
     doc.update({"convention": "chain", "angle_unit": "rad", "joints": joints})
+    off = [{"name": v.name, "type": v.type, **({"limits": [float(x) for x in v.limits]} if v.limits else {})}
+           for v in variables if isinstance(v, Variable)]
+    if off:
+        doc["off_chain"] = off
     if not _is_identity(chain.base):
         doc["base"] = _transform_entry(chain.base)
     if not _is_identity(chain.tool):

@@ -352,11 +352,14 @@ def compile_document(data, label: str, text: str | None = None,
     tool = ctx.transform(data["tool"], ["tool"]) if "tool" in data else np.eye(4)
     robot_name = data.get("name", Path(label).stem)
     if convention == "chain":
-        from .chainfile import build, specs_from_document
+        from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
         return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
-                     robot_name, base=base, tool=tool, source=label, convention="chain")
+                     robot_name, base=base, tool=tool, source=label, convention="chain",
+                     off_chain=off_chain_from_document(data, ctx))
+    if "off_chain" in data:
+        ctx.fail(["off_chain"], "off-chain joints go with convention: chain (mimic joints), not a DH table")
 
     joints, table, seen = [], [], set()
     for k, row in enumerate(data["joints"]):

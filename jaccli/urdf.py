@@ -25,22 +25,44 @@ from __future__ import annotations
 import difflib
 import io
 import math
+import re
 
 import numpy as np
 
+from .chain import PRISMATIC, REVOLUTE, Variable
 from .chainfile import FIXED, JointSpec, build, lump, moved
 from .errors import InputError
 
 MOVING = ("revolute", "continuous", "prismatic")
 
 
+# an XML declaration at the head of the file, after any blank space: removed before
+# parsing (the text is already decoded), so that one lxml refuses ("version 0.0", or not
+# at the very start) does not stop a file that is otherwise well-formed
+_DECLARATION = re.compile(r"\A\ufeff?[ \t\r\n]*<\?xml(?=[ \t\r\n?])[^>]*\?>")
+_COMMENTS = re.compile(r"<!--.*?(?:-->|\Z)|<!\[CDATA\[.*?(?:\]\]>|\Z)", re.S)
+
+
+def _without_declaration(text: str) -> str:
+    """``text`` with its leading XML declaration blanked (newlines kept, so line numbers hold)."""
+    m = _DECLARATION.match(text)
+    if m is None:
+        return text.lstrip("\ufeff")
+    return re.sub(r"[^\n]", " ", m.group(0).lstrip("\ufeff")) + text[m.end():]
+
+
 def _parse_xml(text: str, label: str):
-    """The root element of ``text``, parsed safely; InputError for anything unsafe or not XML."""
+    """The root element of ``text``, parsed safely; InputError for anything unsafe or not XML.
+
+    Entity declarations are refused wherever they are real: in the document type, not
+    in a comment or a CDATA section that happens to contain the text ``<!ENTITY``.
+    """
     from lxml import etree
 
     parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False, load_dtd=False,
                              dtd_validation=False, remove_comments=True, remove_pis=True)
-    entities = "<!ENTITY" in text.upper()
+    text = _without_declaration(text)
+    entities = "<!ENTITY" in _COMMENTS.sub("", text).upper()
     refused = (f"{label}: the file declares XML entities (<!ENTITY ...>); jaccli does not read "
                "URDFs with entity declarations, which can pull in local files or expand without bound")
     try:
@@ -48,7 +70,7 @@ def _parse_xml(text: str, label: str):
     except etree.XMLSyntaxError as exc:
         if entities:
             raise InputError(refused) from None
-        raise InputError(f"{label}: not a URDF: not well-formed XML ({exc.msg})") from None
+        raise InputError(_syntax_message(exc, label)) from None
     except ValueError as exc:  # e.g. an encoding the text does not have
         raise InputError(f"{label}: not a URDF: {exc}") from None
     if root is None:
@@ -63,21 +85,125 @@ def _parse_xml(text: str, label: str):
     return root, etree
 
 
+def _syntax_message(exc, label: str) -> str:
+    """libxml2's complaint in a user's words (its 'use XML_PARSE_HUGE' means a safety limit)."""
+    msg, line = exc.msg or "", exc.lineno
+    where = f"{label}:{line}" if line else label
+    if "Excessive depth" in msg:
+        return (f"{where}: not a URDF: elements nested more than 256 deep (a URDF needs a few levels); "
+                "jaccli stops there rather than follow them")
+    if "XML_PARSE_HUGE" in msg:
+        return f"{where}: not a URDF: larger than the XML parser's safety limits allow"
+    prefix = re.match(r"Namespace prefix (\S+) on (\S+) is not defined", msg)
+    if prefix and "xacro" in prefix.group(1).lower():
+        return (f"{where}: a xacro file (<{prefix.group(1)}:{prefix.group(2)}>); expand it first "
+                f"(xacro {label} > robot.urdf)")
+    if prefix:
+        return (f"{where}: not well-formed XML: the prefix {prefix.group(1)!r} of <{prefix.group(1)}:"
+                f"{prefix.group(2)}> is not declared (add xmlns:{prefix.group(1)}=\"...\" to <robot>)")
+    msg = re.sub(r", line \d+, column \d+$", "", msg)
+    return f"{label}: not a URDF: not well-formed XML ({msg})"
+
+
+# what jaccli reads of a URDF: element -> (attributes, child elements kept). Everything
+# else (visual and collision geometry, meshes, materials, <transmission>, <gazebo>,
+# <ros2_control>, <sensor>, <dynamics>, <safety_controller>, <calibration>, other
+# namespaces) is removed before yourdfpy sees the document, so none of it is ever
+# opened or parsed, and none of it can stop a file from loading.
+_READ = {
+    "robot": (("name",), ("link", "joint")),
+    "link": (("name",), ("inertial",)),
+    "inertial": ((), ("origin", "mass")),
+    "joint": (("name", "type"), ("origin", "parent", "child", "axis", "limit", "mimic")),
+    "origin": (("xyz", "rpy"), ()),
+    "mass": (("value",), ()),
+    "parent": (("link",), ()),
+    "child": (("link",), ()),
+    "axis": (("xyz",), ()),
+    "limit": (("lower", "upper"), ()),
+    "mimic": (("joint", "multiplier", "offset"), ()),
+}
+_XACRO = "xacro"
+
+
+def _local(el) -> str:
+    tag = el.tag if isinstance(el.tag, str) else ""
+    return tag.rsplit("}", 1)[-1]
+
+
+def _namespace(el) -> str:
+    tag = el.tag if isinstance(el.tag, str) else ""
+    return tag[1:].split("}", 1)[0] if tag.startswith("{") else ""
+
+
+def _prune(root, etree) -> None:
+    """Keep only what jaccli reads (:data:`_READ`), in place: the robot's ``link`` and
+    ``joint`` children, the first of each kept child element (as urdfdom and yourdfpy
+    read them), and the listed attributes. A ``<robot>`` in a default namespace has its
+    elements in that namespace read as plain URDF."""
+    default = _namespace(root)
+    stack = [root]
+    while stack:
+        el = stack.pop()
+        attrs, keep = _READ[_local(el)]
+        if default and _namespace(el) == default:
+            el.tag = _local(el)
+        for key in list(el.attrib):
+            if key not in attrs:
+                del el.attrib[key]
+        seen = set()
+        for child in list(el):
+            name = _local(child)
+            ours = _namespace(child) in ("", default)
+            if not ours or name not in keep or (name in seen and el is not root):
+                el.remove(child)
+                continue
+            seen.add(name)
+            stack.append(child)
+        el.text = None
+    etree.cleanup_namespaces(root)
+
+
+def _substitution(text: str) -> str | None:
+    """The advice for an unexpanded xacro or roslaunch substitution in ``text``, or None."""
+    m = re.search(r"\$\((\w+)", text)
+    if m:
+        return (f"an unexpanded $({m.group(1)} ...) substitution; expand the file first with xacro "
+                f"(which resolves $(find), $(optenv), $(arg) and $(env)) or roslaunch, e.g. xacro FILE > robot.urdf")
+    if "${" in text:
+        return "an unexpanded xacro expression ${...}; expand the file first (xacro FILE > robot.urdf)"
+    return None
+
+
 def _check_structure(root, label: str) -> None:
-    """The attributes yourdfpy indexes without checking, so that a missing one is a clear error."""
-    tag = root.tag if isinstance(root.tag, str) else ""
-    local = tag.rsplit("}", 1)[-1]
+    """What jaccli reads, checked, so that a missing or wrong attribute is a clear error:
+    the root is ``<robot>``; no xacro content is left (an element in the xacro namespace,
+    or a ``${...}``/``$(...)`` substitution in an attribute jaccli reads: a declared
+    ``xmlns:xacro`` alone is fine, xacro keeps it in its output); names, types, links and
+    numbers are there. Prunes ``root`` to what jaccli reads (:func:`_prune`)."""
+    local = _local(root)
     if local != "robot":
         raise InputError(f"{label}: XML, but not a URDF robot (the root element is <{local or root.tag}>, "
                          "not <robot>)")
-    if any("xacro" in (ns or "") for ns in root.nsmap.values()) or "${" in (root.get("name") or ""):
-        raise InputError(f"{label}: a xacro file; expand it first (xacro {label} > robot.urdf)")
+    for el in root.xpath("//*[contains(translate(namespace-uri(), 'XACRO', 'xacro'), 'xacro')]"):
+        raise InputError(f"{label}:{el.sourceline}: a xacro file (<{el.prefix or 'xacro'}:{_local(el)}>); "
+                         f"expand it first (xacro {label} > robot.urdf)")
+    from lxml import etree
+
+    _prune(root, etree)
+    for attr in root.xpath("//@*[contains(., '${') or contains(., '$(')]"):
+        el, key = attr.getparent(), attr.attrname
+        raise InputError(f"{label}:{el.sourceline}: <{el.tag} {key}=\"{_short(str(attr))}\">: "
+                         + _substitution(str(attr)).replace("FILE", label))
     if not root.get("name"):
-        raise InputError(f"{label}: the <robot> element has no name attribute")
+        raise InputError(f"{label}: the <robot> element has no name attribute, which URDF requires; "
+                         "add one (<robot name=\"my_robot\">)")
+    _check_name(root.get("name"), root, label, "robot name")
     for kind in ("link", "joint"):
         for k, el in enumerate(root.findall(kind)):
             if not el.get("name"):
                 raise InputError(f"{label}:{el.sourceline}: <{kind}> number {k + 1} has no name attribute")
+            _check_name(el.get("name"), el, label, f"{kind} name")
     _check_numbers(root, label)
     for el in root.findall("joint"):
         name = el.get("name")
@@ -87,6 +213,19 @@ def _check_structure(root, label: str) -> None:
             sub = el.find(end)
             if sub is None or not sub.get("link"):
                 raise InputError(f"{label}:{el.sourceline}: joint {name!r} has no <{end} link=\"...\"/>")
+
+
+MAX_NAME = 200  # characters in a robot, link or joint name: the chain form's limit, so export can write it
+
+
+def _short(text: str, n: int = 60) -> str:
+    return text if len(text) <= n else text[:n] + "..."
+
+
+def _check_name(name: str, el, label: str, what: str) -> None:
+    if len(name) > MAX_NAME:
+        raise InputError(f"{label}:{el.sourceline}: {what} {_short(name)!r} has {len(name)} characters; "
+                         f"jaccli reads names of at most {MAX_NAME}")
 
 
 # the numeric attributes jaccli uses: (element, attribute) -> how many numbers
@@ -109,7 +248,7 @@ def _check_numbers(root, label: str) -> None:
                 values = []
             if len(values) != count or not all(math.isfinite(v) for v in values):
                 what = "a finite number" if count == 1 else f"{count} finite numbers"
-                raise InputError(f"{label}:{el.sourceline}: <{tag} {attr}=\"{text}\">: expected {what}")
+                raise InputError(f"{label}:{el.sourceline}: <{tag} {attr}=\"{_short(text)}\">: expected {what}")
             if tag == "mass" and values[0] < 0:
                 raise InputError(f"{label}:{el.sourceline}: <mass value=\"{text}\">: a mass cannot be negative")
         if el.tag == "mimic" and not el.get("joint"):
@@ -136,7 +275,13 @@ def _nearest(name: str, names: list[str], what: str) -> str:
     if close:
         return f"no {what} named {name!r}; nearest: {', '.join(close)}"
     shown = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
-    return f"no {what} named {name!r} (links: {shown})"
+    return f"no {what} named {name!r} ({what}s: {shown})"
+
+
+def _listed(names: list[str], most: int = 10) -> str:
+    """``a, b, c`` or ``a, b, ... and 9990 more``: at most a line or two of names."""
+    shown = ", ".join(names[:most])
+    return shown if len(names) <= most else f"{shown}, ... and {len(names) - most} more"
 
 
 class _Tree:
@@ -164,6 +309,10 @@ class _Tree:
             self.children[j.parent].append(j)
         if not self.links:
             raise InputError(f"{label}: the URDF has no links")
+        for j in self.joints.values():
+            if j.mimic is not None and j.mimic.joint not in self.joints:
+                raise InputError(f"{label}: joint {j.name!r}: <mimic joint=\"{_short(j.mimic.joint)}\">: "
+                                 + _nearest(j.mimic.joint, list(self.joints), "joint"))
         reached = {n for r in self.links if r not in self.parent_joint for n in self.below(r)}
         if len(reached) < len(self.links):
             loop = [n for n in self.links if n not in reached]
@@ -223,8 +372,41 @@ class _Tree:
         return lump(parts)
 
 
-def _spec(tree: _Tree, j, names: set) -> JointSpec:
-    """A URDF joint as a JointSpec (its numbers already checked); errors name the joint."""
+def _limits(j, warnings: list) -> tuple[float, float] | None:
+    """A joint's (lower, upper), or None: continuous, no limit, lower = upper, or lower >
+    upper (Pinocchio and the simulators load such files; jaccli warns and takes none)."""
+    lim = j.limit
+    if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
+        return None
+    lo, hi = float(lim.lower), float(lim.upper)
+    if lo > hi:
+        warnings.append(f"joint {j.name!r}: its lower limit {lo:g} is above its upper limit {hi:g}; "
+                        "jaccli takes no limits for it")
+    return (lo, hi) if lo < hi else None
+
+
+def _source(tree: _Tree, j, on_chain: set) -> tuple[str, float, float]:
+    """What the mimic joint ``j`` follows: (joint, multiplier, offset) with θ_j = m θ + o,
+    where the joint is on the chain or is an off-chain joint that mimics nothing (mimics
+    of off-chain mimics are composed on the way: θ = m (m' θ' + o') + o)."""
+    src, mult, off = j.mimic.joint, 1.0 if j.mimic.multiplier is None else float(j.mimic.multiplier), \
+        0.0 if j.mimic.offset is None else float(j.mimic.offset)
+    seen = [j.name]
+    while src not in on_chain and tree.joints[src].mimic is not None:
+        if src in seen:
+            raise InputError(f"{tree.label}: mimic joints follow each other in a cycle: "
+                             + " -> ".join(seen[seen.index(src):] + [src]))
+        seen.append(src)
+        m = tree.joints[src].mimic
+        mm = 1.0 if m.multiplier is None else float(m.multiplier)
+        mo = 0.0 if m.offset is None else float(m.offset)
+        src, mult, off = m.joint, mult * mm, mult * mo + off
+    return src, mult, off
+
+
+def _spec(tree: _Tree, j, names: set, off_chain: dict, warnings: list) -> JointSpec:
+    """A URDF joint as a JointSpec (its numbers already checked); errors name the joint.
+    A mimic of a joint off the chain adds that joint to ``off_chain`` (one variable)."""
     label = tree.label
     where = f"joint {j.name!r}"
     if j.type in ("floating", "planar"):
@@ -238,21 +420,18 @@ def _spec(tree: _Tree, j, names: set) -> JointSpec:
     if j.type == FIXED:
         return spec
     spec.axis = np.asarray(j.axis if j.axis is not None else [1.0, 0.0, 0.0], dtype=float)
-    lim = j.limit
-    if j.type != "continuous" and lim is not None and lim.lower is not None and lim.upper is not None:
-        lo, hi = float(lim.lower), float(lim.upper)
-        if lo > hi:
-            raise InputError(f"{label}: {where}: lower limit {lo:g} is above the upper limit {hi:g}")
-        if lo < hi:
-            spec.limits = (lo, hi)
+    spec.limits = _limits(j, warnings)
     if j.mimic is not None:
-        m = j.mimic
-        mult = 1.0 if m.multiplier is None else float(m.multiplier)
-        off = 0.0 if m.offset is None else float(m.offset)
-        if m.joint in names:
-            spec.mimic = (m.joint, mult, off)
-        else:
-            spec.note = f"mimics {m.joint}, which is not on this chain: given its own value"
+        src, mult, off = _source(tree, j, names)
+        spec.mimic = (src, mult, off)
+        if src not in names:
+            s = tree.joints[src]
+            if s.type not in MOVING:
+                raise InputError(f"{label}: {where} mimics {src!r}, a {s.type} joint; a mimic follows "
+                                 "a revolute, continuous or prismatic joint")
+            off_chain[src] = Variable(src, PRISMATIC if s.type == PRISMATIC else REVOLUTE, _limits(s, warnings))
+            spec.note = (f"mimics {src}, which is not on this chain: {src} is a variable of its own "
+                         f"(-q {src}=...), which every joint of the chain that mimics it follows")
     return spec
 
 
@@ -260,6 +439,49 @@ def load_urdf(text: str, label: str, base: str | None = None, tip: str | None = 
     """The chain of the URDF ``text`` from link ``base`` to link ``tip`` as a :class:`Chain`."""
     robot = read_robot(text, label)
     return _chain(robot, _Tree(robot, label), base, tip)
+
+
+def tree(text: str, label: str, base: str | None = None) -> dict:
+    """The link tree of a URDF below ``base`` (default: the root), for ``info``.
+
+    ``links``: every link depth first, children in file order, each ``{name, parent,
+    joint, type, depth, dof, leaf}``: the joint from its parent and that joint's type
+    (None for the base), its depth below the base, ``dof`` the number of moving joints
+    from the base down to it: the variables of that chain (each moving joint that mimics
+    none, plus one per joint off the chain that its mimic joints follow), and whether it is a leaf. ``leaves``: the leaf names in
+    the same order. A flat list, not nested objects, so a deep tree stays a flat JSON.
+    """
+    robot = read_robot(text, label)
+    t = _Tree(robot, label)
+    base = t.root() if base is None else t.link(base, "--base")
+    links, leaves = [], []
+
+    def driver(j) -> str:
+        """The joint that finally drives a mimic joint (following mimics of mimics)."""
+        seen = set()
+        while j.mimic is not None and j.name not in seen:
+            seen.add(j.name)
+            j = t.joints[j.mimic.joint]
+        return j.name
+
+    stack = [(base, None, 0, 0, frozenset(), ())]
+    while stack:
+        name, joint, depth, own, on_path, drivers = stack.pop()
+        if joint is not None and joint.type in MOVING:
+            on_path = on_path | {joint.name}
+            if joint.mimic is None:
+                own += 1
+            else:
+                drivers = drivers + (driver(joint),)
+        dof = own + len(set(drivers) - on_path)  # an off-chain driver is one variable
+        leaf = not t.children[name]
+        links.append({"name": name, "parent": None if joint is None else joint.parent,
+                      "joint": None if joint is None else joint.name,
+                      "type": None if joint is None else joint.type, "depth": depth, "dof": dof, "leaf": leaf})
+        if leaf:
+            leaves.append(name)
+        stack.extend((j.child, j, depth + 1, own, on_path, drivers) for j in reversed(t.children[name]))
+    return {"robot": robot.name, "source": label, "base": base, "links": links, "leaves": leaves}
 
 
 def problems(text: str, label: str) -> list[str]:
@@ -295,7 +517,8 @@ def _chain(robot, tree: _Tree, base: str | None, tip: str | None):
         leaves = [n for n in tree.below(base) if not tree.children[n]]
         if len(leaves) != 1:
             raise InputError(f"{label}: the tree below {base!r} has {len(leaves)} leaves "
-                             f"({', '.join(leaves)}); choose the chain's end with --tip")
+                             f"({_listed(leaves)}); choose the chain's end with --tip "
+                             f"(jaccli info {label} shows the tree)")
         tip = leaves[0]
     else:
         tip = tree.link(tip, "--tip")
@@ -303,9 +526,9 @@ def _chain(robot, tree: _Tree, base: str | None, tip: str | None):
         raise InputError(f"--tip {tip}: {label}: the tip is the base link; there are no joints between them")
     path = tree.path(base, tip)
     on_path = {j.name for j in path}
-    specs = []
+    specs, off_chain, warnings = [], {}, []
     for j in path:
-        spec = _spec(tree, j, on_path)
+        spec = _spec(tree, j, on_path, off_chain, warnings)
         spec.mass, spec.com = tree.inertial(j.child, on_path)
         specs.append(spec)
 
@@ -313,4 +536,5 @@ def _chain(robot, tree: _Tree, base: str | None, tip: str | None):
         where = "" if k is None else f"joint {specs[k].name!r}: "
         raise InputError(f"{label}: {where}{message} (chain {base} -> {tip})")
 
-    return build(specs, fail, robot.name, source=label, convention="urdf")
+    return build(specs, fail, robot.name, source=label, convention="urdf", off_chain=off_chain,
+                 warnings=tuple(dict.fromkeys(warnings)))

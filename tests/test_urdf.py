@@ -320,7 +320,8 @@ def test_info_shows_urdf_chain_limits_and_mimics(run, tmp_path):
     assert "hold" in out
     data = run_json(run, "info", PANDA, "--tip", "panda_rightfinger")
     rows = {r["name"]: r for r in data["table"]}
-    assert "panda_finger_joint2" in data["joints"]  # its source finger is on another branch
+    # its source finger is on another branch: one variable named after that finger
+    assert "panda_finger_joint1" in data["joints"] and "panda_finger_joint2" not in data["joints"]
     assert "not on this chain" in rows["panda_finger_joint2"]["note"]
 
 
@@ -472,7 +473,7 @@ def test_rpy_round_trip_near_gimbal_lock():
     ("missing_child.urdf", "joint 'j' has no <child link="),
     ("unknown_link.urdf", "no link named 'uper_arm'; nearest: upper_arm"),
     ("only_fixed.urdf", "the chain has no moving joints"),
-    ("xacro_macro.urdf", "a xacro file; expand it first"),
+    ("xacro_macro.urdf", "a xacro file (<xacro:property>); expand it first"),
     ("cycle.urdf", "the joints form a cycle through links b, c"),
 ])
 def test_untrusted_and_broken_files(run, name, expect):

@@ -1,0 +1,240 @@
+"""What real URDFs carry, and what hostile ones try: each class generated (hypothesis,
+derandomized, bounded), each checked against the plain file's numbers or its error."""
+
+from __future__ import annotations
+
+import string
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jaccli.errors import InputError
+from jaccli.kinematics import fk, jacobian
+from jaccli.urdf import load_urdf, problems, tree
+
+SETTINGS = settings(derandomize=True, max_examples=25, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+ARM = """<robot name="arm"{attrs}>{extra}
+  <link name="base"/>
+  <link name="upper"><inertial><origin xyz="0.1 0 0"/><mass value="2"/></inertial></link>
+  <link name="tip"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.3" rpy="0 0.2 0"/><axis xyz="0 0 1"/>{limit}</joint>
+  <joint name="elbow" type="continuous"><parent link="upper"/><child link="tip"/>
+    <origin xyz="0.5 0 0"/><axis xyz="0 1 0"/></joint>
+</robot>
+"""
+PLAIN = ARM.format(attrs="", extra="", limit='<limit lower="-1" upper="1" effort="1" velocity="1"/>')
+Q = np.array([[0.3, -0.7], [1.1, 0.4]])
+
+
+def same_as_plain(text):
+    chain, plain = load_urdf(text, "t.urdf"), load_urdf(PLAIN, "plain.urdf")
+    assert chain.variables == plain.variables
+    assert np.array_equal(fk(chain, Q), fk(plain, Q))
+    assert np.array_equal(jacobian(chain, Q), jacobian(plain, Q))
+    return chain
+
+
+def refused(text, *expect):
+    with pytest.raises(InputError) as exc:
+        load_urdf(text, "t.urdf")
+    msg = exc.value.message
+    assert "\n" not in msg and all(e in msg for e in expect), msg
+    return msg
+
+
+uris = st.sampled_from(["http://www.ros.org/wiki/xacro", "http://ros.org/wiki/xacro", "http://wiki.ros.org/xacro"])
+other = st.sampled_from(["gazebo", "sensor", "controller", "interface", "body", "geom", "transmission"])
+
+
+@SETTINGS
+@given(uri=uris, others=st.lists(other, unique=True, max_size=4))
+def test_xacro_output_with_namespace_declarations_loads(uri, others):
+    """xacro keeps xmlns:xacro in its output; other declarations come with it."""
+    attrs = f' xmlns:xacro="{uri}"' + "".join(f' xmlns:{p}="http://example.org/{p}"' for p in others)
+    extra = "".join(f'<{p}:plugin name="x" value="${{not read}}"/>' for p in others)
+    same_as_plain(ARM.format(attrs=attrs, extra=extra, limit='<limit lower="-1" upper="1" effort="1" velocity="1"/>'))
+
+
+@SETTINGS
+@given(uri=st.text(string.ascii_letters + ":/._-", min_size=1, max_size=40).map(lambda s: "http://x.org/" + s))
+def test_robot_in_a_default_namespace_loads(uri):
+    same_as_plain(PLAIN.replace('<robot name="arm"', f'<robot xmlns="{uri}" name="arm"'))
+
+
+@SETTINGS
+@given(tag=st.sampled_from(["macro", "property", "include", "if", "arg", "call"]), uri=uris)
+def test_xacro_elements_are_xacro_sources(tag, uri):
+    text = PLAIN.replace('<robot name="arm">', f'<robot name="arm" xmlns:xacro="{uri}"><xacro:{tag} name="n"/>')
+    refused(text, f"a xacro file (<xacro:{tag}>); expand it first (xacro t.urdf > robot.urdf)")
+    # an undeclared xacro prefix is xacro too
+    refused(PLAIN.replace('<link name="tip"/>', f'<link name="tip"/><xacro:{tag} name="n"/>'), "a xacro file")
+
+
+@SETTINGS
+@given(where=st.sampled_from(['<origin xyz="0.5 0 0"/>', '<axis xyz="0 1 0"/>', '<joint name="elbow"']),
+       sub=st.sampled_from(["${L}", "${2*pi}", "$(find arm)/x", "$(optenv ARM_L 0.5)", "$(arg L)"]))
+def test_substitutions_in_read_attributes_are_named(where, sub):
+    if where.startswith("<joint"):
+        text = PLAIN.replace(where, f'<joint name="{sub}"')
+    else:
+        text = PLAIN.replace(where, where.replace('"0.5 0 0"' if "origin" in where else '"0 1 0"', f'"{sub} 0 0"'))
+    if sub.startswith("$("):
+        word = sub[2:].split()[0].split(")")[0]
+        refused(text, f"an unexpanded $({word} ...) substitution", "xacro", "roslaunch")
+    else:
+        refused(text, "an unexpanded xacro expression ${...}", "xacro t.urdf > robot.urdf")
+
+
+def test_substitutions_where_jaccli_does_not_read_are_fine():
+    """Meshes, materials, gazebo tags, transmissions: never read, never opened."""
+    extra = ('<material name="$(arg color)"/><gazebo reference="tip"><plugin filename="${lib}"/></gazebo>'
+             '<transmission name="t"><joint name="shoulder"/></transmission><ros2_control name="r"/>')
+    text = ARM.format(attrs="", extra=extra, limit='<limit lower="-1" upper="1" effort="1" velocity="1"/>')
+    text = text.replace('<link name="tip"/>', '<link name="tip"><visual><geometry><mesh filename='
+                        '"package://nowhere/meshes/tip.stl" scale="${s}"/></geometry></visual><collision>'
+                        '<geometry><mesh filename="file:///etc/passwd"/></geometry></collision></link>')
+    text = text.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 1 0"/><dynamics damping="${d}"/>'
+                        '<safety_controller k_velocity="x"/><calibration rising="y"/>')
+    same_as_plain(text)
+
+
+@SETTINGS
+@given(head=st.sampled_from(['<?xml version="0.0" ?>', '<?xml version="1.0"?>', "<?xml version = '1.1' encoding='utf-8'?>",
+                             '<?xml version="2.0" standalone="yes"?>']),
+       space=st.text(" \t\r\n", max_size=6))
+def test_xml_declarations_lxml_refuses_are_read(head, space):
+    """``version="0.0"`` heads a simulator's model files; a declaration after blank lines
+    is in several published files."""
+    same_as_plain(space + head + "\n" + PLAIN)
+
+
+@SETTINGS
+@given(st.text(string.ascii_letters + string.digits + ' %"&;<>!-', max_size=40))
+def test_entity_text_in_a_comment_is_not_refused(noise):
+    noise = noise.replace("--", "-")
+    if noise.endswith("-"):
+        noise += " "
+    same_as_plain(f'<!-- <!ENTITY {noise} --><!-- <!entity x "y"> -->\n' + PLAIN)
+    refused(f'<!DOCTYPE robot [<!ENTITY x "y">]>\n' + PLAIN, "declares XML entities")
+    refused(f'<!DOCTYPE robot [<!-- c --><!ENTITY % p "y">]>\n' + PLAIN, "declares XML entities")
+
+
+@SETTINGS
+@given(depth=st.integers(256, 3000))
+def test_deep_nesting_is_a_plain_message(depth):
+    text = PLAIN.replace('<link name="tip"/>', '<link name="tip">' + "<a>" * depth + "</a>" * depth + "</link>")
+    msg = refused(text, "nested more than 256 deep")
+    assert "XML_PARSE_HUGE" not in msg
+
+
+@SETTINGS
+@given(lo=st.floats(-3, 3), gap=st.floats(1e-6, 3))
+def test_lower_above_upper_warns_and_takes_no_limits(lo, gap):
+    text = ARM.format(attrs="", extra="", limit=f'<limit lower="{lo + gap!r}" upper="{lo!r}" effort="1" velocity="1"/>')
+    chain = load_urdf(text, "t.urdf")
+    assert chain.joints[0].limits is None
+    assert len(chain.warnings) == 1 and "joint 'shoulder'" in chain.warnings[0]
+    assert "lower limit" in chain.warnings[0] and "no limits" in chain.warnings[0]
+    assert problems(text, "t.urdf") == []
+
+
+def test_links_without_inertia_and_floating_joints_off_the_chain():
+    """A mobile base: a planar joint and a floating one off the chain, links bare."""
+    text = PLAIN.replace('<link name="base"/>', '<link name="base"/><link name="odom"/><link name="drone"/>'
+                         '<joint name="world_joint" type="floating"><parent link="base"/><child link="drone"/></joint>'
+                         '<joint name="plane" type="planar"><parent link="base"/><child link="odom"/></joint>')
+    chain = load_urdf(text, "t.urdf", tip="tip")
+    assert chain.variables == ["shoulder", "elbow"]
+    refused(text.replace('type="planar"', 'type="fixed"'), "3 leaves")
+
+
+names = st.text(string.ascii_letters + string.digits + "_", min_size=1, max_size=12)
+
+
+@SETTINGS
+@given(typo=names)
+def test_mimic_naming_no_joint_is_an_error_with_the_nearest_names(typo):
+    if typo in ("shoulder", "elbow"):
+        return
+    text = PLAIN.replace('<axis xyz="0 1 0"/>', f'<axis xyz="0 1 0"/><mimic joint="{typo}"/>')
+    refused(text, f'<mimic joint="{typo}">', f"no joint named {typo!r}")
+    assert problems(text, "t.urdf") and "no joint named" in problems(text, "t.urdf")[0]
+    near = PLAIN.replace('<axis xyz="0 1 0"/>', '<axis xyz="0 1 0"/><mimic joint="shouldr"/>')
+    refused(near, "nearest: shoulder")
+
+
+def _gripper(n_mimics: int, mult, off):
+    """A palm with a driven finger (drive) and a second finger whose n joints all mimic it."""
+    links = "".join(f'<link name="f{k}"/>' for k in range(n_mimics))
+    joints = ('<joint name="drive" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 0 1"/>'
+              '<limit lower="-0.5" upper="0.8" effort="1" velocity="1"/></joint>')
+    parent = "palm"
+    for k in range(n_mimics):
+        joints += (f'<joint name="m{k}" type="revolute"><parent link="{parent}"/><child link="f{k}"/>'
+                   f'<origin xyz="0.02 0.01 0" rpy="0.1 0 0.2"/><axis xyz="0 {k % 2} 1"/>'
+                   f'<mimic joint="drive" multiplier="{mult[k]!r}" offset="{off[k]!r}"/></joint>')
+        parent = f"f{k}"
+    return f'<robot name="g"><link name="palm"/><link name="a"/>{links}{joints}</robot>'
+
+
+@SETTINGS
+@given(n=st.integers(1, 4), data=st.data())
+def test_mimics_of_one_off_chain_joint_share_one_variable(n, data):
+    """Each joint that mimics the off-chain 'drive' follows one variable named drive:
+    fk equals the chain with every joint its own variable at θ_k = m_k·drive + o_k."""
+    mult = data.draw(st.lists(st.floats(-2, 2, allow_subnormal=False), min_size=n, max_size=n))
+    off = data.draw(st.lists(st.floats(-0.5, 0.5, allow_subnormal=False), min_size=n, max_size=n))
+    text = _gripper(n, mult, off)
+    chain = load_urdf(text, "g.urdf", tip=f"f{n - 1}")
+    assert chain.variables == ["drive"] and chain.variable_joints[0].limits == (-0.5, 0.8)
+    free = load_urdf(text.replace("<mimic", "<nomimic"), "g.urdf", tip=f"f{n - 1}")
+    for v in (-0.4, 0.3, 0.7):
+        assert np.allclose(fk(chain, [v]), fk(free, [m * v + o for m, o in zip(mult, off)]), atol=1e-14)
+        J = jacobian(free, [m * v + o for m, o in zip(mult, off)])
+        assert np.allclose(jacobian(chain, [v]), J @ np.array(mult)[:, None], atol=1e-14)
+    assert all("drive is a variable of its own" in (r["note"] or "") for r in chain.table)
+    info = tree(text, "g.urdf")
+    assert {r["name"]: r["dof"] for r in info["links"]}[f"f{n - 1}"] == 1
+
+
+@SETTINGS
+@given(length=st.integers(190, 260))
+def test_names_longer_than_export_can_write_are_refused_on_reading(length):
+    """The chain form allows names of up to 200 characters; what jaccli reads it can export."""
+    from jaccli.chainfile import export_yaml
+    from jaccli.robotfile import check_schema, parse_yaml
+
+    long = "j" * length
+    text = PLAIN.replace('name="elbow"', f'name="{long}"').replace('link name="tip"', f'link name="{long}"') \
+        .replace('child link="tip"', f'child link="{long}"')
+    if length > 200:
+        refused(text, f"has {length} characters", "at most 200")
+        return
+    chain = load_urdf(text, "t.urdf")
+    doc = parse_yaml(export_yaml(chain), "export")
+    check_schema(doc, "export", None)
+
+
+@SETTINGS
+@given(scale=st.floats(1e-10, 1e300), axis=st.sampled_from([(1, 1, 0), (0, -1, 1), (3, -4, 12)]))
+def test_huge_axes_are_normalised_without_overflow(scale, axis):
+    a = np.array(axis, dtype=float)
+    text = PLAIN.replace('<axis xyz="0 0 1"/>', f'<axis xyz="{" ".join(repr(float(v * scale)) for v in a)}"/>')
+    chain = load_urdf(text, "t.urdf")
+    assert np.allclose(chain.joints[0].axis, a / np.linalg.norm(a), atol=1e-15)
+    assert np.all(np.isfinite(fk(chain, Q)))
+
+
+def test_a_wide_tree_lists_a_screenful_of_leaves():
+    n = 10_000
+    links = "".join(f'<link name="l{k}"/>' for k in range(n))
+    joints = "".join(f'<joint name="j{k}" type="revolute"><parent link="root"/><child link="l{k}"/>'
+                     '<axis xyz="0 0 1"/></joint>' for k in range(n))
+    text = f'<robot name="wide"><link name="root"/>{links}{joints}</robot>'
+    msg = refused(text, f"has {n} leaves", "and 9990 more", "--tip")
+    assert len(msg) < 400
