@@ -1,4 +1,15 @@
-"""The README's examples stay true, and the generated robot validator matches its schema."""
+"""The docs stay true: every example in README.md and docs/*.md runs, every output shown is
+real, every relative link resolves; and the generated robot validator matches its schema.
+
+Per page (README.md and each docs/*.md), the way the README has always been checked:
+- every line of a ```sh block that starts with `jaccli ` exits 0 (text after "  #" is a
+  comment; in a pipeline `jaccli … | jaccli …` each jaccli stage gets the previous one's
+  output on stdin, and the first stage that is not jaccli, such as `jq`, ends the run);
+- every ```console block is `$ jaccli …` then its output, line for line, where a line
+  "…" stands for lines left out;
+- every ```python block runs.
+Test ids name the page and the line of the block, e.g. `docs/fk.md:12`.
+"""
 
 import json
 import pathlib
@@ -11,6 +22,21 @@ from jaccli._robot_schema import SCHEMA
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+PAGES = ["README.md"] + sorted(f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md"))
+FENCE = re.compile(r"^```(\w*)\n(.*?)^```", re.S | re.M)
+
+
+def _blocks(lang: str):
+    """(page, line of the block's first content line, text) for each ```lang block."""
+    for page in PAGES:
+        text = (ROOT / page).read_text()
+        for m in FENCE.finditer(text):
+            if m.group(1) == lang:
+                yield page, text.count("\n", 0, m.start(2)) + 1, m.group(2)
+
+
+def _params(items):
+    return [pytest.param(*item, id=f"{item[0]}:{item[1]}") for item in items]
 
 
 def test_generated_validator_matches_schema_file():
@@ -26,35 +52,59 @@ def test_readme_opens_with_the_two_commands():
     assert "pip install --quiet '.[test]'" in ci and ci.strip().endswith("python -m pytest")
 
 
-def _readme_commands():
-    cmds = []
-    for block in re.findall(r"```sh\n(.*?)```", README, re.S):
-        for line in block.splitlines():
-            line = line.split("  #")[0].split(" | ")[0].strip()
+def _commands():
+    for page, first, block in _blocks("sh"):
+        lines = block.splitlines()
+        k = 0
+        while k < len(lines):
+            start, line = k, lines[k]
+            while line.endswith("\\") and k + 1 < len(lines):
+                k += 1
+                line = line[:-1] + " " + lines[k].strip()
+            k += 1
+            line = line.split("  #")[0].strip()
             if line.startswith("jaccli "):
-                cmds.append(line)
-    return cmds
+                yield page, first + start, line
 
 
-@pytest.mark.parametrize("cmd", _readme_commands())
-def test_readme_commands_run(run, cmd):
-    res = run(*shlex.split(cmd)[1:])
+@pytest.fixture
+def at_root(monkeypatch):
+    """The docs' paths (tests/data/…, examples/…) are relative to the repository root."""
+    monkeypatch.chdir(ROOT)
+
+
+@pytest.mark.parametrize("page, line, cmd", _params(_commands()))
+def test_doc_commands_run(run, at_root, page, line, cmd):
+    stdin = None
+    for stage in cmd.split(" | "):
+        argv = shlex.split(stage)
+        if argv[0] != "jaccli":
+            break
+        res = run(*argv[1:], input=stdin)
+        assert res.exit_code == 0, f"{page}:{line}: {stage}\n{res.stderr}"
+        stdin = res.stdout
+
+
+def test_every_page_has_checked_examples():
+    """A page without a command, output or program that the tests run can drift unseen."""
+    checked = {page for kind in ("sh", "console", "python") for page, _, _ in _blocks(kind)}
+    about_the_project = {"docs/README.md", "docs/development.md", "docs/dependencies.md"}
+    assert set(PAGES) - about_the_project - checked == set()
+
+
+@pytest.mark.parametrize("page, line, block", _params(_blocks("console")))
+def test_doc_console_blocks_are_real_output(run, at_root, page, line, block):
+    first, *shown = block.rstrip("\n").splitlines()
+    assert first.startswith("$ jaccli "), f"{page}:{line}: a console block starts with '$ jaccli '"
+    res = run(*shlex.split(first[2:])[1:])
     assert res.exit_code == 0, res.stderr
+    _assert_shown(res.stdout.rstrip("\n").splitlines(), shown, f"{page}:{line}")
 
 
-def test_readme_console_example_is_real_output(run):
-    for block in re.findall(r"```console\n(.*?)```", README, re.S):
-        first, *shown = block.rstrip("\n").splitlines()
-        assert first.startswith("$ jaccli ")
-        res = run(*shlex.split(first[2:])[1:])
-        assert res.exit_code == 0
-        _assert_shown(res.stdout.rstrip("\n").splitlines(), shown)
-
-
-def _assert_shown(actual: list[str], shown: list[str]) -> None:
-    """Lines shown in the README appear in order; a line "…" stands for lines left out."""
+def _assert_shown(actual: list[str], shown: list[str], where: str) -> None:
+    """Lines shown in the docs appear in order; a line "…" stands for lines left out."""
     if "…" not in shown:
-        assert actual == shown
+        assert actual == shown, where
         return
     pos = 0
     for segment in "\n".join(shown).split("…"):
@@ -63,12 +113,55 @@ def _assert_shown(actual: list[str], shown: list[str]) -> None:
             continue
         while actual[pos:pos + len(lines)] != lines:
             pos += 1
-            assert pos <= len(actual), f"README lines not in the output: {lines}"
+            assert pos <= len(actual), f"{where}: lines not in the output: {lines}"
         pos += len(lines)
 
 
-def test_readme_python_example_runs():
-    for block in re.findall(r"```python\n(.*?)```", README, re.S):
-        scope: dict = {}
-        exec(compile(block, "README.md", "exec"), scope)  # noqa: S102 - the project's own docs
-        assert scope["J"].shape[0] == scope["T"].shape[0]
+@pytest.mark.parametrize("page, line, block", _params(_blocks("python")))
+def test_doc_python_blocks_run(at_root, page, line, block):
+    scope: dict = {}
+    exec(compile("\n" * (line - 1) + block, page, "exec"), scope)  # noqa: S102 - the project's own docs
+
+
+# ---------------------------------------------------------------- links
+
+def _slug(heading: str) -> str:
+    """GitHub's anchor for a heading: lower case, punctuation dropped, spaces to hyphens."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+def _anchors(page: str) -> set[str]:
+    seen: dict[str, int] = {}
+    out = set()
+    for m in re.finditer(r"^#{1,6} (.*)$", FENCE.sub("", (ROOT / page).read_text()), re.M):
+        slug = _slug(m.group(1))
+        out.add(slug if slug not in seen else f"{slug}-{seen[slug]}")
+        seen[slug] = seen.get(slug, 0) + 1
+    return out
+
+
+def _links(page: str):
+    prose = re.sub(r"`[^`\n]*`", "", FENCE.sub("", (ROOT / page).read_text()))
+    return re.findall(r"\]\(([^)\s]+)\)", prose)
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_relative_links_resolve(page):
+    bad = []
+    for target in _links(page):
+        if re.match(r"[a-z]+:", target):
+            continue
+        path, _, anchor = target.partition("#")
+        file = (ROOT / page).parent / path if path else ROOT / page
+        if not file.exists():
+            bad.append(f"{target}: no such file")
+        elif anchor and file.suffix == ".md" and anchor not in _anchors(str(file.relative_to(ROOT))):
+            bad.append(f"{target}: no heading with that anchor")
+    assert not bad, f"{page}: " + "; ".join(bad)
+
+
+def test_docs_index_lists_every_page():
+    """docs/README.md links every page in docs/ (add a new page there)."""
+    linked = {t.partition("#")[0] for t in _links("docs/README.md")}
+    missing = [p for p in PAGES if p.startswith("docs/") and p != "docs/README.md" and p[5:] not in linked]
+    assert not missing, f"add to docs/README.md: {missing}"

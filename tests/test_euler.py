@@ -548,26 +548,6 @@ def test_help_has_examples(run):
     assert "--analytic" in run("jacobian", "--help").stdout
 
 
-def test_readme_examples_run(run):
-    """Every command in the README's euler-zyz section runs (pipes through CliRunner input)."""
-    import pathlib
-    import shlex
-
-    readme = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = readme.split("## euler-zyz\n", 1)[1].split("\n## ", 1)[0]
-    block = section.split("```sh\n", 1)[1].split("```", 1)[0]
-    commands = [line.split("  #", 1)[0].strip() for line in block.splitlines() if line.strip()]
-    assert len(commands) >= 5
-    for command in commands:
-        stdin = None
-        for stage in command.split(" | "):
-            argv = shlex.split(stage)
-            assert argv[0] == "jaccli"
-            res = run(*argv[1:], input=stdin)
-            assert res.exit_code == 0, (stage, res.stderr)
-            stdin = res.stdout
-
-
 def test_per_configuration_functions_are_batched():
     """The Result builders behind `euler-zyz ROBOT -q` and `jacobian --analytic` take N
     configurations at once (for batch input): each report equals the one-configuration one."""

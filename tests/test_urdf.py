@@ -506,14 +506,14 @@ def test_dh_commands_do_not_import_yourdfpy():
     assert json.loads(out.stdout)["joints"] == ["q1", "q2"]
 
 
-def test_readme_chain_form_example_loads():
-    """The hand-written chain form in README's URDF section (its commands run in test_docs)."""
+def test_docs_chain_form_example_loads():
+    """The hand-written chain form in docs/robot-files.md (its commands run in test_docs)."""
     import yaml
 
     from jaccli.robotfile import compile_document
 
-    text = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = text.split("## URDF robots", 1)[1].split("\n## ", 1)[0]
+    text = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "robot-files.md").read_text()
+    section = text.split("## The chain form", 1)[1].split("\n## ", 1)[0]
     doc = yaml.safe_load(section.split("```yaml", 1)[1].split("```", 1)[0])
     chain = compile_document(doc, "readme")
     assert chain.variables == ["shoulder", "elbow"] and chain.joints[2].mimic == "elbow"
