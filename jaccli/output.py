@@ -7,7 +7,8 @@ command, schemas under ``schemas/``), and ``blocks``, labelled matrices for peop
 * ``table``: rich tables, colour only on a terminal, ``NO_COLOR`` respected.
 * ``json``: one object, full double precision (non-finite numbers become null).
 * ``csv``: the bare matrices, full precision, a blank line between blocks.
-* ``latex``: ``SYMBOL = \\begin{bmatrix} … \\end{bmatrix}`` per block.
+* ``latex``: one ``align*`` (amsmath), ``SYMBOL &= \\begin{bmatrix} … \\end{bmatrix}`` per
+  block or per named row, a scalar as a scalar.
 
 A block's entries are numbers, or strings (``--symbolic`` closed forms, already in the
 format's notation), which every writer writes as they are (csv quotes them).
@@ -64,19 +65,25 @@ class _Record:
 class Block(_Record):
     """A labelled matrix: ``title`` for tables, ``symbol`` for LaTeX.
 
-    ``Block(title, symbol, data, rows, cols)``.
+    ``Block(title, symbol, data, rows, cols, row_symbols=None)``. With ``row_symbols``
+    (one LaTeX name per row) LaTeX writes each row as its own equation
+    (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
     """
 
-    _fields = ("title", "symbol", "data", "rows", "cols")
+    _fields = ("title", "symbol", "data", "rows", "cols", "row_symbols")
+    _factories = {"row_symbols": lambda: None}
 
 
 class Field(_Record):
     """How to show one per-configuration field as a labelled matrix (see :class:`Result`).
 
-    ``Field(name, title, symbol, rows, cols)``.
+    ``Field(name, title, symbol, rows, cols, row_symbols=None, keys=None)``
+    (``row_symbols``: see :class:`Block`); ``keys``: ASCII names of the rows for csv
+    headers, as JSON names them (``sigma_min``), instead of the rows' table labels.
     """
 
-    _fields = ("name", "title", "symbol", "rows", "cols")
+    _fields = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys")
+    _factories = {"row_symbols": lambda: None, "keys": lambda: None}
 
 
 class Result(_Record):
@@ -112,7 +119,7 @@ class Result(_Record):
         data = dict(data)
         data.update({k: v[i] for k, v in self.fields.items()})
         data.update(self.constants)
-        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols) for f in self.show]
+        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, f.row_symbols) for f in self.show]
         extra = list(self.lines(i)) if self.lines else []
         return Report(data, blocks, header=header, footer=extra)
 
@@ -190,24 +197,56 @@ def write_csv(report: Report, out, precision: int) -> None:
 
 
 LATEX_NON_FINITE = {"inf": r"\infty", "-inf": r"-\infty", "nan": r"\mathrm{NaN}"}
+LATEX_NEEDS = "% needs \\usepackage{amsmath} (align*, bmatrix)"
+LATEX_MATRIX_COLUMNS = 10  # amsmath's MaxMatrixCols: a wider bmatrix needs the counter raised
 
 
-def write_latex(report: Report, out, precision: int) -> None:
-    def cell(v: float) -> str:
-        if isinstance(v, str):
-            return v
-        s = fmt_number(float(v), precision)
-        if s in LATEX_NON_FINITE:
-            return LATEX_NON_FINITE[s]
-        if "." in s:
-            s = s.rstrip("0").rstrip(".")
-        return "0" if s in ("-0", "") else s
+def _latex_cell(v, precision: int) -> str:
+    if isinstance(v, str):
+        return v
+    s = fmt_number(float(v), precision)
+    if s in LATEX_NON_FINITE:
+        return LATEX_NON_FINITE[s]
+    if "." in s:
+        s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
 
-    chunks = []
+
+def _latex_value(rows: list[list[str]]) -> str:
+    """A scalar as itself, anything else as a bmatrix (one row per line)."""
+    if len(rows) == 1 and len(rows[0]) == 1:
+        return rows[0][0]
+    body = " \\\\\n".join("  " + " & ".join(row) for row in rows)
+    return f"\\begin{{bmatrix}}\n{body}\n\\end{{bmatrix}}"
+
+
+def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
+    """The blocks of ``report`` as one ``align*`` environment, one equation per block
+    (or per row of a block with ``row_symbols``), each after a ``%`` comment with its
+    title; no blank line inside. ``preamble``: begin with the comment line saying what it
+    needs (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
+    equations, widest = [], 0
     for block in report.blocks:
-        rows = " \\\\\n".join("  " + " & ".join(cell(v) for v in row) for row in np.atleast_2d(block.data))
-        chunks.append(f"% {block.title}\n{block.symbol} = \\begin{{bmatrix}}\n{rows}\n\\end{{bmatrix}}")
-    out.write("\n\n".join(chunks) + "\n")
+        cells = [[_latex_cell(v, precision) for v in row] for row in np.atleast_2d(block.data)]
+        widest = max([widest] + [len(row) for row in cells])
+        title = " ".join(str(block.title).split())
+        if block.row_symbols:
+            for k, (symbol, row) in enumerate(zip(block.row_symbols, cells)):
+                comment = f"% {title}: {block.rows[k]}" if k < len(block.rows) else f"% {title}"
+                equations.append(f"{comment}\n{symbol} &= {_latex_value([row])}")
+        else:
+            equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}")
+    head = []
+    if preamble:
+        head.append(LATEX_NEEDS)
+    if widest > LATEX_MATRIX_COLUMNS:
+        head.append(f"\\setcounter{{MaxMatrixCols}}{{{widest}}}")
+    body = " \\\\\n".join(equations)
+    return "\n".join(head + ["\\begin{align*}", body, "\\end{align*}"]) + "\n"
+
+
+def write_latex(report: Report, out, precision: int, preamble: bool = True) -> None:
+    out.write(latex_text(report, precision, preamble))
 
 
 def _broken_pipe() -> None:
@@ -401,10 +440,10 @@ def write_table(report: Report, out, precision: int) -> None:
 
 
 def _needs_blocks(writer):
-    def checked(report: Report, out, precision: int) -> None:
+    def checked(report: Report, out, precision: int, **options) -> None:
         if not report.blocks:
             raise _no_matrix()
-        writer(report, out, precision)
+        writer(report, out, precision, **options)
 
     return checked
 
@@ -605,22 +644,34 @@ def csv_rows(table: np.ndarray) -> str:
     return body.decode("ascii")
 
 
+GREEK = {"σ": "sigma", "τ": "tau", "ω": "w", "ξ": "xi", "φ": "phi", "θ": "theta", "ψ": "psi", "κ": "kappa",
+         "λ": "lambda", "q̇": "qdot"}
+
+
+def ascii_name(text: str) -> str:
+    """``σ_min`` → ``sigma_min``: Greek letters spelt out, anything else not ASCII dropped."""
+    for letter, name in GREEK.items():
+        text = text.replace(letter, name)
+    return text.encode("ascii", "ignore").decode("ascii")
+
+
 def csv_labels(f: Field, shape: tuple) -> list[str]:
     """Column names for a shown field of per-configuration ``shape`` (rows, cols):
-    ``NAME_ROW_COL`` from the field's labels (their first word; 1-based indices where a
-    label is empty), without the row or the column part when there is only one."""
+    ``NAME_ROW_COL`` from the field's ``keys`` or labels (their first word; 1-based
+    indices where a label is empty), without the row or the column part when there is
+    only one. Always ASCII (``measures_sigma_min``, as JSON's ``sigma_min``)."""
     rows, cols = shape[0], int(np.prod(shape[1:]))
 
     def label(names, k, count):
         if count == 1:
             return ""
         text = names[k].split()[0] if k < len(names) and names[k].split() else ""
-        return text.replace(",", "").replace('"', "") or str(k + 1)
+        return ascii_name(text).replace(",", "").replace('"', "") or str(k + 1)
 
     out = []
     for r in range(rows):
         for c in range(cols):
-            parts = [f.name, label(f.rows, r, rows), label(f.cols, c, cols)]
+            parts = [f.name, label(f.keys or f.rows, r, rows), label(f.cols, c, cols)]
             out.append("_".join(p for p in parts if p))
     return out
 
@@ -630,13 +681,17 @@ class ReportsWriter(BatchWriter):
 
     def __init__(self, chain, out, precision: int, fmt: str):
         super().__init__(chain, out, precision)
-        self.writer = WRITERS[fmt]
+        self.fmt = fmt
 
     def write(self, result: Result, Q: np.ndarray, lines) -> None:
         for i, q in enumerate(Q):
             if self.count:
                 self.out.write("\n")
-            self.writer(result.report(i, self.chain, q), self.out, self.precision)
+            report = result.report(i, self.chain, q)
+            if self.fmt == "latex":  # one align* per configuration; amsmath said once
+                write_latex(report, self.out, self.precision, preamble=not self.count)
+            else:
+                WRITERS[self.fmt](report, self.out, self.precision)
             self.count += 1
         self.out.flush()
 

@@ -132,6 +132,8 @@ def test_table_and_latex_are_each_single_output(run, fmt):
     Q = configurations("puma560", 3)
     singles = [run("jacobian", "puma560", "-q", q_text(q), "--format", fmt).stdout for q in Q]
     res = run("jacobian", "puma560", "--batch", "-", "--format", fmt, input="".join(q_text(q) + "\n" for q in Q))
+    if fmt == "latex":  # the amsmath comment once, at the top
+        singles = singles[:1] + [s.split("\n", 1)[1] for s in singles[1:]]
     assert res.exit_code == 0 and res.stdout == "\n".join(singles)
 
 

@@ -96,7 +96,7 @@ def test_csv_is_the_bare_matrix(run):
 def test_latex_bmatrix(run):
     res = run("jacobian", "planar-2r", "-q", "0,90", "--deg", "--format", "latex", "--precision", "3")
     out = res.stdout
-    assert "J = \\begin{bmatrix}" in out and "\\end{bmatrix}" in out
+    assert "J &= \\begin{bmatrix}" in out and "\\end{bmatrix}" in out
     body = out.split("\\begin{bmatrix}")[1].split("\\end{bmatrix}")[0]
     rows = [r.strip() for r in body.strip().split("\\\\")]
     assert rows[0] == "-1 & -1" and rows[1] == "1 & 0" and rows[5] == "1 & 1"

@@ -472,7 +472,7 @@ def test_cli_forward(run):
 
 def test_cli_formats(run):
     res = run("euler-zyz", "--matrix", "0,-1,0, 0,0,-1, 1,0,0", "--format", "latex", "--deg", "--precision", "2")
-    assert res.exit_code == 0 and r"(\phi, \theta, \psi) = \begin{bmatrix}" in res.stdout
+    assert res.exit_code == 0 and r"(\phi_1, \theta_1, \psi_1) &= \begin{bmatrix}" in res.stdout
     assert "-90 & 90 & 180" in res.stdout
     res = run("euler-zyz", "--matrix", "0,-1,0, 0,0,-1, 1,0,0", "--format", "csv")
     blocks = res.stdout.strip().split("\n\n")

@@ -168,7 +168,7 @@ def test_latex_writes_infinity_as_latex(run):
     """The condition number at a singularity is infinite: \\infty, not the word inf."""
     res = run("singularities", "planar-2r", "-q", "30,0", "--deg", "--rows", "vx,vy", "--format", "latex")
     assert res.exit_code == 0
-    assert "  \\infty \\\\\n" in res.stdout and "inf \\\\" not in res.stdout.replace("\\infty", "")
+    assert "\\kappa &= \\infty \\\\\n" in res.stdout and "inf \\\\" not in res.stdout.replace("\\infty", "")
 
 
 @pytest.mark.parametrize("args", [["fk", "-", "-q", "0"], ["fk", "planar-2r", "--batch", "-"], ["euler-zyz", "-"],

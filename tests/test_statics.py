@@ -490,7 +490,9 @@ def test_cli_table_csv_latex(run):
     assert np.array_equal(terms[-1], data["tau"]) and terms.shape == (4, 6)
     assert np.allclose(data["tau"], np.add(data["tau_jt"], data["tau_gravity"]), rtol=0, atol=1e-12)
     assert np.array_equal(links[:, :3], [link["f"] for link in data["links"]])
-    assert "\\tau = \\begin{bmatrix}" in run(*args, "--format", "latex").stdout
+    latex = run(*args, "--format", "latex").stdout
+    for symbol in ("\\tau_{J^T F}", "\\tau_{\\mathrm{rec}}", "\\tau_g", "\\tau", "(f_{1}, n_{1})", "(f_{6}, n_{6})"):
+        assert f"{symbol} &= \\begin{{bmatrix}}" in latex  # every row named
 
 
 @pytest.mark.parametrize("args, expect", [
@@ -512,7 +514,8 @@ def test_help_has_examples_and_the_sign(run):
 
     res = run("statics", "--help")
     assert res.exit_code == 0 and "Examples:" in res.stdout and "EXERTS ON" in res.stdout
-    examples = [line.strip() for line in res.stdout.split("Examples:")[1].split("Options:")[0].splitlines()
+    text = res.stdout.replace("\\\n", " ")  # an example continued on the next line
+    examples = [line.strip() for line in text.split("Examples:")[1].split("Options:")[0].splitlines()
                 if line.strip().startswith("jaccli ")]
     assert len(examples) == 3
     for example in examples:

@@ -116,7 +116,9 @@ def singularities(chain, Q, rows, frame, tol):
     square = m.det is not None
     shown = ([m.det] if square else []) + [m.manipulability, np.where(m.singular, np.inf, m.condition_number),
                                            m.sigma_min]
-    labels = (["det J"] if square else []) + ["manipulability w", "condition number", "σ_min"]
+    labels = (["det J"] if square else []) + ["manipulability w", "condition number κ", "σ_min"]
+    keys = (["det"] if square else []) + ["manipulability", "condition_number", "sigma_min"]
+    symbols = ([r"\det J_s"] if square else []) + ["w", r"\kappa", r"\sigma_{\min}"]
     fields = {"singular_values": m.sigma, "rank": m.rank, "tolerance": m.tolerance,
               "det": [None] * N if m.det is None else m.det, "manipulability": m.manipulability,
               "condition_number": m.condition_number, "sigma_min": m.sigma_min, "singular": m.singular,
@@ -124,7 +126,7 @@ def singularities(chain, Q, rows, frame, tol):
               "wrist": [[list(p) for p in pairs] for pairs in m.wrist]}
     show = [Field("singular_values", f"Singular values of J (rows {', '.join(m.rows)}, {frame} frame)", "\\sigma",
                   ["σ"], [f"σ{i + 1}" for i in range(k)]),
-            Field("measures", "Measures", "m", labels, ["value"])]
+            Field("measures", "Measures", "m", labels, ["value"], row_symbols=symbols, keys=keys)]
     return Result(fields, constants={"rows": m.rows, "frame": frame, "relative_tolerance": tol}, show=show,
                   matrices={"measures": np.stack(shown, axis=1)[:, :, None]},
                   lines=lambda i: _singularity_lines(chain, m, i))

@@ -66,32 +66,33 @@ def statics(chain, Q, wrench_text, wrench_frame, method, gravity_text):
     F = None if wrench_text is None else parse_vector(wrench_text, "--wrench", 6, WRENCH_ROWS)
     g = None if gravity_text is None else parse_vector(gravity_text, "--gravity", 3, ["gx", "gy", "gz"])
 
-    fields, terms = {}, []  # terms: (field, label) of each row of the tau table
+    fields, terms = {}, []  # terms: (field, label, LaTeX symbol) of each row of the tau table
     if F is not None and method in ("jt", "both"):
         fields["tau_jt"] = joint_torques(chain, Q, F, wrench_frame)
-        terms.append(("tau_jt", "J^T F"))
+        terms.append(("tau_jt", "J^T F", r"\tau_{J^T F}"))
     if F is not None and method in ("recursive", "both"):
         rec = recursive_torques(chain, Q, F, wrench_frame)
         fields["tau_recursive"] = rec.tau
-        terms.append(("tau_recursive", "recursion"))
+        terms.append(("tau_recursive", "recursion", r"\tau_{\mathrm{rec}}"))
     if g is not None:
         fields["tau_gravity"] = gravity_torques(chain, Q, g)
-        terms.append(("tau_gravity", "gravity"))
+        terms.append(("tau_gravity", "gravity", r"\tau_g"))
     wrench_term = fields.get("tau_jt", fields.get("tau_recursive", 0.0))
     fields["tau"] = wrench_term + fields.get("tau_gravity", 0.0)
     if method == "both":
         fields["difference"] = np.abs(fields["tau_jt"] - fields["tau_recursive"]).max(axis=1)
 
     if len(terms) > 1:
-        terms.append(("tau", "total"))
-    labels = [label for _, label in terms]
-    stacked = np.stack([fields[name] for name, _ in terms], axis=1)
+        terms.append(("tau", "total", r"\tau"))
+    labels = [label for _, label, _ in terms]
+    symbols = [symbol for _, _, symbol in terms] if len(terms) > 1 else [r"\tau"]
+    stacked = np.stack([fields[name] for name, _, _ in terms], axis=1)
     what = "tau: joint torques holding " + " + ".join(
         (["F"] if F is not None else []) + (["gravity"] if g is not None else []))
     result = Result(fields, constants={"wrench": F, "wrench_frame": wrench_frame if F is not None else None,
                                        "method": method, "gravity": g},
                     matrices={"tau_terms": stacked},
-                    show=[Field("tau_terms", what, "\\tau", labels, chain.variables)])
+                    show=[Field("tau_terms", what, "\\tau", labels, chain.variables, row_symbols=symbols)])
     if method in ("recursive", "both"):
         names = [j.name for j in chain.joints]
         fn = np.concatenate([rec.f, rec.n], axis=2)  # (N, m, 6)
@@ -104,7 +105,8 @@ def statics(chain, Q, wrench_text, wrench_frame, method, gravity_text):
                                  f"frame on its joint's axis ({{k}} = {kind} k), moment about that frame's origin",
                                  "\\begin{bmatrix} f_i & n_i \\end{bmatrix}",
                                  [_frame_label(name, frame) for name, frame in zip(names, rec.frames)],
-                                 WRENCH_ROWS))
+                                 WRENCH_ROWS,
+                                 row_symbols=[f"(f_{{{i + 1}}}, n_{{{i + 1}}})" for i in range(len(names))]))
 
     def lines(k):
         out = []
