@@ -80,6 +80,7 @@ class Chain:
     convention: str = "chain"  # standard | modified | urdf | chain
     table: tuple[dict, ...] = ()  # the parsed rows, for ``info``
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
+    parameters: dict = field(default_factory=dict)  # the file's named parameters, after -p overrides
 
     @property
     def variables(self) -> list[str]:

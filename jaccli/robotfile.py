@@ -354,10 +354,13 @@ def compile_document(data, label: str, text: str | None = None,
     if convention == "chain":
         from .chainfile import build, off_chain_from_document, specs_from_document
 
+        from dataclasses import replace
+
         specs = specs_from_document(data, ctx)
-        return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
-                     robot_name, base=base, tool=tool, source=label, convention="chain",
-                     off_chain=off_chain_from_document(data, ctx))
+        chain = build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
+                      robot_name, base=base, tool=tool, source=label, convention="chain",
+                      off_chain=off_chain_from_document(data, ctx))
+        return replace(chain, parameters=dict(names)) if names else chain
     if "off_chain" in data:
         ctx.fail(["off_chain"], "off-chain joints go with convention: chain (mimic joints), not a DH table")
 
@@ -400,7 +403,7 @@ def compile_document(data, label: str, text: str | None = None,
                       "mass": mass, "com": com.tolist() if com is not None else None})
 
     return Chain(name=robot_name, joints=tuple(joints), base=base,
-                 tool=tool, source=label, convention=convention, table=tuple(table))
+                 tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
 def problems(spec: str) -> list[str]:

@@ -115,7 +115,7 @@ def test_csv_labels_of_scalars_and_vectors():
     f = output.Field("F", "wrench", "F", output.TWIST_ROWS, [""])
     assert output.csv_labels(f, (6, 1)) == ["F_vx", "F_vy", "F_vz", "F_wx", "F_wy", "F_wz"]
     f = output.Field("sv", "singular values", "s", ["σ"], ["σ1", "σ2"])
-    assert output.csv_labels(f, (1, 2)) == ["sv_σ1", "sv_σ2"]
+    assert output.csv_labels(f, (1, 2)) == ["sv_sigma1", "sv_sigma2"]  # ASCII, Greek spelt out
     f = output.Field("m", "measures", "m", ["det J", "condition number", ""], ["value"])
     assert output.csv_labels(f, (3, 1)) == ["m_det", "m_condition", "m_3"]
 

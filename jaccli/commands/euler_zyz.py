@@ -200,9 +200,12 @@ def _euler_inverse(R, tol, out_deg):
     unit = "deg" if out_deg else "rad"
     shown = np.degrees(solutions) if out_deg else solutions
     listed = [sol[:1] if sing else sol for sol, sing in zip(shown, singular)]
+    half = 180.0 if out_deg else np.pi
+    # with phi = 0: phi + psi = psi, already in (-half, half]; phi - psi = -psi, put back into it
     determined = [None if not sing else
                   {"expression": "phi+psi", "value": sol[0, 2] + 0.0} if sol[0, 1] == 0 else
-                  {"expression": "phi-psi", "value": 0.0 - sol[0, 2]} for sol, sing in zip(shown, singular)]
+                  {"expression": "phi-psi", "value": half if -sol[0, 2] <= -half else 0.0 - sol[0, 2]}
+                  for sol, sing in zip(shown, singular)]
 
     def lines(i):
         if singular[i]:

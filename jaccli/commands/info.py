@@ -21,7 +21,9 @@ KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF cha
 def info(chain):
     """The parsed robot: joints, types, DH values or URDF origins, limits, mimics, DOF.
 
-    Angles in the table are in degrees; JSON gives radians. For a URDF (and a chain-form
+    Also the file's named parameters with their values (after -p), and each link's mass
+    and centre of mass where given (what --gravity uses). Angles in the table are in
+    degrees; JSON gives radians. For a URDF (and a chain-form
     file) each row is a moving joint: its origin (xyz, rpy) from the previous moving
     link with the fixed joints folded in, axis, limits, and the joint it mimics
     (theta = multiplier * theta_source + offset).
@@ -37,25 +39,52 @@ def info(chain):
     rows = [dict(r) for r in chain.table]
     data = {"robot": chain.name, "joints": chain.variables, "dof": chain.dof,
             "convention": chain.convention, "source": chain.source, "table": rows,
-            "base": chain.base, "tool": chain.tool}
+            "base": chain.base, "tool": chain.tool, "parameters": dict(chain.parameters)}
     kind = KINDS.get(chain.convention, chain.convention)
     if chain.table and chain.table[0].get("parent") and chain.table[-1].get("tip"):
         kind += f" {chain.table[0]['parent']} -> {chain.table[-1]['tip']}"
     report = Report(data, header=[f"[bold]{escape_markup(chain.name)}[/bold]: {chain.dof} DOF, "
                                   f"{kind}, from {escape_markup(chain.source)}"])
+    if chain.parameters:
+        report.header.append("Parameters: " + ", ".join(f"{escape_markup(k)} = {_fmt_length(v)}"
+                                                         for k, v in chain.parameters.items()))
     if chain.convention in ("urdf", "chain"):
         report.footer = [lambda: _chain_table(chain)] + [escape_markup(line) for line in _chain_notes(chain)]
     else:
         report.footer = [lambda: _info_table(chain)]
+    if any(j.mass is not None for j in chain.joints):
+        report.footer.append(lambda: _mass_table(chain))
     return report
 
 
+NOISE = 1e-10  # |value| below this (radians, length units) is rounding residue: shown as 0
+
+
+def _clean(v: float) -> float:
+    """``-1.185e-11`` (an angle or length left by floating-point rounding) as 0."""
+    return 0.0 if abs(v) < NOISE else v + 0.0
+
+
+def _mass_table(chain):
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title="Link masses (for --gravity): the link each joint moves, centre of mass in its link frame",
+                  title_justify="left")
+    for col in ("joint", "mass", "centre of mass"):
+        table.add_column(col, justify="left" if col == "joint" else "right")
+    for j in chain.joints:
+        com = "" if j.com is None else " ".join(_fmt_length(v) for v in j.com)
+        table.add_row(escape(j.name), "" if j.mass is None else _fmt_length(j.mass), com)
+    return table
+
+
 def _fmt_angle(v):
-    return "" if v is None else f"{math.degrees(v):.5g}°"
+    return "" if v is None else f"{math.degrees(_clean(v)):.5g}°"
 
 
 def _fmt_length(v):
-    return "" if v is None else f"{v:.6g}"
+    return "" if v is None else f"{_clean(v):.6g}"
 
 
 def _fmt_limits(lim, angle: bool):
@@ -97,8 +126,8 @@ def _chain_table(chain):
         table.add_column(col, justify="left", no_wrap=col == "joint")
     for r in chain.table:
         angle = r["type"] != "prismatic"
-        table.add_row(escape(r["name"]), r["type"], " ".join(f"{v:.6g}" for v in r["xyz"]),
-                      " ".join(_fmt_angle(v) for v in r["rpy"]), " ".join(f"{v:.4g}" for v in r["axis"]),
+        table.add_row(escape(r["name"]), r["type"], " ".join(_fmt_length(v) for v in r["xyz"]),
+                      " ".join(_fmt_angle(v) for v in r["rpy"]), " ".join(f"{_clean(v):.4g}" for v in r["axis"]),
                       _fmt_limits(r.get("limits"), angle))
     return table
 
