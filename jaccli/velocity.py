@@ -172,14 +172,32 @@ def joint_rates(chain: Chain, Q, xi, rows, damping: float | None = None, frame: 
 
 
 def rotation_vector(R: np.ndarray) -> np.ndarray:
-    """The rotation vector θ k of a rotation R (…, 3, 3), θ ∈ [0, π): from
-    ``R − Rᵀ = 2 sin θ S(k)`` and ``tr R = 1 + 2 cos θ`` (accurate away from θ = π)."""
+    """The rotation vector θ k of rotations R (…, 3, 3), θ ∈ [0, π] (the log map).
+
+    ``R − Rᵀ = 2 sin θ S(k)`` and ``tr R = 1 + 2 cos θ`` give θ = atan2(‖a‖, cos θ) with
+    ``a = sin θ · k`` (accurate for every θ, and exactly π where R is symmetric) and
+    ``θ k = (θ / sin θ) a``. Near θ = π the direction of ``a`` is lost in rounding, so
+    there (cos θ < 0 and sin θ < 1/2) k comes from the symmetric part instead:
+    ``(R + Rᵀ)/2 − cos θ · I = (1 − cos θ) k kᵀ``, its column j of largest diagonal
+    entry divided by √((1 − cos θ) B_jj), signed so that k · a ≥ 0.
+    """
+    R = np.asarray(R, dtype=float)
     a = unskew(R)  # sin θ · k
     sin = np.linalg.norm(a, axis=-1)
     cos = 0.5 * (np.trace(R, axis1=-2, axis2=-1) - 1.0)
     theta = np.arctan2(sin, cos)
     scale = np.divide(theta, sin, out=np.ones_like(theta), where=sin > 1e-12)
-    return a * scale[..., None]
+    out = a * scale[..., None]
+    near_pi = (cos < 0) & (sin < 0.5)
+    if np.any(near_pi):
+        Rn, an, cn = R[near_pi], a[near_pi], cos[near_pi]
+        B = 0.5 * (Rn + np.swapaxes(Rn, -1, -2)) - cn[:, None, None] * np.eye(3)
+        j = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
+        col = np.take_along_axis(B, j[:, None, None], axis=-1)[..., 0]
+        k = col / np.sqrt((1.0 - cn)[:, None] * np.take_along_axis(col, j[:, None], axis=-1))
+        k *= np.where(np.einsum("ij,ij->i", k, an) < 0, -1.0, 1.0)[:, None]
+        out[near_pi] = k * theta[near_pi][:, None]
+    return out
 
 
 @dataclass

@@ -1,0 +1,587 @@
+r"""Inverse kinematics: joint values that put the tool at a target pose, batched.
+
+The problem, for a target ``T_d = [R_d | p_d]`` and the selected twist rows ``s``
+(:mod:`jaccli.rows`; all six by default), is to find q within the joint limits with
+
+.. math:: e(q) = \bigl[\, p_d - p(q) \;;\; \log(R_d R(q)^T) \,\bigr]_s = 0
+
+where ``log`` is the rotation vector (:func:`jaccli.velocity.rotation_vector`); both
+halves are in base axes, the same axes as the geometric Jacobian's rows, so
+``ė = −J_s(q) q̇`` to first order.
+
+Method: Levenberg–Marquardt with Sugihara's adaptive damping (T. Sugihara, "Solvability-
+unconcerned inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO 27(5),
+2011), which goes back to damped least squares (C. W. Wampler, IEEE T-SMC 16(1), 1986;
+S. K. Chan & P. D. Lawrence, "General inverse kinematics with the error damped
+pseudoinverse", ICRA 1988). Each iteration solves
+
+.. math:: (J_s^T J_s + λ_k I)\, Δq = J_s^T e, \qquad λ_k = E(q_k) + μ_k, \quad E = \tfrac12 e^T e
+
+in the equivalent smaller form ``Δq = J_sᵀ (J_s J_sᵀ + λ I)⁻¹ e`` when J_s has fewer rows
+than columns (a batched Cholesky factorisation of a k×k matrix, k = min(rows, n); the
+damping keeps it positive definite, so no inverse of J itself is ever needed and
+singular configurations are no obstacle). The trial ``q_k + Δq`` is projected onto the
+joint limits (clamped; continuous joints wrapped into (−π, π]) and accepted only if it
+lowers E. ``μ`` is Levenberg's and Marquardt's adaptive part: divided by
+:data:`MU_DOWN` after an accepted step, multiplied by :data:`MU_UP` after a rejected
+one. Far from the target E dominates (short, safe steps); near it λ → μ → small and the
+step becomes Gauss–Newton's, which converges quadratically to the 1e-10 tolerance.
+
+An attempt ends when the residual is within tolerance, after ``max_iter`` iterations,
+or when it stalls (μ above :data:`MU_MAX`, or E not halved in :data:`STALL_WINDOW`
+iterations: a local minimum, usually against a limit). Attempts start from the guess,
+then from seeded random configurations within the limits (the same starts for every
+target, so a target's answer does not depend on the batch it is in), in rounds, for
+the targets not yet solved.
+
+A configuration is a solution only when fk of it, recomputed, reproduces the target
+within ``tol = (position, rotation)`` on the selected rows (position in the chain's
+length unit, rotation in rad) and it lies within every joint limit. Joints with limits
+wider than 2π are reported at the equivalent value (± 2π) within the limits nearest
+the guess; continuous joints (revolute, no limits) are wrapped into (−π, π].
+Solutions are distinct when some joint differs by more than :data:`DISTINCT_TOL`
+(revolute differences wrapped into (−π, π]).
+
+Arrays: targets ``(N, 4, 4)``, joint values ``(N, n)`` in radians and lengths.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .chain import PRISMATIC, REVOLUTE, Chain
+from .euler import wrap
+from .kinematics import forward, jacobian_from_pose
+from .velocity import rotation_vector
+
+TOL = (1e-10, 1e-10)
+"""Default tolerance: position (length units) and rotation (rad) of the residual."""
+
+MAX_ITER = 100
+"""Default iterations per attempt."""
+
+RESTARTS = 100
+"""Default number of random starts after the guess."""
+
+DISTINCT_TOL = 1e-6
+"""Two solutions are the same when no joint differs by more than this (rad or length)."""
+
+MU_START, MU_DOWN, MU_UP, MU_MIN, MU_MAX = 1e-3, 10.0, 10.0, 1e-12, 1e6
+STALL_WINDOW = 10
+STALL_FACTOR = 0.5
+SLOTS = 2048
+"""Attempts in flight at once, over all targets (at least one per target)."""
+
+FREE_STARTS = 64
+"""Starts of the search without limits for targets the limited search does not solve."""
+
+SINGULAR_RATIO = 1e-6
+"""σ_min ≤ SINGULAR_RATIO · σ_max of J_s: the configuration is called singular."""
+
+
+# ---------------------------------------------------------------- the pieces
+
+
+class Bounds:
+    """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none),
+    ``revolute`` (n,) bool, ``continuous`` (n,) bool (revolute without limits)."""
+
+    __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "arc", "scale")
+
+    def __init__(self, chain: Chain, limits: bool = True):
+        joints = chain.variable_joints
+        self.revolute = np.array([j.type == REVOLUTE for j in joints], dtype=bool)
+        has = np.array([limits and j.limits is not None for j in joints], dtype=bool)
+        self.lo = np.array([j.limits[0] if h else -np.inf for j, h in zip(joints, has)])
+        self.hi = np.array([j.limits[1] if h else np.inf for j, h in zip(joints, has)])
+        self.continuous = self.revolute & ~has
+        self.circle = self.revolute & has  # revolute with limits: an arc of the circle
+        self.arc = (np.where(self.circle, self.lo, 0.0), np.where(self.circle, self.hi, 2 * np.pi))
+        self.scale = length_scale(chain)
+
+    def project(self, Q: np.ndarray) -> np.ndarray:
+        """Q projected onto the limits (a new array), revolute joints as angles on a circle.
+
+        A revolute value outside its limits is first moved by a multiple of 2π into
+        ``[lo, lo + 2π)`` (the same angle: fk is 2π-periodic); if that lies beyond ``hi``,
+        in the gap the limits leave, it goes to the nearer end of the gap. Prismatic
+        values are clamped; continuous joints are wrapped into (−π, π]."""
+        Q = np.array(Q, dtype=float)
+        if self.circle.any():
+            lo, hi = self.arc  # lo, hi of the circle joints (0, 2π elsewhere: finite)
+            a = lo + np.mod(Q - lo, 2 * np.pi)  # the angle, in [lo, lo + 2π)
+            a = np.where(a > hi, np.where(lo + 2 * np.pi - a < a - hi, lo, hi), a)  # in the gap: nearer end
+            Q = np.where(self.circle & ((Q < self.lo) | (Q > self.hi)), a, Q)
+        Q = np.clip(Q, self.lo, self.hi)
+        if self.continuous.any():
+            Q[:, self.continuous] = wrap(Q[:, self.continuous])
+        return Q
+
+    def inside(self, Q: np.ndarray) -> np.ndarray:
+        """(N,) True where every value is within its limits."""
+        return ((Q >= self.lo) & (Q <= self.hi)).all(axis=1)
+
+    def middle(self) -> np.ndarray:
+        """The middle of each joint's range (0 where unlimited): (n,)."""
+        return np.where(np.isfinite(self.lo) & np.isfinite(self.hi), 0.5 * (self.lo + self.hi), 0.0)
+
+    def random(self, count: int, rng, spread: float = 1.0) -> np.ndarray:
+        """``count`` configurations uniform in the middle ``spread`` fraction of each
+        range; continuous joints in (−π, π], unlimited prismatic joints in ±(the chain's
+        length scale), both scaled by ``spread`` too."""
+        lo = np.where(np.isfinite(self.lo), self.lo, np.where(self.revolute, -np.pi, -self.scale))
+        hi = np.where(np.isfinite(self.hi), self.hi, np.where(self.revolute, np.pi, self.scale))
+        mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+        u = rng.uniform(-1.0, 1.0, size=(count, len(lo))) if spread else np.zeros((count, len(lo)))
+        return mid + spread * half * u
+
+
+def length_scale(chain: Chain) -> float:
+    """The sum of the chain's constant offsets (base, joints, tool): a bound on its size."""
+    total = float(np.linalg.norm(chain.base[:3, 3]) + np.linalg.norm(chain.tool[:3, 3]))
+    for j in chain.joints:
+        total += float(np.linalg.norm(j.pre[:3, 3]) + np.linalg.norm(j.post[:3, 3]))
+    return total if total > 0 else 1.0
+
+
+def pose_error(T: np.ndarray, Td: np.ndarray, rows) -> np.ndarray:
+    """``e = [p_d − p; log(R_d Rᵀ)]`` on ``rows``, base axes: (N, len(rows)).
+
+    ``T``, ``Td``: (N, 4, 4) (``Td`` may be (4, 4), the same target for all)."""
+    R = T[..., :3, :3]
+    e = np.concatenate([Td[..., :3, 3] - T[..., :3, 3],
+                        rotation_vector(Td[..., :3, :3] @ np.swapaxes(R, -1, -2))], axis=-1)
+    return e[..., list(rows)]
+
+
+def residual(T: np.ndarray, Td: np.ndarray, rows) -> np.ndarray:
+    """``[‖position error‖, ‖rotation error‖]`` on the selected rows: (N, 2).
+
+    The position part is the norm of the selected rows of ``p_d − p``, the rotation part
+    that of the selected rows of ``log(R_d Rᵀ)`` (the rotation angle when all three are
+    selected); a part with no selected rows is NaN (not constrained)."""
+    rows = list(rows)
+    e = np.zeros(np.shape(T)[:-2] + (6,))
+    e[..., rows] = pose_error(T, Td, rows)
+    lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
+    out = np.full(e.shape[:-1] + (2,), np.nan)
+    if lin:
+        out[..., 0] = np.linalg.norm(e[..., lin], axis=-1)
+    if ang:
+        out[..., 1] = np.linalg.norm(e[..., ang], axis=-1)
+    return out
+
+
+def within(res: np.ndarray, tol) -> np.ndarray:
+    """(N,) True where both parts of ``res`` (N, 2) are within ``tol`` (NaN: not asked)."""
+    ok = np.isnan(res) | (res <= np.asarray(tol, dtype=float))
+    return ok.all(axis=-1)
+
+
+def _cholesky_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``A x = b`` for symmetric positive definite k×k A, batched, configuration-last:
+    ``A`` (k, k, M), ``b`` (k, M). Cholesky ``A = L Lᵀ``, then two triangular solves
+    (Golub & Van Loan, Matrix Computations, Alg. 4.2.1), each entry a whole-array
+    operation over the M systems."""
+    k = len(b)
+    L = [[None] * k for _ in range(k)]
+    for j in range(k):
+        s = A[j, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else A[j, j]
+        L[j][j] = np.sqrt(s)
+        for i in range(j + 1, k):
+            s = A[i, j] - sum(L[i][p] * L[j][p] for p in range(j)) if j else A[i, j]
+            L[i][j] = s / L[j][j]
+    y = [None] * k
+    for i in range(k):
+        y[i] = (b[i] - sum(L[i][p] * y[p] for p in range(i)) if i else b[i]) / L[i][i]
+    x = [None] * k
+    for i in reversed(range(k)):
+        x[i] = (y[i] - sum(L[p][i] * x[p] for p in range(i + 1, k)) if i < k - 1 else y[i]) / L[i][i]
+    return np.array(x)
+
+
+def damped_step(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """``Δq = (Jᵀ J + λ I)⁻¹ Jᵀ e = Jᵀ (J Jᵀ + λ I)⁻¹ e``, the smaller system solved.
+
+    Configuration-last: ``J`` (m, n, M), ``e`` (m, M), ``lam`` (M,) > 0; returns (n, M)."""
+    m, n, _ = J.shape
+    if m <= n:
+        A = np.einsum("ikM,jkM->ijM", J, J)
+        A[np.arange(m), np.arange(m)] += lam
+        return (J * _cholesky_solve(A, e)[:, None]).sum(axis=0)
+    A = np.array([(J[:, i] * J.transpose(1, 0, 2)).sum(axis=1) for i in range(n)])  # Σ_k J_ki J_kj
+    A[np.arange(n), np.arange(n)] += lam
+    return _cholesky_solve(A, (J * e[:, None]).sum(axis=0))
+
+
+def _log_soa(Re: np.ndarray) -> np.ndarray:
+    """:func:`jaccli.velocity.rotation_vector` of rotations stored (3, 3, M): (3, M)."""
+    a = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
+    sin = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    cos = 0.5 * (Re[0, 0] + Re[1, 1] + Re[2, 2] - 1.0)
+    theta = np.arctan2(sin, cos)
+    out = a * np.divide(theta, sin, out=np.ones_like(theta), where=sin > 1e-12)
+    near_pi = (cos < 0) & (sin < 0.5)
+    if near_pi.any():
+        out[:, near_pi] = rotation_vector(Re[:, :, near_pi].transpose(2, 0, 1)).T
+    return out
+
+
+class _Evaluation:
+    """fk, the selected J and e at a batch of configurations, configuration-last:
+    ``J`` (m, n, M), ``e`` (m, M), ``E`` (M,) = ½ eᵀe."""
+
+    __slots__ = ("J", "e", "E")
+
+    def __init__(self, chain: Chain, Q: np.ndarray, Td: np.ndarray, rows: list):
+        pose = forward(chain, Q)
+        T = pose.T.transpose(1, 2, 0)  # (4, 4, M), contiguous storage
+        J = jacobian_from_pose(chain, pose).transpose(1, 2, 0)  # (6, n, M)
+        self.J = J if len(rows) == 6 else J[rows]
+        e = np.empty((6, len(Q)))
+        e[:3] = Td[:3, 3] - T[:3, 3]
+        e[3:] = _log_soa((Td[:3, None, :3] * T[None, :3, :3]).sum(axis=2))  # R_d Rᵀ
+        self.e = e if len(rows) == 6 else e[rows]
+        self.E = 0.5 * (self.e * self.e).sum(axis=0)
+
+
+def _converged(e: np.ndarray, lin: list, ang: list, tol) -> np.ndarray:
+    """(M,) True where the linear and the angular parts of e (m, M) are within tol."""
+    ok = (e[lin] ** 2).sum(axis=0) <= tol[0] ** 2 if lin else np.ones(e.shape[1], dtype=bool)
+    return ok & ((e[ang] ** 2).sum(axis=0) <= tol[1] ** 2) if ang else ok
+
+
+class Search:
+    """What :func:`search` finds for N targets: ``first`` (N,) the lowest attempt that
+    converged (−1: none), ``q`` (N, n) its configuration or, where none did, the best
+    attempt's (lowest residual); ``iterations`` (N,) spent on attempts 0 … first (all
+    attempts where none converged); ``attempts`` (N,) that many; ``found``: every
+    converged attempt as ``(target (F,), attempt (F,), q (F, n))``."""
+
+    __slots__ = ("first", "q", "iterations", "attempts", "found")
+
+    def __init__(self, **kw):
+        for key, value in kw.items():
+            setattr(self, key, value)
+
+
+def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray, tol=TOL,
+           max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS) -> Search:
+    """Levenberg–Marquardt (module docstring) for targets ``Td`` (N, 4, 4): attempt k of
+    every target starts from ``starts[k]`` ((A, n), projected onto ``bounds``).
+
+    All attempts in flight form one working set, configuration-last, stepped together:
+    up to P = ⌈slots / (targets not finished)⌉ attempts per target at a time, the next
+    attempts taking the places of those that end, so the arrays stay long and the
+    per-step overhead is shared. With ``first_only`` a target stops launching attempts after one that
+    converged (attempts before it still finish: the answer is the *lowest* converged
+    attempt, whatever the schedule, so it does not depend on N or on ``slots``).
+    """
+    rows = sorted(rows)
+    lin = [k for k, r in enumerate(rows) if r < 3]
+    ang = [k for k, r in enumerate(rows) if r >= 3]
+    Td = np.asarray(Td, dtype=float)
+    N, A, n = len(Td), len(starts), chain.dof
+    starts = bounds.project(starts)
+    Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
+    P = int(min(A, max(1, -(-slots // max(N, 1)))))
+    its_of = np.zeros((N, A), dtype=int)
+    first = np.full(N, A)
+    launched = np.zeros(N, dtype=int)
+    best_score, best_k = np.full(N, np.inf), np.full(N, A)
+    best_q = np.tile(starts[0], (N, 1))
+    found_t, found_k, found_q = [], [], []
+
+    def launch(t, k):
+        Q = starts[k]
+        ev = _Evaluation(chain, Q, Tdc[..., t], rows)
+        return dict(t=t, k=k, Q=Q, J=ev.J, e=ev.e, E=ev.E, mu=np.full(len(t), MU_START),
+                    checkpoint=ev.E.copy(), its=np.zeros(len(t), dtype=int))
+
+    def new_attempts(targets, count):
+        t = np.repeat(targets, count)
+        offset = np.arange(len(t)) - np.repeat(np.cumsum(count) - count, count)
+        k = launched[t] + offset
+        launched[targets] += count
+        return t, k
+
+    t0, k0 = new_attempts(np.arange(N), np.full(N, P))
+    S = launch(t0, k0)
+    done = _converged(S["e"], lin, ang, tol)
+    while True:
+        if done.any():
+            fin = np.flatnonzero(done)
+            t, k, its = S["t"][fin], S["k"][fin], S["its"][fin]
+            its_of[t, k] = its
+            ok = _converged(S["e"][:, fin], lin, ang, tol)
+            if ok.any():
+                found_t.append(t[ok])
+                found_k.append(k[ok])
+                found_q.append(S["Q"][fin][ok])
+                np.minimum.at(first, t[ok], k[ok])
+            e = S["e"][:, fin]
+            score = np.sqrt((e[lin] ** 2).sum(axis=0)) + np.sqrt((e[ang] ** 2).sum(axis=0))
+            order = np.lexsort((k, score))
+            t_o, k_o, s_o = t[order], k[order], score[order]
+            _, head = np.unique(t_o, return_index=True)
+            better = (s_o[head] < best_score[t_o[head]]) | (
+                (s_o[head] == best_score[t_o[head]]) & (k_o[head] < best_k[t_o[head]]))
+            w = head[better]
+            best_score[t_o[w]], best_k[t_o[w]] = s_o[w], k_o[w]
+            best_q[t_o[w]] = S["Q"][fin][order][w]
+            keep = ~done
+            if first_only:
+                keep &= S["k"] < first[S["t"]]
+            S = {key: (v[..., keep] if key in ("J", "e") else v[keep]) for key, v in S.items()}
+            cap = first if first_only else np.full(N, A)
+            inflight = np.bincount(S["t"], minlength=N)
+            waiting = np.maximum(cap - launched, 0)
+            P = max(1, -(-slots // max(1, int(((inflight > 0) | (waiting > 0)).sum()))))
+            count = np.minimum(np.maximum(P - inflight, 0), waiting)
+            targets = np.flatnonzero(count > 0)
+            if len(targets):
+                add = launch(*new_attempts(targets, count[targets]))
+                S = {key: np.concatenate([S[key], add[key]], axis=-1 if key in ("J", "e") else 0) for key in S}
+        if not len(S["t"]):
+            break
+        J, e, E, mu, Q = S["J"], S["e"], S["E"], S["mu"], S["Q"]
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            dq = damped_step(J, e, E + mu)
+        finite = np.isfinite(dq).all(axis=0)
+        trial = bounds.project(Q + np.where(finite, dq, 0.0).T)
+        ev = _Evaluation(chain, trial, Tdc[..., S["t"]], rows)
+        better = (ev.E < E) & finite
+        S["its"] = S["its"] + 1
+        S["Q"] = np.where(better[:, None], trial, Q)
+        S["J"] = np.where(better, ev.J, J)
+        S["e"] = np.where(better, ev.e, e)
+        S["E"] = np.where(better, ev.E, E)
+        S["mu"] = np.where(better, np.maximum(mu / MU_DOWN, MU_MIN), mu * MU_UP)
+        done = _converged(S["e"], lin, ang, tol) | (S["mu"] > MU_MAX) | (S["its"] >= max_iter)
+        window = S["its"] % STALL_WINDOW == 0
+        if window.any():
+            done |= window & (S["E"] > STALL_FACTOR * S["checkpoint"])
+            S["checkpoint"] = np.where(window, S["E"], S["checkpoint"])
+    solved = first < A
+    found = (np.concatenate(found_t) if found_t else np.zeros(0, dtype=int),
+             np.concatenate(found_k) if found_k else np.zeros(0, dtype=int),
+             np.concatenate(found_q) if found_q else np.zeros((0, n)))
+    q = best_q.copy()
+    if solved.any():
+        ft, fk, fq = found
+        mine = fk == first[ft]
+        q[ft[mine]] = fq[mine]
+    used = np.where(solved, first + 1, A)
+    iterations = np.where(np.arange(A) < used[:, None], its_of, 0).sum(axis=1)
+    return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
+
+
+def representative(Q: np.ndarray, bounds: Bounds, guess: np.ndarray) -> np.ndarray:
+    """Each revolute value moved by a multiple of 2π to the one within the limits
+    nearest ``guess`` (continuous joints: wrapped into (−π, π]); Q must be within limits."""
+    Q = np.array(Q, dtype=float)
+    best = Q.copy()
+    dist = np.abs(Q - guess)
+    rev = bounds.revolute & ~bounds.continuous
+    for k in (-2, -1, 1, 2):
+        cand = Q + 2 * np.pi * k
+        d = np.abs(cand - guess)
+        ok = rev & (cand >= bounds.lo) & (cand <= bounds.hi) & (d < dist)
+        best = np.where(ok, cand, best)
+        dist = np.where(ok, d, dist)
+    best = np.clip(best, bounds.lo, bounds.hi)
+    if bounds.continuous.any():
+        best[:, bounds.continuous] = wrap(best[:, bounds.continuous])
+    return best
+
+
+def joint_difference(A: np.ndarray, B: np.ndarray, bounds: Bounds) -> np.ndarray:
+    """A − B with revolute differences wrapped into (−π, π] (broadcasting)."""
+    D = np.asarray(A, dtype=float) - B
+    return np.where(bounds.revolute, wrap(D), D)
+
+
+# ---------------------------------------------------------------- the solver
+
+
+class Solutions:
+    """What :func:`solve` finds for N targets.
+
+    ``success`` (N,) bool; ``q`` (N, n) the first solution, or the best attempt where
+    there is none; ``residual`` (N, 2) of ``q`` (NaN for a part not asked for);
+    ``solutions``: per target a (k, n) array, best first (k = 0 where none; with
+    ``all_solutions`` every distinct one found, sorted by distance from the guess);
+    ``iterations`` (N,) LM iterations spent on the target, ``attempts`` (N,) starts used;
+    ``reason`` per target None or why there is no solution; ``distance`` (N,) the estimated
+    distance of the target position from the workspace (NaN where not estimated);
+    ``redundant``: more joints than selected rows (solutions then form families).
+    """
+
+    __slots__ = ("success", "q", "residual", "solutions", "iterations", "attempts", "reason",
+                 "distance", "redundant", "rows", "tol")
+
+    def __init__(self, **kw):
+        for key, value in kw.items():
+            setattr(self, key, value)
+
+
+def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: int = MAX_ITER,
+          restarts: int = RESTARTS, seed: int = 0, all_solutions: bool = False,
+          diagnose: bool = True) -> Solutions:
+    """Inverse kinematics for ``targets`` (N, 4, 4) or (4, 4) on the selected ``rows``.
+
+    ``guess`` (n,): the first start and the reference for sorting; without one the first
+    start is the middle of the joint ranges and the reference zero (clamped to the
+    limits). Up to ``restarts`` random starts follow (seeded by ``seed``, the same ones
+    for every target; alternately from the middle half of each range and from all of
+    it), only while a target is unsolved, or all of them with ``all_solutions``.
+    ``diagnose``: work out a reason for each target without a solution (extra solves:
+    without limits, and position only).
+    """
+    rows = sorted(int(r) for r in rows)
+    Td = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
+    N, n = len(Td), chain.dof
+    bounds = Bounds(chain)
+    reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
+    starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
+    found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
+    ft, fk, fq = found.found
+    # Targets no attempt converged for: the same search without limits, from a few of the
+    # starts. What it finds counts where it lies within the limits modulo 2π (a joint
+    # that the projection kept on the wrong side of a limit); the rest is for _diagnose.
+    missing = np.flatnonzero(found.first < 0)
+    free = None
+    if len(missing):
+        free = search(chain, Td[missing], rows, Bounds(chain, limits=False), starts[:FREE_STARTS], tol,
+                      max_iter, first_only=False)
+        found.iterations[missing] += free.iterations
+        found.attempts[missing] += free.attempts
+        t2, k2, q2 = free.found
+        q2 = bounds.project(q2)
+        inside = within(residual(forward(chain, q2).T, Td[missing][t2], rows), tol)
+        t2, k2, q2 = t2[inside], k2[inside], q2[inside]
+        k2 = k2 + len(starts)  # ranked after the limited attempts
+        first = np.full(N, np.iinfo(int).max)
+        np.minimum.at(first, missing[t2], k2)
+        found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
+        ft, fk, fq = np.concatenate([ft, missing[t2]]), np.concatenate([fk, k2]), np.concatenate([fq, q2])
+    fq = representative(fq, bounds, reference)
+    ok = within(residual(forward(chain, fq).T, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
+    ft, fk, fq = ft[ok], fk[ok], fq[ok]
+    if not all_solutions:
+        mine = fk == found.first[ft]
+        ft, fq = ft[mine], fq[mine]
+    solutions = _distinct(ft, fq, N, bounds, reference)
+    success = np.array([len(S) > 0 for S in solutions], dtype=bool)
+    q = np.where(success[:, None], np.array([S[0] if len(S) else found.q[i] for i, S in enumerate(solutions)]),
+                 found.q) if N else found.q
+    res = residual(forward(chain, q).T, Td, rows) if N else np.zeros((0, 2))
+    reason: list = [None] * N
+    distance = np.full(N, np.nan)
+    failed = np.flatnonzero(~success)
+    if len(failed):
+        if diagnose:
+            unlimited = free.q[np.searchsorted(missing, failed)]
+            texts, distance[failed] = _diagnose(chain, Td[failed], rows, bounds, q[failed], unlimited, tol, max_iter,
+                                                starts)
+        else:
+            texts = ["no solution found"] * len(failed)
+        for i, text in zip(failed, texts):
+            reason[i] = text
+    return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
+                     attempts=found.attempts, reason=reason, distance=distance, redundant=n > len(rows),
+                     rows=rows, tol=tuple(tol))
+
+
+def _starts(bounds: Bounds, first: np.ndarray, restarts: int, seed: int) -> np.ndarray:
+    """``first``, then ``restarts`` seeded random configurations: (1 + restarts, n)."""
+    starts = np.empty((1 + restarts, len(first)))
+    starts[0] = first
+    starts[1:] = bounds.random(restarts, np.random.default_rng(seed))
+    starts[1::2] = 0.5 * (starts[1::2] + bounds.random(1, None, spread=0.0))  # to the middle half
+    return starts
+
+
+def _distinct(t: np.ndarray, Q: np.ndarray, N: int, bounds: Bounds, reference: np.ndarray) -> list:
+    """Per target, the distinct configurations among ``Q`` (those of target ``t``), sorted
+    by distance from ``reference`` (revolute differences wrapped): a list of (k, n)."""
+    out = [np.zeros((0, len(reference))) for _ in range(N)]
+    if not len(t):
+        return out
+    dist = np.linalg.norm(joint_difference(Q, reference, bounds), axis=1)
+    order = np.lexsort((dist, t))
+    t, Q = t[order], Q[order]
+    bounds_t = np.flatnonzero(np.diff(t)) + 1
+    for group_t, group in zip(t[np.concatenate(([0], bounds_t))], np.split(Q, bounds_t)):
+        keep = [group[0]]
+        for q in group[1:]:
+            if np.abs(joint_difference(q, np.array(keep), bounds)).max(axis=1).min() > DISTINCT_TOL:
+                keep.append(q)
+        out[group_t] = np.array(keep)
+    return out
+
+
+def _sigma_ratio(chain: Chain, Q: np.ndarray, rows) -> np.ndarray:
+    """σ_min / σ_max of J_s at each configuration: (N,)."""
+    J = jacobian_from_pose(chain, forward(chain, Q))[:, rows]
+    s = np.linalg.svd(J, compute_uv=False)
+    return np.divide(s[:, -1], s[:, 0], out=np.zeros(len(s)), where=s[:, 0] > 0)
+
+
+def _diagnose(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, best: np.ndarray, unlimited: np.ndarray, tol,
+              max_iter, starts):
+    """Why there is no solution, for targets (K, 4, 4) whose best attempts are ``best``:
+    ``(reasons, distance (K,))``. ``unlimited``: the best attempts of the search without
+    limits that :func:`solve` has run.
+
+    1. If that search converged (to a configuration outside the limits, or solve would
+       have taken it), the target is *blocked by joint limits*, as far as the search can
+       tell.
+    2. Otherwise, with position rows selected, the position alone without limits: if that
+       fails too, the position is *out of reach*, and the residual of its best attempt
+       (where LM stops: the point of the workspace boundary nearest the target, when the
+       search found the global minimum) estimates the distance to the workspace; if it
+       succeeds, the orientation is not reached at that position.
+    The best attempt's J_s is tested for a singularity (σ_min ≤ SINGULAR_RATIO · σ_max).
+    """
+    K = len(Td)
+    free = Bounds(chain, limits=False)
+    names = chain.variables
+    reached = within(residual(forward(chain, unlimited).T, Td, rows), tol)
+    lin = [r for r in rows if r < 3]
+    pos_reached = np.ones(K, dtype=bool)
+    distance = np.full(K, np.nan)
+    if lin:
+        pos = search(chain, Td, lin, free, starts[:FREE_STARTS], tol, max_iter)
+        pos_reached = pos.first >= 0
+        d = residual(forward(chain, pos.q).T, Td, lin)[:, 0]
+        distance = np.where(pos_reached, np.nan, d)
+    ratio = _sigma_ratio(chain, best, rows)
+    reasons = []
+    for k in range(K):
+        if reached[k]:
+            off = [names[j] for j in np.flatnonzero(~_inside_mod_2pi(unlimited[k], bounds))]
+            text = ("blocked by joint limits: no solution found within the limits; one outside them has "
+                    + ", ".join(off) + " beyond the limits")
+        elif not pos_reached[k]:
+            text = (f"out of reach: the target position is {distance[k]:.4g} from the nearest point the "
+                    "tool was found to reach (an estimate of the distance to the workspace boundary)")
+        elif lin:
+            text = "out of reach: the position is reachable, but no configuration found reaches this orientation there"
+        else:
+            text = "out of reach: no configuration found reaches this orientation"
+        if ratio[k] <= SINGULAR_RATIO:
+            text += f"; the best attempt is at a singular configuration (sigma_min/sigma_max = {ratio[k]:.2g})"
+        reasons.append(text)
+    return reasons, distance
+
+
+def _inside_mod_2pi(q: np.ndarray, bounds: Bounds) -> np.ndarray:
+    """(n,) True where the value, or for a revolute joint the value ± 2πk, is within limits."""
+    ok = (bounds.lo <= q) & (q <= bounds.hi)
+    if bounds.revolute.any():
+        a = bounds.lo + np.mod(q - bounds.lo, 2 * np.pi)
+        ok |= bounds.revolute & (a <= bounds.hi)
+    return ok
