@@ -18,6 +18,7 @@ from .commands.euler_zyz import euler_zyz
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
+from .commands.ik import ik
 from .commands.info import info
 from .commands.jacobian import jacobian
 from .commands.path import path
@@ -94,7 +95,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities):
+                singularities, ik):
     main.add_command(command)
 
 

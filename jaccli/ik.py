@@ -125,7 +125,8 @@ class Bounds:
 
     def middle(self) -> np.ndarray:
         """The middle of each joint's range (0 where unlimited): (n,)."""
-        return np.where(np.isfinite(self.lo) & np.isfinite(self.hi), 0.5 * (self.lo + self.hi), 0.0)
+        finite = np.isfinite(self.lo) & np.isfinite(self.hi)
+        return np.where(finite, 0.5 * (np.where(finite, self.lo, 0.0) + np.where(finite, self.hi, 0.0)), 0.0)
 
     def random(self, count: int, rng, spread: float = 1.0) -> np.ndarray:
         """``count`` configurations uniform in the middle ``spread`` fraction of each
@@ -373,7 +374,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         ft, fk, fq = found
         mine = fk == first[ft]
         q[ft[mine]] = fq[mine]
-    used = np.where(solved, first + 1, A)
+    used = np.where(solved & first_only, first + 1, A)
     iterations = np.where(np.arange(A) < used[:, None], its_of, 0).sum(axis=1)
     return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
 

@@ -74,14 +74,36 @@ def homogeneous(R: np.ndarray, p: np.ndarray | None = None) -> np.ndarray:
 
 
 def rpy_matrix(rpy) -> np.ndarray:
-    r"""URDF's fixed-axis roll-pitch-yaw as a 3×3 rotation.
+    r"""URDF's fixed-axis roll-pitch-yaw as a 3×3 rotation, batched over ``rpy`` (..., 3).
 
     .. math:: R = R_z(\text{yaw})\, R_y(\text{pitch})\, R_x(\text{roll})
     """
-    r, p, y = (float(v) for v in rpy)
+    r, p, y = np.moveaxis(np.asarray(rpy, dtype=float), -1, 0)
     return (
         rot_axis([0.0, 0.0, 1.0], y) @ rot_axis([0.0, 1.0, 0.0], p) @ rot_axis([1.0, 0.0, 0.0], r)
     )
+
+
+def quaternion_matrix(wxyz) -> np.ndarray:
+    r"""The rotation of the unit quaternion ``(w, x, y, z)`` (..., 4), normalised first:
+
+    .. math:: R = \begin{bmatrix} 1 - 2(y^2 + z^2) & 2(xy - wz) & 2(xz + wy) \\
+              2(xy + wz) & 1 - 2(x^2 + z^2) & 2(yz - wx) \\
+              2(xz - wy) & 2(yz + wx) & 1 - 2(x^2 + y^2) \end{bmatrix}
+
+    (scalar first, as Eigen's and ROS's ``w, x, y, z`` constructors; scipy's
+    ``Rotation.from_quat`` takes ``x, y, z, w``). A zero quaternion raises ValueError.
+    """
+    q = np.asarray(wxyz, dtype=float)
+    norm = np.linalg.norm(q, axis=-1, keepdims=True)
+    if np.any(norm == 0) or not np.all(np.isfinite(norm)):
+        raise ValueError("a quaternion must be finite and not zero")
+    w, x, y, z = np.moveaxis(q / norm, -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], axis=-1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], axis=-1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=-1),
+    ], axis=-2)
 
 
 def xyz_rpy(xyz, rpy) -> np.ndarray:

@@ -194,7 +194,7 @@ def rotation_vector(R: np.ndarray) -> np.ndarray:
         B = 0.5 * (Rn + np.swapaxes(Rn, -1, -2)) - cn[:, None, None] * np.eye(3)
         j = np.argmax(np.diagonal(B, axis1=-2, axis2=-1), axis=-1)
         col = np.take_along_axis(B, j[:, None, None], axis=-1)[..., 0]
-        k = col / np.sqrt((1.0 - cn)[:, None] * np.take_along_axis(col, j[:, None], axis=-1))
+        k = col / np.sqrt(np.maximum((1.0 - cn)[:, None] * np.take_along_axis(col, j[:, None], axis=-1), 1e-300))
         k *= np.where(np.einsum("ij,ij->i", k, an) < 0, -1.0, 1.0)[:, None]
         out[near_pi] = k * theta[near_pi][:, None]
     return out

@@ -1,0 +1,460 @@
+"""jaccli ik: joint values that put the tool at a target pose (inverse kinematics).
+
+In: a chain, a target (--T, --xyz with --rpy/--zyz/--quat, fk's JSON on stdin, or many
+with --batch), the rows to match (--rows/--task); out: a Report with the solutions, the
+residual, the work done, and the reason where there is none (exit 1). The numbers come
+from :func:`jaccli.ik.solve`.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+import numpy as np
+
+from ..rows import row_options
+from .options import CONVENTIONS, format_options, robot_options, stderr
+
+MAX_ITER, RESTARTS = 100, 100  # jaccli.ik.MAX_ITER, RESTARTS (not imported at start-up)
+
+IK_NOTES = """\b
+Method: Levenberg-Marquardt on the geometric Jacobian J_s (the selected rows):
+  (J_s^T J_s + lambda I) dq = J_s^T e,  lambda = E(q) + mu,  E = 1/2 e^T e,
+  e = [p_d - p; log(R_d R^T)] (base axes); mu adapts (/10 after a step that lowers
+  E, x10 after one that does not). The step is projected onto the joint limits
+  (revolute joints as angles on a circle; continuous joints wrapped into
+  (-pi, pi]). Sugihara, IEEE T-RO 27(5) 2011; Chan & Lawrence, ICRA 1988;
+  Wampler, IEEE T-SMC 16(1) 1986. An attempt ends when within --tol, after
+  --max-iter iterations, or when it stalls; then the next start: the -q guess
+  (or the middle of the joint ranges), then --restarts seeded random ones.
+\b
+A solution is reported only when fk of it, recomputed, matches the target
+within --tol on the selected rows (position in the file's length unit, rotation
+in rad) and every joint is within its limits. Otherwise exit 1 with the best
+attempt, its residual and a reason (out of reach, with the distance of the
+position from the workspace where estimated; blocked by joint limits; at a
+singular configuration). Solutions are distinct when a joint differs by more
+than 1e-6 (revolute differences wrapped); --all sorts them by distance from -q
+(or from zero). An arm with more joints than rows has families of solutions:
+--all lists the distinct ones found.
+\b
+Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T row by
+  row); x y z and roll pitch yaw (or phi theta psi with --orientation zyz); x y z
+  and a quaternion w x y z; x y z alone when no angular row is selected; or
+  fk's JSON object (with "T"), so `jaccli fk R --batch Q --json | jaccli ik R
+  --batch -` round-trips. Comma- or space-separated, expressions allowed, --deg
+  for the angles, # comments. --format json: JSON Lines, each line the --json
+  object of that target; csv: line, success, residual, iterations, then the
+  first solution (or best attempt). Exit 1 if a target has no solution.
+"""
+
+
+@click.command(epilog=IK_NOTES + "\n" + CONVENTIONS)
+@robot_options
+@click.argument("target", required=False, metavar="[-]")
+@click.option("--T", "matrix_text", metavar="16 VALUES", help="Target transform, a 4x4 matrix row by row.")
+@click.option("--xyz", "xyz_text", metavar="X,Y,Z", help="Target position (base frame, length units).")
+@click.option("--rpy", "rpy_text", metavar="R,P,Y", help="Target orientation as URDF roll, pitch, yaw: "
+              "R = Rz(y) Ry(p) Rx(r).")
+@click.option("--zyz", "zyz_text", metavar="PHI,THETA,PSI", help="Target orientation as ZYZ Euler angles: "
+              "R = Rz(phi) Ry(theta) Rz(psi).")
+@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first.")
+@click.option("-q", "q_text", metavar="VALUES", help="Initial guess (as -q of fk); solutions are sorted by "
+              "distance from it.  [default: the middle of the limits; sorted from zero]")
+@click.option("--deg", is_flag=True, help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the "
+              "table too.")
+@row_options
+@click.option("--tol", "tol_text", metavar="POS[,ROT]", default="1e-10", show_default=True,
+              help="Largest residual accepted: position (length units) and rotation (rad); one value for both.")
+@click.option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
+              help="Iterations per attempt.")
+@click.option("--restarts", type=click.IntRange(0, 100_000), default=RESTARTS, show_default=True,
+              help="Random starts after the first, tried while no solution is found (all of them with --all).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
+@click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
+@click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
+              help="With --batch: how a line of 6 numbers gives the orientation.")
+@format_options
+def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_text, deg, rows, tol_text, max_iter,
+       restarts, seed, all_solutions, batch, orientation, fmt, as_json, precision):
+    """Inverse kinematics: joint values that put the tool at a target pose.
+
+    Give the target as --T (16 values), as --xyz with one of --rpy, --zyz or
+    --quat, or as '-' to read the JSON of `jaccli fk ... --json` from stdin.
+    With --rows/--task only those rows of the pose are matched (position-only
+    IK, planar arms, SCARAs); the orientation may then be left out when no
+    angular row is selected.
+
+    \b
+    Examples:
+      jaccli ik puma560 --xyz 0.5,0.2,0.3 --rpy 0,90,0 --deg
+      jaccli ik ur5 --xyz 0.3,0.2,0.4 --quat 0,1,0,0 --all
+      jaccli fk panda -q 0,-0.3,0,-2.2,0,2,0.8 --json | jaccli ik panda - --json
+      jaccli ik planar-3r --xyz 1.5,1,0 --zyz 60,0,0 --deg --rows vx,vy,wz --all
+      jaccli ik scara --xyz 0.5,0.3,-0.1 --rpy 180,0,30 --deg --rows vx,vy,vz,wz
+      jaccli ik puma560 --task position --xyz 0.4,0.1,0.2 --format csv
+    """
+    from .. import ik as core
+    from ..errors import InputError
+    from ..inputs import parse_q
+
+    fmt = "json" if as_json else fmt
+    tol = _tolerance(tol_text)
+    guess = parse_q(q_text, chain, deg) if q_text is not None else None
+    angular = any(r >= 3 for r in rows)
+    given = [name for name, v in (("TARGET", target), ("--T", matrix_text), ("--xyz", xyz_text)) if v is not None]
+    options = dict(rows=rows, guess=guess, tol=tol, max_iter=max_iter, restarts=restarts, seed=seed,
+                   all_solutions=all_solutions)
+    if batch is not None:
+        if given or rpy_text or zyz_text or quat_text:
+            raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
+        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision)
+        if status:
+            sys.exit(status)
+        return
+    if orientation != "rpy":
+        raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
+    Td = _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, given)
+    result = core.solve(chain, Td[None], **options)
+    from ..output import write
+
+    write(_report(chain, result, 0, Td, deg, all_solutions, fmt), fmt, precision)
+    if not result.success[0]:
+        sys.exit(1)
+
+
+# ---------------------------------------------------------------- the target
+
+
+def _tolerance(text: str) -> tuple[float, float]:
+    from ..errors import InputError
+    from ..inputs import parse_vector
+
+    values = parse_vector(text, "--tol")
+    if len(values) not in (1, 2) or not np.all(values > 0):
+        raise InputError(f"--tol: expected one or two positive values (position[,rotation]), got {text!r}")
+    return (float(values[0]), float(values[-1]))
+
+
+def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, given) -> np.ndarray:
+    """The target transform (4, 4) from the options (one source, one orientation)."""
+    from ..errors import InputError
+    from ..inputs import parse_vector
+
+    orientations = [name for name, v in (("--rpy", rpy_text), ("--zyz", zyz_text), ("--quat", quat_text))
+                    if v is not None]
+    if len(given) > 1:
+        raise InputError(f"give one target: {' and '.join(given)} were both given")
+    if len(orientations) > 1:
+        raise InputError(f"give one orientation: {' and '.join(orientations)} were both given")
+    if not given:
+        raise InputError("no target: give --T (16 values), --xyz with --rpy/--zyz/--quat, or '-' for the "
+                         "JSON of `jaccli fk ... --json` on stdin")
+    if given[0] != "--xyz" and orientations:
+        raise InputError(f"{orientations[0]} goes with --xyz, not with {given[0]} (which has its own rotation)")
+    if target is not None:
+        if target != "-":
+            raise InputError(f"unexpected argument {target!r}: the target is '-' (fk's JSON on stdin) or an option")
+        return _checked_transform(_transform_from_stdin(), "stdin")
+    if matrix_text is not None:
+        return _checked_transform(parse_vector(matrix_text, "--T").reshape(-1), "--T")
+    xyz = parse_vector(xyz_text, "--xyz", 3, ["x", "y", "z"])
+    unit = "deg" if deg else "rad"
+    if not orientations:
+        if angular:
+            raise InputError("--xyz needs an orientation (--rpy, --zyz or --quat) for the angular rows; "
+                             "or match the position only with --task position")
+        return _homogeneous(np.eye(3), xyz)
+    text = rpy_text or zyz_text or quat_text
+    if orientations[0] == "--quat":
+        return _homogeneous(_quaternion(parse_vector(quat_text, "--quat", 4, ["w", "x", "y", "z"]), "--quat"), xyz)
+    angles = parse_vector(text, orientations[0], 3, None, angle_unit=unit)
+    return _homogeneous(_angles_matrix(angles[None], orientations[0][2:], deg)[0], xyz)
+
+
+def _angles_matrix(angles: np.ndarray, kind: str, deg: bool) -> np.ndarray:
+    """Rotations (N, 3, 3) from angle triples (N, 3): ``rpy`` (URDF) or ``zyz``."""
+    from ..euler import zyz_to_matrix
+    from ..transforms import rpy_matrix
+
+    a = np.radians(angles) if deg else angles
+    return rpy_matrix(a) if kind == "rpy" else zyz_to_matrix(a)
+
+
+def _quaternion(values: np.ndarray, where: str) -> np.ndarray:
+    from ..errors import InputError
+    from ..transforms import quaternion_matrix
+
+    try:
+        return quaternion_matrix(values)
+    except ValueError as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
+def _homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def _transform_from_stdin() -> np.ndarray:
+    """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list."""
+    import json
+
+    from ..errors import InputError
+    from ..robotfile import read_text
+
+    text, _ = read_text("-", "target (JSON)")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"stdin: not valid JSON ({exc}); expected the output of `jaccli fk ... --json`") from None
+    return _matrix_of_json(doc, "stdin")
+
+
+def _matrix_of_json(doc, where: str) -> np.ndarray:
+    from ..errors import InputError
+
+    if isinstance(doc, dict):
+        if "T" not in doc:
+            raise InputError(f"{where}: the JSON object has no 'T' (as `jaccli fk --json` gives)")
+        doc, where = doc["T"], f"{where}: T"
+    if not (isinstance(doc, list) and len(doc) == 4 and all(isinstance(r, list) and len(r) == 4 for r in doc)):
+        raise InputError(f"{where}: expected a 4x4 matrix (a list of 4 rows of 4 numbers)")
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for r in doc for v in r):
+        raise InputError(f"{where}: every entry must be a number")
+    return np.array(doc, dtype=float).reshape(-1)
+
+
+def _checked_transform(values: np.ndarray, where: str) -> np.ndarray:
+    """16 values as a rigid transform (4, 4), or an InputError naming ``where``.
+
+    The rotation must be one within 1e-6 (as euler-zyz); one that is only that close is
+    replaced by the nearest rotation, so that a printed matrix (6 decimals) can be used."""
+    from ..errors import InputError
+    from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
+
+    if len(values) != 16:
+        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"{where}: every entry must be a finite number")
+    T = values.reshape(4, 4).copy()
+    if np.abs(T[3] - [0, 0, 0, 1]).max() > 1e-9:
+        raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got {' '.join(f'{v:g}' for v in T[3])}")
+    R = T[:3, :3]
+    if not is_rotation(R):
+        off, det = rotation_error(R)
+        raise InputError(f"{where}: the 3x3 part is not a rotation (|R^T R - I| = {off:.3g}, det R = {det:.6g}; "
+                         f"each must be within {ORTHO_TOL:g})")
+    T[:3, :3] = nearest_rotation(R)
+    T[3] = [0.0, 0.0, 0.0, 1.0]
+    return T
+
+
+# ---------------------------------------------------------------- the report
+
+
+def _labels(chain, deg: bool) -> list[str]:
+    out = []
+    for j in chain.variable_joints:
+        unit = ("deg" if deg else "rad") if j.type == "revolute" else "length"
+        out.append(f"{j.name} ({unit})")
+    return out
+
+
+def _shown(chain, Q: np.ndarray, deg: bool) -> np.ndarray:
+    rev = np.array([j.type == "revolute" for j in chain.variable_joints], dtype=bool)
+    Q = np.array(Q, dtype=float)
+    if deg:
+        Q[..., rev] = np.degrees(Q[..., rev])
+    return Q
+
+
+def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
+    """The JSON object of target i (schemas/ik.schema.json)."""
+    from ..rows import names
+
+    data = {"robot": chain.name, "joints": chain.variables, "target": Td, "rows": names(result.rows),
+            "tolerance": list(result.tol), "success": bool(result.success[i]),
+            "solutions": result.solutions[i], "residual": result.residual[i],
+            "iterations": int(result.iterations[i]), "attempts": int(result.attempts[i]),
+            "all": bool(all_solutions), "families": bool(result.redundant)}
+    if not result.success[i]:
+        data["best"] = result.q[i]
+        data["reason"] = result.reason[i]
+        if np.isfinite(result.distance[i]):
+            data["distance"] = float(result.distance[i])
+    return data
+
+
+def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: bool, fmt: str):
+    """The Report of target i: its JSON object, the solutions as labelled blocks, notes."""
+    from ..output import Block, Report, escape_markup
+
+    data = _data(chain, result, i, Td, all_solutions)
+    S = result.solutions[i]
+    labels = _labels(chain, deg)
+    blocks = []
+    if fmt == "csv":
+        if len(S):
+            blocks.append(Block("solutions", "q", S, [], chain.variables))
+        else:
+            blocks.append(Block("best attempt", "q", result.q[i][None], [], chain.variables))
+    elif len(S):
+        shown = _shown(chain, S, deg)
+        for start in range(0, len(S), 5 if fmt == "table" else len(S)):
+            part = shown[start:start + 5] if fmt == "table" else shown
+            cols = [str(start + k + 1) for k in range(len(part))]
+            title = "solution" if len(S) == 1 else f"solutions {cols[0]}-{cols[-1]} of {len(S)}"
+            blocks.append(Block(title, "q", part.T, labels, cols))
+    else:
+        blocks.append(Block("best attempt (not a solution)", "q_{best}", _shown(chain, result.q[i], deg)[:, None],
+                            labels, ["best"]))
+    p, r = result.residual[i]
+    tol_p, tol_r = result.tol
+    res = ", ".join(x for x in (f"position {p:.3g} (tol {tol_p:g})" if np.isfinite(p) else "",
+                                f"rotation {r:.3g} rad (tol {tol_r:g})" if np.isfinite(r) else "") if x)
+    header = [f"[bold]{escape_markup(chain.name)}[/bold]: inverse kinematics on rows {', '.join(data['rows'])}"]
+    footer = []
+    if result.success[i]:
+        found = f"{len(S)} distinct solution{'s' if len(S) != 1 else ''}" if all_solutions else "a solution"
+        footer.append(f"Found {found}; fk reproduces the target: residual {res}.")
+    else:
+        footer.append(f"No solution: {escape_markup(result.reason[i])}.")
+        footer.append(f"Best attempt: residual {res}.")
+    footer.append(f"Work: {result.iterations[i]} iterations over {result.attempts[i]} starts.")
+    if result.redundant:
+        footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
+                      "(self-motion); " + ("these are the distinct ones found." if all_solutions
+                                           else "--all lists more."))
+    return Report(data, blocks, header=header, footer=footer)
+
+
+# ---------------------------------------------------------------- --batch
+
+
+def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
+               precision: int) -> int:
+    """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
+    writing each chunk's output before reading on. Returns the exit status."""
+    import json
+
+    from .. import ik as core
+    from ..batch import _open, read_blocks
+    from ..errors import InputError
+    from ..output import number_texts, to_jsonable, write
+
+    stream, close = _open(source)
+    failed, first_failed, count = 0, None, 0
+    out = sys.stdout
+    if fmt == "csv":
+        out.write(",".join(["line", "success", "residual_position", "residual_rotation", "iterations"]
+                           + chain.variables) + "\n")
+    line = 0
+    try:
+        for block in read_blocks(stream):
+            lines, Td = [], []
+            for raw in block.split(b"\n")[:-1]:
+                line += 1
+                T = _batch_line(raw, line, deg, orientation, angular)
+                if T is not None:
+                    lines.append(line)
+                    Td.append(T)
+            if not Td:
+                continue
+            Td = np.array(Td)
+            result = core.solve(chain, Td, **options)
+            bad = np.flatnonzero(~result.success)
+            if len(bad):
+                failed += len(bad)
+                if first_failed is None:
+                    first_failed = (lines[bad[0]], result.reason[bad[0]])
+            if fmt == "json":
+                out.write("".join(json.dumps(to_jsonable(_data(chain, result, k, Td[k], options["all_solutions"])),
+                                             allow_nan=False) + "\n" for k in range(len(Td))))
+            elif fmt == "csv":
+                table = np.column_stack([np.array(lines, dtype=float), result.success.astype(float),
+                                         result.residual, result.iterations.astype(float), result.q])
+                texts = number_texts(table.ravel())
+                width = table.shape[1]
+                rows_ = []
+                for k in range(len(Td)):
+                    cells = texts[k * width:(k + 1) * width]
+                    cells[0], cells[1], cells[4] = str(lines[k]), "true" if result.success[k] else "false", \
+                        str(int(result.iterations[k]))
+                    rows_.append(",".join("" if c == "nan" else c for c in cells))
+                out.write("\n".join(rows_) + "\n")
+            else:
+                for k in range(len(Td)):
+                    if count + k:
+                        out.write("\n")
+                    write(_report(chain, result, k, Td[k], deg, options["all_solutions"], fmt), fmt, precision)
+            count += len(Td)
+            out.flush()
+    except InputError:
+        raise
+    finally:
+        if close:
+            stream.close()
+    if failed:
+        stderr(f"Error: {failed} of {count} target{'s' if count != 1 else ''} without a solution "
+               f"(first: line {first_failed[0]}: {first_failed[1]})")
+        return 1
+    return 0
+
+
+def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
+    """One batch line as a target (4, 4), or None for a blank or comment line."""
+    import json
+
+    from ..batch import _split
+    from ..errors import InputError
+    from ..expr import ExprError, value
+
+    where = f"line {line}"
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{where}: not UTF-8 text (byte {exc.start + 1})") from None
+    s = text.split("#", 1)[0].strip()
+    if not s:
+        return None
+    if s[0] in "[{":
+        try:
+            doc = json.loads(s)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+        if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
+            doc = [doc[4 * k:4 * k + 4] for k in range(4)]
+        return _checked_transform(_matrix_of_json(doc, where), where)
+    items = _split(s, where)
+    n = len(items)
+    kinds = {16: "T", 6: orientation, 7: "quat", 3: "xyz"}
+    if n not in kinds or (n == 3 and angular):
+        expect = "16 (T row by row), 6 (x y z and three angles) or 7 (x y z and w x y z)" + \
+            ("" if angular else ", or 3 (x y z)")
+        raise InputError(f"{where}: expected {expect} values, got {n}")
+    kind = kinds[n]
+    values = np.empty(n)
+    for k, item in enumerate(items):
+        unit = ("deg" if deg else "rad") if kind in ("rpy", "zyz") and 3 <= k < 6 else None
+        try:
+            values[k] = float(item) if item.isascii() and "_" not in item else value(item, {}, unit)
+        except ValueError:
+            try:
+                values[k] = value(item, {}, unit)
+            except ExprError as exc:
+                raise InputError(f"{where}: value {k + 1} {item!r}: {exc}") from None
+        except ExprError as exc:
+            raise InputError(f"{where}: value {k + 1} {item!r}: {exc}") from None
+    if not np.all(np.isfinite(values)):
+        raise InputError(f"{where}: every value must be a finite number")
+    if kind == "T":
+        return _checked_transform(values, where)
+    if kind == "xyz":
+        return _homogeneous(np.eye(3), values)
+    if kind == "quat":
+        return _homogeneous(_quaternion(values[3:], where), values[:3])
+    return _homogeneous(_angles_matrix(values[None, 3:], kind, deg)[0], values[:3])
