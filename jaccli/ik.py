@@ -31,7 +31,7 @@ An attempt ends when the residual is within tolerance, after ``max_iter`` iterat
 or when it stalls (μ above :data:`MU_MAX`, or E not halved in :data:`STALL_WINDOW`
 iterations: a local minimum, usually against a limit). Attempts start from the guess,
 then from seeded random configurations within the limits (the same starts for every
-target, so a target's answer does not depend on the batch it is in), in rounds, for
+target, so a target's answer does not depend on the batch it is in, up to rounding), in rounds, for
 the targets not yet solved.
 
 A configuration is a solution only when fk of it, recomputed, reproduces the target
@@ -64,6 +64,9 @@ MAX_ITER = 100
 
 RESTARTS = 100
 """Default number of random starts after the guess."""
+
+RESTARTS_ALL = 400
+"""Default number of random starts with ``all_solutions`` (every one is run)."""
 
 DISTINCT_TOL = 1e-6
 """Two solutions are the same when no joint differs by more than this (rad or length)."""
@@ -429,34 +432,38 @@ class Solutions:
 
 
 def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: int = MAX_ITER,
-          restarts: int = RESTARTS, seed: int = 0, all_solutions: bool = False,
+          restarts: int | None = None, seed: int = 0, all_solutions: bool = False,
           diagnose: bool = True) -> Solutions:
     """Inverse kinematics for ``targets`` (N, 4, 4) or (4, 4) on the selected ``rows``.
 
     ``guess`` (n,): the first start and the reference for sorting; without one the first
     start is the middle of the joint ranges and the reference zero (clamped to the
-    limits). Up to ``restarts`` random starts follow (seeded by ``seed``, the same ones
-    for every target; alternately from the middle half of each range and from all of
-    it), only while a target is unsolved, or all of them with ``all_solutions``.
+    limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
+    :data:`RESTARTS_ALL` with ``all_solutions``; seeded by ``seed``, the same ones for
+    every target; alternately from the middle half of each range and from all of it),
+    only while a target is unsolved, or all of them with ``all_solutions``.
     ``diagnose``: work out a reason for each target without a solution (extra solves:
     without limits, and position only).
     """
     rows = sorted(int(r) for r in rows)
     Td = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
     N, n = len(Td), chain.dof
+    if restarts is None:
+        restarts = RESTARTS_ALL if all_solutions else RESTARTS
     bounds = Bounds(chain)
     reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
     starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
     found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
     ft, fk, fq = found.found
-    # Targets no attempt converged for: the same search without limits, from a few of the
-    # starts. What it finds counts where it lies within the limits modulo 2π (a joint
-    # that the projection kept on the wrong side of a limit); the rest is for _diagnose.
-    missing = np.flatnonzero(found.first < 0)
+    # Targets no attempt converged for (every target with all_solutions): the same search
+    # without limits, from some of the starts (all with all_solutions). What it finds counts
+    # where it lies within the limits modulo 2π (a joint the projection kept on the wrong
+    # side of a limit, or a branch whose basin the limits cut); the rest is for _diagnose.
+    missing = np.arange(N) if all_solutions else np.flatnonzero(found.first < 0)
     free = None
     if len(missing):
-        free = search(chain, Td[missing], rows, Bounds(chain, limits=False), starts[:FREE_STARTS], tol,
-                      max_iter, first_only=False)
+        free = search(chain, Td[missing], rows, Bounds(chain, limits=False),
+                      starts if all_solutions else starts[:FREE_STARTS], tol, max_iter, first_only=False)
         found.iterations[missing] += free.iterations
         found.attempts[missing] += free.attempts
         t2, k2, q2 = free.found

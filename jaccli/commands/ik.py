@@ -16,7 +16,7 @@ import numpy as np
 from ..rows import row_options
 from .options import CONVENTIONS, format_options, robot_options, stderr
 
-MAX_ITER, RESTARTS = 100, 100  # jaccli.ik.MAX_ITER, RESTARTS (not imported at start-up)
+MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
 
 IK_NOTES = """\b
 Method: Levenberg-Marquardt on the geometric Jacobian J_s (the selected rows):
@@ -69,8 +69,9 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T row by
               help="Largest residual accepted: position (length units) and rotation (rad); one value for both.")
 @click.option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
               help="Iterations per attempt.")
-@click.option("--restarts", type=click.IntRange(0, 100_000), default=RESTARTS, show_default=True,
-              help="Random starts after the first, tried while no solution is found (all of them with --all).")
+@click.option("--restarts", type=click.IntRange(0, 100_000), default=None,
+              help=f"Random starts after the first, tried while no solution is found (all of them with --all).  "
+                   f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
 @click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")

@@ -1,0 +1,501 @@
+"""jaccli ik and jaccli.ik: every reported solution reproduces its target and respects
+the limits; every solution of the Puma 560 and the UR5 is found (against closed forms
+written here from the published geometry); failures are honest; bad input exits 2."""
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+from conftest import check_schema, load
+
+from jaccli import ik
+from jaccli.kinematics import fk
+
+RNG_SEED = 20261216
+ROBOTS = pathlib.Path(__import__("sys").prefix) / "lib" / "python3.11" / "site-packages" / "cmeel.prefix" / "share" / \
+    "example-robot-data" / "robots"
+
+
+# ---------------------------------------------------------------- independent checks
+
+
+def pose_residual(T, Td):
+    """[|p - p_d|, rotation angle of R_d R^T] (the angle from the trace, clipped): (N, 2)."""
+    T, Td = np.atleast_3d(T).reshape(-1, 4, 4), np.asarray(Td).reshape(-1, 4, 4)
+    dp = np.linalg.norm(T[:, :3, 3] - Td[:, :3, 3], axis=1)
+    Re = Td[:, :3, :3] @ np.swapaxes(T[:, :3, :3], 1, 2)
+    a = 0.5 * np.stack([Re[:, 2, 1] - Re[:, 1, 2], Re[:, 0, 2] - Re[:, 2, 0], Re[:, 1, 0] - Re[:, 0, 1]], axis=1)
+    angle = np.arctan2(np.linalg.norm(a, axis=1), 0.5 * (np.trace(Re, axis1=1, axis2=2) - 1))
+    return np.column_stack([dp, angle])
+
+
+def within_limits(chain, Q):
+    Q = np.atleast_2d(Q)
+    ok = np.ones(len(Q), dtype=bool)
+    for k, j in enumerate(chain.variable_joints):
+        if j.limits:
+            ok &= (Q[:, k] >= j.limits[0]) & (Q[:, k] <= j.limits[1])
+    return ok
+
+
+def assert_solutions(chain, Q, Td, tol=1e-10, rows=None):
+    """Each row of Q reproduces Td (on the position / rotation parts asked) and is in limits."""
+    Q = np.atleast_2d(Q)
+    assert len(Q)
+    res = pose_residual(fk(chain, Q), np.broadcast_to(Td, (len(Q), 4, 4)))
+    if rows is None or any(r < 3 for r in rows):
+        assert res[:, 0].max() <= tol, res
+    if rows is None:
+        assert res[:, 1].max() <= tol, res
+    assert within_limits(chain, Q).all()
+
+
+def random_reachable(chain, N, seed=RNG_SEED):
+    """fk of configurations uniform within the limits (continuous joints in (-pi, pi])."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([j.limits[0] if j.limits else -np.pi for j in chain.variable_joints])
+    hi = np.array([j.limits[1] if j.limits else np.pi for j in chain.variable_joints])
+    Q = rng.uniform(lo, hi, size=(N, chain.dof))
+    return Q, fk(chain, Q)
+
+
+def wrapped_distance(a, b):
+    d = np.asarray(a) - np.asarray(b)
+    return np.abs((d + np.pi) % (2 * np.pi) - np.pi).max(axis=-1)
+
+
+# ---------------------------------------------------------------- round trips (core, batched)
+
+
+@pytest.mark.parametrize("name, rows", [
+    ("puma560", None), ("ur5", None), ("stanford", None), ("panda", None),
+    ("scara", [0, 1, 2, 5]), ("scara", [0, 1, 2]), ("planar-3r", [0, 1, 5]), ("planar-2r", [0, 1]),
+])
+def test_round_trip_random_reachable_targets(name, rows):
+    chain = load(name)
+    Q, T = random_reachable(chain, 40)
+    sol = ik.solve(chain, T, rows=rows if rows else range(6))
+    assert sol.success.all(), [r for r in sol.reason if r]
+    for k in range(len(T)):
+        assert len(sol.solutions[k]) == 1
+        assert_solutions(chain, sol.solutions[k], T[k], rows=rows)
+    assert np.array_equal(sol.q, np.array([s[0] for s in sol.solutions]))
+    assert np.nanmax(sol.residual) <= 1e-10
+
+
+def urdf(path):
+    if not (ROBOTS / path).exists():
+        pytest.skip(f"example-robot-data not installed ({path})")
+    return ROBOTS / path
+
+
+@pytest.mark.parametrize("path, tip", [("xarm_description/urdf/xarm7.urdf", None),
+                                       ("z1_description/urdf/z1.urdf", "link06")])
+def test_round_trip_example_robot_data_arms(path, tip):
+    from jaccli.robotfile import load as load_file
+
+    chain = load_file(str(urdf(path)), {}, tip=tip)
+    assert chain.dof in (6, 7)
+    Q, T = random_reachable(chain, 25)
+    sol = ik.solve(chain, T)
+    assert sol.success.all(), [r for r in sol.reason if r]
+    for k in range(len(T)):
+        assert_solutions(chain, sol.solutions[k], T[k])
+
+
+def test_cli_round_trip_through_fk_json(run):
+    for name, q in [("puma560", "10,20,-30,40,50,60"), ("panda", "0,-20,0,-120,0,100,45"),
+                    ("stanford", "10,20,0.5,30,40,50")]:
+        chain = load(name)
+        res = run("fk", name, "-q", q, "--deg", "--json")
+        assert res.exit_code == 0
+        out = run("ik", name, "-", "--json", input=res.stdout)
+        assert out.exit_code == 0, out.stderr
+        data = json.loads(out.stdout)
+        check_schema("ik", data)
+        assert data["success"] and len(data["solutions"]) == 1
+        assert_solutions(chain, data["solutions"][0], np.array(json.loads(res.stdout)["T"]))
+
+
+def test_a_result_does_not_depend_on_the_batch():
+    chain = load("panda")
+    _, T = random_reachable(chain, 30, seed=5)
+    whole = ik.solve(chain, T)
+    alone = [ik.solve(chain, T[k:k + 1]) for k in (0, 7, 29)]
+    for k, one in zip((0, 7, 29), alone):
+        assert np.abs(whole.solutions[k] - one.solutions[0]).max() < 1e-9  # the same solution, up to rounding
+        assert whole.attempts[k] == one.attempts[0]
+
+
+# ---------------------------------------------------------------- every solution: closed forms
+
+
+def dh(theta, d, a, alpha):
+    """Standard DH A = Rz(theta) Tz(d) Tx(a) Rx(alpha), written out here (not jaccli's)."""
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]])
+
+
+PUMA = dict(d1=0.67183, a2=0.4318, d3=0.15005, a3=0.0203, d4=0.4318)
+
+
+def puma_closed_form(T):
+    """All 8 solutions of Corke's Puma 560 (standard DH; alpha = 90, 0, -90, 90, -90, 0 deg;
+    d5 = d6 = 0, so the tool origin is the wrist centre), following Paul, Shimano & Mayer
+    (1981) / Craig ch. 4: shoulder left/right (q1), elbow up/down (q3), then q2, and the
+    wrist flip (q4, q5, q6) from R_36 = Rz(q4) Ry(-q5) Rz(q6).
+
+    Wrist centre in frame 1: x1 = u c2 - v s2, y1 = u s2 + v c2, z1 = d3 with
+    u = a2 + a3 c3 - d4 s3, v = a3 s3 + d4 c3; in the base: p = (x1 c1 + d3 s1,
+    x1 s1 - d3 c1, y1 + d1)."""
+    d1, a2, d3, a3, d4 = (PUMA[k] for k in ("d1", "a2", "d3", "a3", "d4"))
+    px, py, pz = T[:3, 3]
+    out = []
+    for s_shoulder in (1, -1):
+        x1 = s_shoulder * math.sqrt(px * px + py * py - d3 * d3)
+        r2 = x1 * x1 + d3 * d3
+        q1 = math.atan2((d3 * px + x1 * py) / r2, (x1 * px - d3 * py) / r2)
+        y1 = pz - d1
+        K = (x1 * x1 + y1 * y1 - a2 * a2 - a3 * a3 - d4 * d4) / (2 * a2)
+        rho, phi = math.hypot(a3, d4), math.atan2(d4, a3)
+        for s_elbow in (1, -1):
+            q3 = s_elbow * math.acos(K / rho) - phi
+            u = a2 + a3 * math.cos(q3) - d4 * math.sin(q3)
+            v = a3 * math.sin(q3) + d4 * math.cos(q3)
+            q2 = math.atan2(y1, x1) - math.atan2(v, u)
+            A = dh(q1, d1, 0, math.pi / 2) @ dh(q2, 0, a2, 0) @ dh(q3, d3, a3, -math.pi / 2)
+            R = A[:3, :3].T @ T[:3, :3]
+            for s_wrist in (1, -1):
+                st = s_wrist * math.hypot(R[2, 0], R[2, 1])
+                theta = math.atan2(st, R[2, 2])
+                q4 = math.atan2(R[1, 2] / st, R[0, 2] / st)
+                q6 = math.atan2(R[2, 1] / st, -R[2, 0] / st)
+                out.append([q1, q2, q3, q4, -theta, q6])
+    return np.array(out)
+
+
+UR5 = dict(d1=0.089159, a2=-0.425, a3=-0.39225, d4=0.10915, d5=0.09465, d6=0.0823)
+
+
+def ur5_closed_form(T):
+    """All 8 solutions of the UR5 (Universal Robots' standard DH; alpha = 90, 0, 0, 90,
+    -90, 0 deg), following Hawkins, "Analytic inverse kinematics for the Universal Robots
+    UR-5/UR-10 arms" (2013): the axes of joints 2, 3, 4 are parallel to z_1 = (s1, -c1, 0),
+    and along it the point p_05 = p - d6 z_6 is always d4 from the base: s1 px - c1 py = d4
+    (2 solutions); z_6 . z_1 = cos q5 (2); z_1 . x_6 = c6 s5, z_1 . y_6 = -s6 s5 give q6;
+    A2 A3 A4 = A1^-1 T A6^-1 A5^-1 is a planar 3R arm (position a2 c2 + a3 c23,
+    a2 s2 + a3 s23; angle q2 + q3 + q4) with elbow up/down (2)."""
+    d1, a2, a3, d4, d5, d6 = (UR5[k] for k in ("d1", "a2", "a3", "d4", "d5", "d6"))
+    p05 = T[:3, 3] - d6 * T[:3, 2]
+    r, beta = math.hypot(p05[0], p05[1]), math.atan2(p05[1], p05[0])
+    out = []
+    for q1 in (beta + math.asin(d4 / r), beta + math.pi - math.asin(d4 / r)):
+        z1 = np.array([math.sin(q1), -math.cos(q1), 0.0])
+        c5 = float(z1 @ T[:3, 2])
+        for q5 in (math.acos(c5), -math.acos(c5)):
+            s5 = math.sin(q5)
+            q6 = math.atan2(-(z1 @ T[:3, 1]) / s5, (z1 @ T[:3, 0]) / s5)
+            T14 = np.linalg.inv(dh(q1, d1, 0, math.pi / 2)) @ T @ np.linalg.inv(dh(q6, d6, 0, 0)) \
+                @ np.linalg.inv(dh(q5, d5, 0, -math.pi / 2))
+            x, y = T14[0, 3], T14[1, 3]
+            q234 = math.atan2(T14[1, 0], T14[0, 0])
+            c3 = (x * x + y * y - a2 * a2 - a3 * a3) / (2 * a2 * a3)
+            for q3 in (math.acos(c3), -math.acos(c3)):
+                q2 = math.atan2(y, x) - math.atan2(a3 * math.sin(q3), a2 + a3 * math.cos(q3))
+                out.append([q1, q2, q3, q234 - q2 - q3, q5, q6])
+    return np.array(out)
+
+
+def generic_targets(chain, closed_form, count, seed):
+    """Targets whose 8 closed-form solutions are all distinct, all reproduce the target, and
+    (modulo 2 pi) all lie within the limits."""
+    rng = np.random.default_rng(seed)
+    lo = np.array([j.limits[0] for j in chain.variable_joints])
+    hi = np.array([j.limits[1] for j in chain.variable_joints])
+    found = []
+    for _ in range(5000):
+        if len(found) == count:
+            break
+        q = rng.uniform(lo, hi)
+        T = fk(chain, q)
+        with np.errstate(invalid="ignore"):
+            S = closed_form(T)
+        if not np.isfinite(S).all():
+            continue
+        assert pose_residual(fk(chain, S), np.broadcast_to(T, (8, 4, 4))).max() < 1e-9  # the closed form is right
+        shifted = lo + np.mod(S - lo, 2 * np.pi)
+        if not (shifted <= hi).all():
+            continue
+        pairs = [wrapped_distance(S[i], S[j]) for i in range(8) for j in range(i)]
+        if min(pairs) < 1e-3 or np.abs(np.sin(S[:, 4])).min() < 0.05:
+            continue
+        found.append((T, S))
+    assert len(found) == count
+    return found
+
+
+@pytest.mark.parametrize("name, closed_form", [("puma560", puma_closed_form), ("ur5", ur5_closed_form)])
+def test_all_eight_solutions_against_the_closed_form(run, name, closed_form):
+    chain = load(name)
+    for T, S in generic_targets(chain, closed_form, 3, seed=7):
+        res = run("ik", name, "--T", ",".join(repr(float(v)) for v in T.ravel()), "--all", "--json")
+        assert res.exit_code == 0, res.stderr
+        data = json.loads(res.stdout)
+        check_schema("ik", data)
+        got = np.array(data["solutions"])
+        assert len(got) == 8, got
+        assert_solutions(chain, got, T)
+        d = np.array([[wrapped_distance(g, s) for s in S] for g in got])
+        assert (d.min(axis=1) < 1e-7).all() and (d.min(axis=0) < 1e-7).all()  # a one-to-one match
+        dist = np.linalg.norm((got + np.pi) % (2 * np.pi) - np.pi, axis=1)  # sorted by distance from zero
+        assert np.all(np.diff(dist) >= -1e-12)
+
+
+def test_all_solutions_of_a_redundant_arm_are_a_sample_of_families(run):
+    chain = load("panda")
+    _, T = random_reachable(chain, 1, seed=3)
+    res = run("ik", "panda", "--T", ",".join(map(repr, T[0].ravel().tolist())), "--all", "--restarts", "40", "--json")
+    data = json.loads(res.stdout)
+    assert data["success"] and data["families"] and len(data["solutions"]) > 8
+    assert_solutions(chain, np.array(data["solutions"]), T[0])
+    table = run("ik", "panda", "--T", ",".join(map(repr, T[0].ravel().tolist())), "--all", "--restarts", "40")
+    assert "families" in table.stdout
+
+
+def test_sorted_by_distance_from_the_guess(run):
+    chain = load("planar-3r")
+    q = "-30,100,20"
+    T = fk(chain, np.radians([-30, 100, 20]))
+    xyz = ",".join(map(repr, T[:3, 3].tolist()))
+    res = run("ik", "planar-3r", "--xyz", xyz, "--zyz", "90,0,0", "--deg", "--rows", "vx,vy,wz", "--all",
+              "-q", q, "--json")
+    data = json.loads(res.stdout)
+    S = np.array(data["solutions"])
+    assert len(S) == 2  # elbow up and down
+    assert np.abs(S[0] - np.radians([-30, 100, 20])).max() < 1e-9
+
+
+# ---------------------------------------------------------------- honest failures
+
+
+def test_ten_percent_beyond_reach_fails_with_no_solution(run):
+    # planar 3R: reach 3 exactly
+    res = run("ik", "planar-3r", "--xyz", "3.3,0,0", "--task", "planar", "--zyz", "0,0,0", "--json")
+    assert res.exit_code == 1
+    data = json.loads(res.stdout)
+    check_schema("ik", data)
+    assert not data["success"] and data["solutions"] == []
+    assert data["reason"].startswith("out of reach") and abs(data["distance"] - 0.3) < 1e-6
+    assert data["residual"][0] > 0.29
+    # Puma 560: the wrist centre is at most sqrt((a2 + sqrt(a3^2 + d4^2))^2 + d3^2) from (0, 0, d1)
+    reach = math.hypot(PUMA["a2"] + math.hypot(PUMA["a3"], PUMA["d4"]), PUMA["d3"])
+    u = np.array([0.6, -0.48, 0.64])
+    p = np.array([0, 0, PUMA["d1"]]) + 1.1 * reach * u / np.linalg.norm(u)
+    res = run("ik", "puma560", "--xyz", ",".join(map(repr, p.tolist())), "--task", "position", "--json")
+    assert res.exit_code == 1
+    data = json.loads(res.stdout)
+    assert data["solutions"] == [] and data["reason"].startswith("out of reach")
+    assert abs(data["distance"] - 0.1 * reach) < 1e-6
+    # and as a table: the reason and the best attempt, exit 1
+    res = run("ik", "puma560", "--xyz", ",".join(map(repr, p.tolist())), "--task", "position")
+    assert res.exit_code == 1 and "No solution: out of reach" in res.stdout and "best attempt" in res.stdout
+
+
+def test_targets_at_singular_configurations_converge_or_fail_honestly():
+    chain = load("puma560")
+    singular = np.radians([[0, 90, -90, 0, 0, 0],      # wrist aligned (q5 = 0)
+                           [30, 45, -87.3, 20, 0, -40],  # elbow stretched and the wrist aligned
+                           [0, 90, -90, 0, 1e-7, 0]])
+    stretched = -math.atan2(PUMA["d4"], PUMA["a3"])  # a3 c3 - d4 s3 = rho: the forearm in line with the upper arm
+    singular[1, 2] = stretched
+    T = fk(chain, singular)
+    sol = ik.solve(chain, T)
+    for k in range(len(T)):
+        if sol.success[k]:
+            assert_solutions(chain, sol.solutions[k], T[k])
+        else:
+            assert sol.reason[k] and not len(sol.solutions[k])
+            assert np.nanmax(sol.residual[k]) > 1e-10
+    assert sol.success.sum() >= 2
+
+
+def test_blocked_by_limits():
+    """A position reached only outside the limits: (1, 1) is q = (90, -90) or (0, 90) deg
+    for the planar 2R, and a copy limited to q1 in [-10, 10], q2 in [0, 80] reaches neither."""
+    from jaccli.robotfile import load as load_file
+
+    text = ("name: limited 2R\nconvention: standard\nangle_unit: deg\njoints:\n"
+            "  - {name: q1, a: 1, limits: [-10, 10]}\n  - {name: q2, a: 1, limits: [0, 80]}\n")
+    import tempfile
+
+    path = pathlib.Path(tempfile.mkdtemp()) / "limited-2r.yaml"
+    path.write_text(text)
+    chain = load_file(str(path), {})
+    T = fk(load("planar-2r"), np.radians([90, -90]))  # (1, 1) with the elbow bent the wrong way
+    sol = ik.solve(chain, T, rows=[0, 1])
+    assert not sol.success[0] and not len(sol.solutions[0])
+    assert sol.reason[0].startswith("blocked by joint limits")
+    assert within_limits(chain, sol.q).all()
+
+
+# ---------------------------------------------------------------- batch
+
+
+def test_batch_of_fk_json_lines(run, tmp_path):
+    chain = load("ur5")
+    Q, T = random_reachable(chain, 12, seed=11)
+    qfile = tmp_path / "q.csv"
+    qfile.write_text("\n".join(",".join(map(repr, q)) for q in Q.tolist()) + "\n")
+    lines = run("fk", "ur5", "--batch", str(qfile), "--json")
+    assert lines.exit_code == 0
+    res = run("ik", "ur5", "--batch", "-", "--json", input=lines.stdout)
+    assert res.exit_code == 0, res.stderr
+    out = [json.loads(line) for line in res.stdout.splitlines()]
+    assert len(out) == 12
+    for data, Tk in zip(out, T):
+        check_schema("ik", data)
+        assert_solutions(chain, data["solutions"][0], Tk)
+    # csv; an unreachable line makes the run exit 1, after writing every line
+    text = "\n".join(" ".join(map(repr, Tk.ravel().tolist())) for Tk in T[:3]) + "\n# a comment\n5 5 5 0 0 0\n"
+    res = run("ik", "ur5", "--batch", "-", "--format", "csv", input=text)
+    assert res.exit_code == 1 and "1 of 4 targets without a solution (first: line 5" in res.stderr
+    rows = [r.split(",") for r in res.stdout.splitlines()]
+    assert rows[0][:5] == ["line", "success", "residual_position", "residual_rotation", "iterations"]
+    assert [r[1] for r in rows[1:]] == ["true", "true", "true", "false"]
+    for r, Tk in zip(rows[1:4], T):
+        assert_solutions(chain, np.array(r[5:], dtype=float), Tk)
+
+
+def test_batch_lines_in_every_form(run):
+    chain = load("puma560")
+    q = np.radians([10, 30, -60, 20, 40, 50])
+    T = fk(chain, q)
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_matrix(T[:3, :3])
+    x, y, z = T[:3, 3]
+    rpy = R.as_euler("xyz", degrees=True)  # extrinsic x-y-z = URDF Rz(y) Ry(p) Rx(r)
+    zyz = R.as_euler("ZYZ", degrees=True)
+    w = R.as_quat()  # x y z w
+    text = (f"{x} {y} {z} {rpy[0]} {rpy[1]} {rpy[2]}\n"
+            f"{x}, {y}, {z}, {w[3]}, {w[0]}, {w[1]}, {w[2]}\n"
+            + json.dumps({"T": T.tolist()}) + "\n")
+    res = run("ik", "puma560", "--batch", "-", "--deg", "--json", input=text)
+    assert res.exit_code == 0, res.stderr
+    for line in res.stdout.splitlines():
+        assert_solutions(chain, json.loads(line)["solutions"][0], T)
+    res = run("ik", "puma560", "--batch", "-", "--deg", "--orientation", "zyz", "--json",
+              input=f"{x} {y} {z} {zyz[0]} {zyz[1]} {zyz[2]}\n")
+    assert res.exit_code == 0
+    assert_solutions(chain, json.loads(res.stdout)["solutions"][0], T)
+
+
+# ---------------------------------------------------------------- the target options
+
+
+def test_target_options_agree(run):
+    chain = load("puma560")
+    q = np.radians([-20, 50, -70, 30, 60, -10])
+    T = fk(chain, q)
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_matrix(T[:3, :3])
+    xyz = ",".join(map(repr, T[:3, 3].tolist()))
+    w = R.as_quat().tolist()
+    forms = [("--T", ",".join(map(repr, T.ravel().tolist()))),
+             ("--xyz", xyz, "--rpy", ",".join(map(repr, R.as_euler("xyz").tolist()))),
+             ("--xyz", xyz, "--rpy", ",".join(f"{v}deg" for v in R.as_euler("xyz", degrees=True).tolist())),
+             ("--xyz", xyz, "--zyz", ",".join(map(repr, R.as_euler("ZYZ", degrees=True).tolist())), "--deg"),
+             ("--xyz", xyz, "--quat", ",".join(map(repr, [w[3], w[0], w[1], w[2]]))),
+             ("--xyz", xyz, "--quat", ",".join(map(repr, [-2 * w[3], -2 * w[0], -2 * w[1], -2 * w[2]])))]
+    for args in forms:
+        res = run("ik", "puma560", *args, "--json")
+        assert res.exit_code == 0, (args, res.stderr)
+        data = json.loads(res.stdout)
+        assert np.abs(np.array(data["target"]) - T).max() < 1e-12
+        assert_solutions(chain, data["solutions"][0], T)
+    table = run("ik", "puma560", "--T", forms[0][1], "--deg")
+    assert "q1 (deg)" in table.stdout and "fk reproduces the target" in table.stdout
+    csv = run("ik", "puma560", "--T", forms[0][1], "--format", "csv")
+    assert_solutions(chain, np.array(csv.stdout.strip().split(","), dtype=float), T)
+    latex = run("ik", "puma560", "--T", forms[0][1], "--format", "latex")
+    assert "\\begin{bmatrix}" in latex.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--T", "1,0,0,0, 0,1,0,0, 0,0,2,0, 0,0,0,1"), "not a rotation"),
+    (("--T", "1,0,0,0, 0,1,0,0, 0,0,1,0"), "expected 16 values"),
+    (("--T", "1,0,0,0, 0,1,0,0, 0,0,1,0, 1,0,0,1"), "last row"),
+    (("--xyz", "0.5,0.1,0.2"), "needs an orientation"),
+    (("--xyz", "0.5,0.1"), "expected 3 values"),
+    (("--xyz", "0.5,0.1,nan", "--rpy", "0,0,0"), "--xyz"),
+    (("--xyz", "0.5,0.1,0.2", "--rpy", "0,0,0", "--quat", "1,0,0,0"), "one orientation"),
+    (("--xyz", "0.5,0.1,0.2", "--quat", "0,0,0,0"), "not zero"),
+    (("--T", "1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1", "--xyz", "0,0,0"), "one target"),
+    (("--T", "1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1", "--rpy", "0,0,0"), "goes with --xyz"),
+    ((), "no target"),
+    (("--xyz", "0.5,0.1,0.2", "--rpy", "0,0,0", "--tol", "0"), "--tol"),
+    (("--xyz", "0.5,0.1,0.2", "--rpy", "0,0,0", "--orientation", "zyz"), "--orientation goes with --batch"),
+    (("--xyz", "0.5,0.1,0.2", "--rpy", "0,0,0", "--rows", "vx", "--task", "position"), "not both"),
+    (("--batch", "-", "--xyz", "0,0,0"), "not both"),
+])
+def test_bad_input(run, args, message):
+    res = run("ik", "puma560", *args)
+    assert res.exit_code == 2, res.stdout
+    assert res.stderr.startswith("Error:") and message in res.stderr, res.stderr
+    assert "Traceback" not in res.stderr
+
+
+@pytest.mark.parametrize("stdin, message", [
+    ("not json", "not valid JSON"),
+    ('{"q": [0]}', "no 'T'"),
+    ('{"T": [[1, 0], [0, 1]]}', "4x4"),
+    ('{"T": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,"x"]]}', "number"),
+])
+def test_bad_stdin(run, stdin, message):
+    res = run("ik", "puma560", "-", input=stdin)
+    assert res.exit_code == 2 and res.stderr.startswith("Error:") and message in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("line, message", [
+    ("1 2 3 4", "expected 16"),
+    ("0.5 0.1 nan 0 0 0", "finite"),
+    ("1 0 0 0 0 1 0 0 0 0 3 0 0 0 0 1", "not a rotation"),
+    ("[1, 2", "not valid JSON"),
+])
+def test_bad_batch_lines(run, line, message):
+    res = run("ik", "puma560", "--batch", "-", "--json", input="0.5 0.1 0.3 0 0 0\n" + line + "\n")
+    assert res.exit_code == 2 and f"line 2: " in res.stderr and message in res.stderr, res.stderr
+
+
+def test_defaults_are_the_cores():
+    from jaccli.commands import ik as command
+
+    assert (command.MAX_ITER, command.RESTARTS, command.RESTARTS_ALL) == (ik.MAX_ITER, ik.RESTARTS, ik.RESTARTS_ALL)
+
+
+# ---------------------------------------------------------------- the pieces
+
+
+def test_damped_step_is_the_levenberg_marquardt_step():
+    rng = np.random.default_rng(1)
+    for m, n in [(6, 7), (6, 6), (3, 6), (6, 4)]:
+        J = rng.normal(size=(5, m, n))
+        e = rng.normal(size=(5, m))
+        lam = rng.uniform(1e-6, 1.0, 5)
+        dq = ik.damped_step(J.transpose(1, 2, 0), e.T, lam).T
+        for k in range(5):
+            ref = np.linalg.solve(J[k].T @ J[k] + lam[k] * np.eye(n), J[k].T @ e[k])
+            assert np.allclose(dq[k], ref, atol=1e-10)
+
+
+def test_projection_treats_revolute_joints_as_angles():
+    chain = load("puma560")  # q2 in [-45, 225] deg
+    b = ik.Bounds(chain)
+    Q = np.zeros((4, 6))
+    Q[:, 1] = np.radians([-100, 230, 300, -170])  # -100 = 260: in the gap, nearer 225; 300 = -60: nearer -45
+    P = np.degrees(b.project(Q)[:, 1])
+    assert np.allclose(P, [225, 225, -45, 190])
