@@ -92,8 +92,8 @@ def urdf(path):
     return ROBOTS / path
 
 
-@pytest.mark.parametrize("path, tip", [("xarm_description/urdf/xarm7.urdf", None),
-                                       ("z1_description/urdf/z1.urdf", "link06")])
+@pytest.mark.parametrize("path, tip", [("ur_description/urdf/ur5_robot.urdf", "tool0"),
+                                       ("panda_description/urdf/panda.urdf", "panda_hand_tcp")])
 def test_round_trip_example_robot_data_arms(path, tip):
     from jaccli.robotfile import load as load_file
 
