@@ -1,0 +1,227 @@
+"""Evaluating answers and comparing them with the expected values.
+
+In: a :class:`Question`, an answer as read (a number, nested lists, expression strings,
+true/false) and the expected values (at the question's ``q`` or at :class:`Sample`
+points). Out: the verdict written into a :class:`Check` (given, expected, max error,
+the point where it fails, a message). Numbers agree when
+``|given − expected| ≤ atol + rtol·|expected|`` elementwise; euler_zyz answers are
+compared as rotations; expressions are evaluated by :mod:`jaccli.expr`, never ``eval``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..expr import CONSTANTS, FUNCTIONS, ExprError, evaluate
+from .files import Question
+from .points import Sample
+
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
+
+
+@dataclass
+class Check:
+    """The verdict on one answer."""
+
+    id: str
+    quantity: str
+    verdict: str
+    points: float
+    max_points: float
+    message: str = ""
+    max_error: float | None = None
+    expected: object = None
+    given: object = None
+    point: dict | None = None  # where an expression answer fails: {"q": {...}, "parameters": {...}}
+
+    def as_dict(self) -> dict:
+        return {"id": self.id, "quantity": self.quantity, "verdict": self.verdict, "points": self.points,
+                "max_points": self.max_points, "max_error": self.max_error, "message": self.message,
+                "expected": self.expected, "given": self.given, "point": self.point}
+
+
+class Invalid(Exception):
+    """An answer that cannot be read (wrong type, an expression that does not parse)."""
+
+
+def names_in(answer) -> set[str]:
+    """The names an answer's strings use, other than functions, constants and deg/rad."""
+    if isinstance(answer, list):
+        return set().union(*map(names_in, answer)) if answer else set()
+    if isinstance(answer, str):
+        return set(_NAME.findall(answer)) - set(FUNCTIONS) - set(CONSTANTS) - {"deg", "rad"}
+    return set()
+
+
+def _shape_of(answer) -> tuple:
+    """The shape of a nested list; Invalid if ragged."""
+    if not isinstance(answer, list):
+        return ()
+    shapes = {_shape_of(a) for a in answer}
+    if len(shapes) > 1:
+        raise Invalid("rows of different lengths")
+    return (len(answer),) + (shapes.pop() if shapes else ())
+
+
+def evaluate_answer(answer, names: dict, M: int, angle_unit: str = "rad") -> np.ndarray:
+    """A (nested) answer as an array (M, *shape): numbers as they are, strings through
+    :func:`jaccli.expr.evaluate` with ``names`` (arrays of M values or scalars)."""
+    shape = _shape_of(answer)
+    flat = np.array(answer, dtype=object).reshape(-1) if shape else [answer]
+    out = np.empty((M, len(flat)))
+    for k, entry in enumerate(flat):
+        where = "" if not shape else "[" + "][".join(map(str, np.unravel_index(k, shape))) + "] "
+        if isinstance(entry, bool) or not isinstance(entry, (int, float, str)):
+            raise Invalid(f"{where}expected a number or an expression, got {entry!r}")
+        if isinstance(entry, str):
+            try:
+                v = evaluate(entry, names, angle_unit)
+            except ExprError as exc:
+                raise Invalid(f"{where}{entry!r}: {exc}") from None
+        else:
+            v = float(entry)
+        out[:, k] = np.broadcast_to(np.asarray(v, dtype=float), (M,))
+    return out.reshape((M,) + shape)
+
+
+def _fmt_shape(shape) -> str:
+    return "a single number" if not shape else "×".join(map(str, shape))
+
+
+def _close(given, expected, rtol, atol):
+    err = np.abs(given - expected)
+    bad = ~(err <= atol + rtol * np.abs(expected))
+    return np.where(np.isfinite(err), err, np.inf), bad
+
+
+def _compare(q: Question, given: np.ndarray, expected: np.ndarray):
+    """(error (M, ...), bad mask (M, ...)) of given vs expected in the question's kind."""
+    if q.kind == "rotation":
+        from ..euler import zyz_to_matrix
+
+        given = zyz_to_matrix(given)
+    return _close(given, expected, q.rtol, q.atol)
+
+
+def _expected_shape(q: Question):
+    chain = q.chain()
+    n, r = chain.dof, len(q.opts["rows"])
+    return {"fk": (4, 4), "jacobian": (r, n), "det": (), "euler_zyz": (3,), "tau": (n,),
+            "qdot": (n,), "twist": (6,)}[q.quantity]
+
+
+def _needs_q(q: Question):
+    if q.q is None:
+        names = ", ".join(q.chain().variables)
+        raise Invalid(f"this question gives no q: answer with an expression in {names}")
+
+
+def grade_numbers(q: Question, answer, check: Check) -> bool:
+    _needs_q(q)
+    unit = q.unit if q.kind == "rotation" else "rad"
+    given = evaluate_answer(answer, {}, 1, unit)[0]
+    if q.kind == "rotation" and unit == "deg":
+        given = np.radians(given)
+    return _judge(q, given, q.expected_at_q(), check)
+
+
+def _shape_ok(q: Question, given, check: Check) -> bool:
+    want = _expected_shape(q)
+    if given.shape != want:
+        check.message = f"wrong shape: expected {_fmt_shape(want)}, got {_fmt_shape(given.shape)}"
+        return False
+    return True
+
+
+def _judge(q: Question, given, expected, check: Check) -> bool:
+    check.given = given
+    check.expected = _shown_expected(q, expected)
+    if not _shape_ok(q, given, check):
+        return False
+    err, bad = _compare(q, given[None], expected[None])
+    check.max_error = float(err.max()) if err.size else 0.0
+    if bad.any():
+        check.message = _where_bad(q, bad[0]) or "the value differs"
+        return False
+    return True
+
+
+def _shown_expected(q: Question, expected):
+    """What the report shows as expected: the value, or for euler_zyz the first ZYZ
+    solution of the rotation (:func:`jaccli.euler.matrix_to_zyz`) in the question's unit."""
+    if q.kind != "rotation":
+        return expected
+    from ..euler import matrix_to_zyz
+
+    first = matrix_to_zyz(expected)[0][0]
+    return np.degrees(first) if q.unit == "deg" else first
+
+
+def _where_bad(q: Question, bad) -> str:
+    if q.kind == "rotation":
+        return "the rotation Rz(φ) Ry(θ) Rz(ψ) differs from the tool's"
+    if bad.ndim == 0:
+        return ""
+    idx = [tuple(map(int, i)) for i in np.argwhere(bad)]
+    shown = ", ".join("[" + "][".join(map(str, i)) + "]" for i in idx[:4])
+    return f"entr{'y' if len(idx) == 1 else 'ies'} {shown}{' …' if len(idx) > 4 else ''}"
+
+
+def grade_bool(q: Question, answer, check: Check) -> bool:
+    _needs_q(q)
+    if not isinstance(answer, bool):
+        raise Invalid(f"expected true or false, got {answer!r}")
+    expected = bool(q.expected_at_q())
+    check.given, check.expected = answer, expected
+    if answer != expected:
+        from ..singular import measures
+
+        m = measures(q.chain(), q.q[None], q.opts["rows"])
+        ratio = m.sigma[0, -1] / m.sigma[0, 0] if m.sigma[0, 0] > 0 else 0.0
+        check.message = (f"σ_min/σ_max of J_rows is {ratio:.3g} "
+                         f"(singular at or below {m.relative_tolerance:g})")
+        return False
+    return True
+
+
+def report_point(s: Sample, q) -> dict:
+    """A point of the report: joint values (radians, lengths) and the parameters there."""
+    return {"q": dict(zip(s.chain.variables, np.asarray(q, dtype=float).tolist())), "parameters": dict(s.parameters)}
+
+
+def point_text(point: dict, parameters: bool = True) -> str:
+    """``q1 = 0.5236, q2 = 0.7854 (L1 = 1, L2 = 0.5)``."""
+    text = ", ".join(f"{k} = {v:.4g}" for k, v in point["q"].items())
+    if parameters and point["parameters"]:
+        text += " (" + ", ".join(f"{k} = {v:.4g}" for k, v in point["parameters"].items()) + ")"
+    return text
+
+
+def grade_expression(q: Question, answer, points: list[Sample], check: Check) -> bool:
+    """Evaluate the answer at every sample point and compare with the quantity there."""
+    max_error = 0.0
+    n = sum(len(s.Q) for s in points)
+    for s in points:
+        names = dict(s.parameters)
+        names.update({v: s.Q[:, k] for k, v in enumerate(s.chain.variables)})
+        given = evaluate_answer(answer, names, len(s.Q))
+        if not _shape_ok(q, given[0], check):
+            return False
+        err, bad = _compare(q, given, s.expected)
+        max_error = max(max_error, float(err.max()) if err.size else 0.0)
+        bad_points = np.flatnonzero(bad.reshape(len(s.Q), -1).any(axis=1))
+        if bad_points.size:
+            i = int(bad_points[0])
+            check.max_error = max_error
+            check.point = report_point(s, s.Q[i])
+            check.given, check.expected = given[i], _shown_expected(q, s.expected[i])
+            where = _where_bad(q, bad[i])
+            check.message = f"wrong at {point_text(check.point)}" + (f": {where}" if where else "")
+            return False
+    check.max_error = max_error
+    check.message = f"agrees at {n} random points"
+    return True

@@ -1,0 +1,260 @@
+"""Reading and validating assignment and submission files.
+
+In: file paths (YAML or JSON, ``-`` for stdin). Out: an :class:`Assignment` of
+:class:`Question` s (robot, ``q`` in radians and lengths, quantity, options, points,
+tolerances), and a submission's ``answers`` (id → answer, as read). A malformed file
+raises :class:`jaccli.errors.InputError` naming the file and the place (schema,
+``schemas/assignment.schema.json``, then the checks the schema cannot make).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..expr import ExprError, value
+from .quantities import OPTION_KEYS, QUANTITIES
+
+
+DEFAULT_RTOL = 1e-3  # three significant figures, what hand-worked homework carries
+DEFAULT_ATOL = 1e-3
+MAX_DEPTH = 10  # nesting of a parsed file: a matrix answer sits at depth 4 (answers → id → row → entry)
+
+
+def read_document(path: str, what: str) -> tuple[dict, str]:
+    """Parse and validate an assignment or submission file; InputError names every problem."""
+    from ..robotfile import parse_yaml, read_text
+
+    text, label = read_text(path, what)
+    try:
+        data = parse_yaml(text, label)
+    except RecursionError:
+        raise InputError(f"{label}: nested too deeply to be {_a(what)} file") from None
+    if not isinstance(data, dict):
+        keys = "'questions' (and 'answers')" if what == "assignment" else "'answers'"
+        raise InputError(f"{label}: not {_a(what)} (expected a mapping with {keys})")
+    if isinstance(data.get("answers"), dict):
+        data["answers"] = {str(k): v for k, v in data["answers"].items()}
+    if _depth(data) > MAX_DEPTH:
+        raise InputError(f"{label}: nested more than {MAX_DEPTH} levels deep; answers are numbers, lists and matrices")
+    problems = schema_problems(data)
+    if problems:
+        from ..robotfile import problem
+
+        shown = [problem(label, text, p, m) for p, m in problems[:5]]
+        more = f" (and {len(problems) - 5} more)" if len(problems) > 5 else ""
+        raise InputError("; ".join(shown) + more)
+    return data, label
+
+
+def _a(noun: str) -> str:
+    return f"{'an' if noun[0] in 'aeiou' else 'a'} {noun}"
+
+
+def _depth(obj, level: int = 0) -> int:
+    """How deeply lists and mappings nest in ``obj`` (stops counting past MAX_DEPTH)."""
+    if level > MAX_DEPTH or not isinstance(obj, (list, dict)):
+        return level
+    items = obj.values() if isinstance(obj, dict) else obj
+    return max((_depth(v, level + 1) for v in items), default=level + 1)
+
+
+def schema_problems(data) -> list[tuple[list, str]]:
+    """Every schema problem of a parsed file as (path, message), through jsonschema."""
+    import jsonschema
+
+    from .._assignment_schema import SCHEMA
+
+    out = []
+    for err in sorted(jsonschema.Draft7Validator(SCHEMA).iter_errors(data), key=lambda e: list(map(str, e.path))):
+        best = jsonschema.exceptions.best_match([err])
+        out.append((list(best.absolute_path), best.message))
+    return out
+
+
+@dataclass
+class Question:
+    id: str
+    robot: str  # resolved: a path or a built-in name
+    parameters: dict
+    q: np.ndarray | None  # radians and lengths
+    unit: str
+    quantity: str
+    opts: dict
+    points: float
+    rtol: float
+    atol: float
+    links: dict = field(default_factory=dict)  # URDF: {"base": link, "tip": link}
+    _chain: object = None
+    _cache: dict = field(default_factory=dict)  # robot parameters, random points, singular sets
+
+    @property
+    def kind(self) -> str:
+        return QUANTITIES[self.quantity].kind
+
+    def chain(self):
+        from ..robotfile import load
+
+        if self._chain is None:
+            self._chain = load(self.robot, self.parameters, **self.links)
+        return self._chain
+
+    def robot_parameters(self) -> tuple[dict[str, float], set[str]]:
+        """:func:`robot_parameters` of the question's robot (read once)."""
+        if "parameters" not in self._cache:
+            self._cache["parameters"] = robot_parameters(self.robot)
+        values, varied = self._cache["parameters"]
+        return dict(values), set(varied)
+
+    def expected_at_q(self):
+        """The expected value at the question's own configuration."""
+        return QUANTITIES[self.quantity].compute(self.chain(), self.q[None], self.opts)[0]
+
+
+@dataclass
+class Assignment:
+    path: str
+    questions: list[Question]
+    answers: dict | None  # the file's own answers (self-check), or None
+
+
+def load_assignment(path: str, rtol: float | None = None, atol: float | None = None) -> Assignment:
+    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's."""
+    data, label = read_document(path, "assignment")
+    if "questions" not in data:
+        raise InputError(f"{label}: no 'questions' (an assignment lists questions; answers alone are a submission)")
+    base = Path(path).parent
+    questions, seen = [], set()
+    for k, raw in enumerate(data["questions"]):
+        where = f"{label}: questions[{k}] ({raw['id']})"
+        qid = str(raw["id"])
+        if qid in seen:
+            raise InputError(f"{where}: id {qid!r} is used twice")
+        seen.add(qid)
+        questions.append(_question(raw, where, base, data, rtol, atol))
+    return Assignment(label, questions, data.get("answers"))
+
+
+def _robot_path(robot: str, base: Path) -> str:
+    import os.path
+
+    candidate = base / robot
+    return os.path.normpath(candidate) if candidate.exists() else robot
+
+
+def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol) -> Question:
+    quantity = raw["quantity"]
+    spec = QUANTITIES[quantity]
+    extra = sorted((set(raw) & OPTION_KEYS) - set(spec.options))
+    if extra:
+        takes = ", ".join(spec.options) or "no options"
+        raise InputError(f"{where}: {quantity} does not take {', '.join(extra)} (it takes {takes})")
+    robot = _robot_path(raw["robot"], base)
+    params = {str(k): v for k, v in (raw.get("parameters") or {}).items()}
+    links = {k: raw[k] for k in ("base", "tip") if k in raw}
+    try:
+        from ..robotfile import load
+
+        chain = load(robot, params, **links)
+    except InputError as exc:
+        raise InputError(f"{where}: robot {raw['robot']!r}: {exc.message}") from None
+    unit = raw.get("unit", "rad")
+    q = None
+    if "q" in raw:
+        q = _configuration(raw["q"], chain, unit, where)
+    opts = _options(raw, chain, where)
+    if quantity == "det" and len(opts["rows"]) != chain.dof:
+        raise InputError(f"{where}: {quantity} needs a square J_rows: {len(opts['rows'])} rows for "
+                         f"{chain.dof} joints (give rows or task, e.g. rows: vx,vy for a planar 2R)")
+    return Question(
+        id=str(raw["id"]), robot=robot, parameters=params, links=links, q=q, unit=unit, quantity=quantity, opts=opts,
+        points=float(raw.get("points", 1)),
+        rtol=_tolerance(where, "rtol", rtol, raw.get("rtol"), doc.get("rtol"), DEFAULT_RTOL),
+        atol=_tolerance(where, "atol", atol, raw.get("atol"), doc.get("atol"), DEFAULT_ATOL),
+        _chain=chain)
+
+
+def _tolerance(where, key, *candidates) -> float:
+    """The first tolerance given: command line, question, file, default."""
+    entry = next(v for v in candidates if v is not None)
+    try:
+        tol = value(entry, {}, None)
+    except ExprError as exc:
+        raise InputError(f"{where}: {key}: {exc}") from None
+    if tol < 0:
+        raise InputError(f"{where}: {key} must be >= 0, got {tol:g}")
+    return tol
+
+
+def _configuration(entries, chain, unit, where) -> np.ndarray:
+    """q from the file, read as ``-q`` is (:func:`jaccli.inputs.parse_q`)."""
+    from ..inputs import parse_q
+
+    return parse_q(",".join(map(str, entries)), chain, unit == "deg", f"{where}: q")
+
+
+def _vector(entries, length, where, key) -> np.ndarray:
+    if length is not None and len(entries) != length:
+        raise InputError(f"{where}: {key} needs {length} values, got {len(entries)}")
+    try:
+        return np.array([value(e, {}, "rad") for e in entries])
+    except ExprError as exc:
+        raise InputError(f"{where}: {key}: {exc}") from None
+
+
+def _options(raw: dict, chain, where: str) -> dict:
+    from ..rows import select
+
+    rows = raw.get("rows")
+    if isinstance(rows, list):
+        rows = ",".join(rows)
+    try:
+        rows = select(rows, raw.get("task"))
+    except InputError as exc:
+        raise InputError(f"{where}: {exc.message.replace('--', '')}") from None
+    opts = {"frame": raw.get("frame", "base"), "rows": rows, "wrench_frame": raw.get("wrench_frame", "base")}
+    if "wrench" in raw:
+        opts["wrench"] = _vector(raw["wrench"], 6, where, "wrench")
+    if "qdot" in raw:
+        opts["qdot"] = _vector(raw["qdot"], chain.dof, where, "qdot")
+    if "point" in raw:
+        opts["point"] = _vector(raw["point"], 3, where, "point")
+    if "damping" in raw:
+        opts["damping"] = _vector([raw["damping"]], 1, where, "damping")[0]
+        if not opts["damping"] > 0:
+            raise InputError(f"{where}: damping must be > 0, got {opts['damping']:g}")
+    if "twist" in raw:
+        xi = _vector(raw["twist"], None, where, "twist")
+        if len(xi) == 6:
+            xi = xi[rows]
+        elif len(xi) != len(rows):
+            raise InputError(f"{where}: twist needs 6 values or one per row ({len(rows)}), got {len(xi)}")
+        opts["twist"] = xi
+    return opts
+
+
+def load_answers(path: str) -> tuple[dict, str | None]:
+    """The ``answers`` of a submission file (and its ``student``); InputError if malformed."""
+    data, label = read_document(path, "submission")
+    if "answers" not in data:
+        raise InputError(f"{label}: no 'answers' (a submission maps question ids to answers)")
+    return data["answers"], data.get("student")
+
+
+def robot_parameters(spec: str) -> tuple[dict[str, float], set[str]]:
+    """The robot file's parameters with their values, and the names given as plain numbers
+    (the ones random draws vary; a parameter defined by an expression is held at its value,
+    as ``-p`` overrides leave it)."""
+    from ..robotfile import is_urdf, parse_yaml, resolve
+
+    text, label = resolve(spec)
+    if is_urdf(label, text):
+        return {}, set()  # a URDF has no parameters
+    entries = (parse_yaml(text, label) or {}).get("parameters") or {}
+    values: dict[str, float] = {}
+    for k, v in entries.items():
+        values[k] = value(v, dict(values), None)
+    return values, {k for k, v in entries.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}

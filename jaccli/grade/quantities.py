@@ -1,0 +1,94 @@
+"""The quantities a question can ask for, computed through the numeric modules.
+
+In: a chain, configurations ``Q`` (N, n) (radians, lengths) and the question's options
+(rows, frame, wrench, twist, ...). Out: the expected value per configuration, e.g.
+(N, 4, 4) for fk, (N, r, n) for jacobian. :data:`QUANTITIES` maps each quantity name to
+its function, its kind (numeric, rotation, bool, set: how answers are compared) and the
+question keys it takes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..kinematics import forward, jacobian_from_pose
+
+
+def jacobian_at(chain, Q, frame="base"):
+    return jacobian_from_pose(chain, forward(chain, Q), frame)
+
+
+def expected_fk(chain, Q, opts):
+    """T(q) = base · A_1 ⋯ A_n · tool: (N, 4, 4)."""
+    return forward(chain, Q).T
+
+
+def expected_jacobian(chain, Q, opts):
+    """The geometric Jacobian [J_v; J_ω] in ``frame`` axes, the selected rows: (N, r, n)."""
+    return jacobian_at(chain, Q, opts["frame"])[:, opts["rows"]]
+
+
+def expected_det(chain, Q, opts):
+    """det J_rows, the selected rows of J in ``frame`` axes (square): (N,)."""
+    return np.linalg.det(expected_jacobian(chain, Q, opts))
+
+
+def expected_singular(chain, Q, opts):
+    """True where J_rows loses rank (σ_min ≤ tol · σ_max): :func:`jaccli.singular.measures`, (N,)."""
+    from ..singular import measures
+
+    return measures(chain, Q, opts["rows"]).singular
+
+
+def expected_euler_zyz(chain, Q, opts):
+    """The tool rotation R (N, 3, 3); answers (φ, θ, ψ) are compared as Rz(φ) Ry(θ) Rz(ψ)."""
+    return forward(chain, Q).T[:, :3, :3]
+
+
+def expected_tau(chain, Q, opts):
+    """τ = Jᵀ F (the lecture's virtual work), F = [f; n] exerted by the tool at its origin,
+    in ``wrench_frame`` axes: :func:`jaccli.statics.joint_torques`, (N, n)."""
+    from ..statics import joint_torques
+
+    return joint_torques(chain, Q, opts["wrench"], opts["wrench_frame"])
+
+
+def expected_twist(chain, Q, opts):
+    """ξ = J q̇ in ``frame`` axes, [v; ω] of the tool origin or of ``point`` (tool axes,
+    v_P = v_O + ω × r): :func:`jaccli.velocity.twist`, (N, 6)."""
+    from ..velocity import twist
+
+    return twist(chain, Q, opts["qdot"], opts["frame"], opts.get("point"))
+
+
+def expected_qdot(chain, Q, opts):
+    """q̇ for the wanted twist on the selected rows: J_rows⁻¹ ξ (square, regular), else
+    pinv(J_rows) ξ, or damped least squares with ``damping``: :func:`jaccli.velocity.joint_rates`,
+    (N, n)."""
+    from ..velocity import joint_rates
+
+    return joint_rates(chain, Q, opts["twist"], opts["rows"], opts.get("damping"), opts["frame"],
+                       opts.get("point")).qdot
+
+
+@dataclass(frozen=True)
+class Quantity:
+    compute: object  # expected_<name>(chain, Q, opts) -> (N, ...)
+    kind: str  # numeric | rotation | bool | set
+    options: tuple[str, ...]  # question keys this quantity takes
+
+
+QUANTITIES = {
+    "fk": Quantity(expected_fk, "numeric", ()),
+    "jacobian": Quantity(expected_jacobian, "numeric", ("frame", "rows", "task")),
+    "det": Quantity(expected_det, "numeric", ("frame", "rows", "task")),
+    "singular": Quantity(expected_singular, "bool", ("rows", "task")),
+    "singularities": Quantity(None, "set", ("rows", "task")),
+    "euler_zyz": Quantity(expected_euler_zyz, "rotation", ()),
+    "tau": Quantity(expected_tau, "numeric", ("wrench", "wrench_frame")),
+    "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping")),
+    "twist": Quantity(expected_twist, "numeric", ("qdot", "frame", "point")),
+}
+OPTION_KEYS = set().union(*(spec.options for spec in QUANTITIES.values()))  # every question option

@@ -1,0 +1,119 @@
+"""The grading report (table or JSON), the CSV rows and the exit status.
+
+In: the :class:`Assignment` and the :class:`Graded` submissions. Out: a
+:class:`jaccli.output.Report` (``schemas/grade.schema.json``), CSV rows (name, each
+question's points, total), and the exit status (0 all correct, 1 otherwise, 2 a file
+that could not be graded).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .files import Assignment
+from .submissions import Graded
+
+
+def report(assignment: Assignment, graded: list[Graded], seed: int, precision: int = 4):
+    """The :class:`jaccli.output.Report` of a grading run (``schemas/grade.schema.json``)."""
+    from ..output import Report, escape_markup
+
+    data = {"assignment": assignment.path, "seed": seed,
+            "questions": [{"id": q.id, "quantity": q.quantity, "robot": q.robot, "points": q.points,
+                           "rtol": q.rtol, "atol": q.atol} for q in assignment.questions],
+            "submissions": [g.as_dict(assignment) for g in graded],
+            "summary": {"submissions": len(graded), "all_correct": sum(g.all_correct for g in graded),
+                        "errors": sum(g.error is not None for g in graded),
+                        "max_points": sum(q.points for q in assignment.questions)}}
+    out = Report(data)
+    for g in graded:
+        if g.error:
+            out.footer.append(f"[bold]{escape_markup(g.name)}[/bold]: not graded: {escape_markup(g.error)}")
+        else:
+            out.footer.append(lambda g=g: _submission_table(assignment, g, precision))
+    if len(graded) > 1:
+        out.footer.append(lambda: _summary_table(assignment, graded))
+    return out
+
+
+def _num(x: float, precision: int) -> str:
+    return f"{x:.{precision}g}"
+
+
+def compact(x, precision: int = 4) -> str:
+    """A value in a table cell: ``[[0.866, -0.5], [0.5, 0.866]]``."""
+    if x is None:
+        return ""
+    if isinstance(x, (bool, np.bool_, str)):
+        return str(x).lower() if isinstance(x, (bool, np.bool_)) else x
+    if isinstance(x, list) and all(isinstance(v, str) for v in x):
+        return "; ".join(x)
+    a = np.asarray(x, dtype=float)
+    if a.ndim == 0:
+        return _num(0.0 if abs(float(a)) < 1e-12 else float(a), precision)
+    return "[" + ", ".join(compact(v, precision) for v in a) + "]"
+
+
+_STYLE = {"correct": "green", "wrong": "red", "missing": "yellow", "invalid": "red"}
+
+
+def _points(x: float) -> str:
+    return f"{x:g}"
+
+
+def _submission_table(assignment: Assignment, g: Graded, precision: int):
+    from rich.console import Group
+    from rich.markup import escape
+    from rich.table import Table
+
+    who = f" ({g.student})" if g.student else ""
+    total = sum(q.points for q in assignment.questions)
+    table = Table(title=escape(f"{g.name}{who}: {_points(g.points)} / {_points(total)} points"),
+                  title_justify="left")
+    for col, just in (("id", "left"), ("verdict", "left"), ("points", "right"), ("max error", "right"),
+                      ("detail", "left")):
+        table.add_column(col, justify=just)
+    for c in g.checks:
+        detail = c.message
+        if c.verdict == "wrong" and c.expected is not None:
+            detail += f"\nexpected {compact(c.expected, precision)}\ngiven    {compact(c.given, precision)}"
+        err = "" if c.max_error is None else f"{c.max_error:.2g}"
+        table.add_row(escape(c.id), f"[{_STYLE[c.verdict]}]{c.verdict}[/]",
+                      f"{_points(c.points)}/{_points(c.max_points)}", err, escape(detail))
+    parts = [table]
+    if g.unknown:
+        parts.append(f"answers to no question: {escape(', '.join(g.unknown))}")
+    return Group(*parts)
+
+
+def _summary_table(assignment: Assignment, graded: list[Graded]):
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title=f"Summary: {len(graded)} submissions", title_justify="left")
+    table.add_column("name")
+    for q in assignment.questions:
+        table.add_column(escape(q.id), justify="right")
+    table.add_column("total", justify="right")
+    for row in csv_rows(assignment, graded)[1:]:
+        table.add_row(*map(escape, row))
+    return table
+
+
+def csv_rows(assignment: Assignment, graded: list[Graded]) -> list[list[str]]:
+    """Header and one row per submission: name, each question's points, total
+    (empty cells for a submission that could not be graded)."""
+    rows = [["name"] + [q.id for q in assignment.questions] + ["total"]]
+    for g in graded:
+        if g.error:
+            rows.append([g.name] + [""] * len(assignment.questions) + [""])
+        else:
+            rows.append([g.name] + [_points(c.points) for c in g.checks] + [_points(g.points)])
+    return rows
+
+
+def exit_status(graded: list[Graded]) -> int:
+    """0 every answer correct, 1 some answer wrong, 2 a submission could not be read."""
+    if any(g.error for g in graded):
+        return 2
+    return 0 if all(g.all_correct for g in graded) else 1

@@ -1,0 +1,97 @@
+"""Grading a submission: each answer dispatched to its comparison.
+
+In: an :class:`Assignment` and a submission's answers (or submission file paths).
+Out: a :class:`Graded` per submission (its :class:`Check` s, or the error that kept the
+file from being graded).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import InputError
+from .answers import Check, Invalid, grade_bool, grade_expression, grade_numbers, names_in
+from .files import Assignment, Question, load_answers
+from .points import samples
+from .singular_sets import grade_singularities
+
+
+def grade_answer(q: Question, answer, seed: int) -> Check:
+    """Grade one answer to question ``q``."""
+    check = Check(q.id, q.quantity, "wrong", 0.0, q.points)
+    if answer is None:
+        check.verdict, check.message = "missing", "no answer"
+        return check
+    try:
+        if q.kind == "set":
+            ok = grade_singularities(q, answer, seed, check)
+        elif q.kind == "bool":
+            ok = grade_bool(q, answer, check)
+        else:
+            used = names_in(answer)
+            params = set(q.robot_parameters()[0])
+            if used & (set(q.chain().variables) | params):
+                ok = grade_expression(q, answer, samples(q, seed, vary=bool(used & params)), check)
+            else:
+                ok = grade_numbers(q, answer, check)
+    except Invalid as exc:
+        check.verdict, check.message = "invalid", str(exc)
+        return check
+    if ok:
+        check.verdict, check.points = "correct", q.points
+    return check
+
+
+@dataclass
+class Graded:
+    """One submission's result: its checks, or the error that kept it from being graded."""
+
+    name: str
+    student: str | None = None
+    checks: list[Check] = field(default_factory=list)
+    error: str | None = None
+    unknown: list[str] = field(default_factory=list)  # answer ids no question has
+
+    @property
+    def points(self) -> float:
+        return sum(c.points for c in self.checks)
+
+    @property
+    def all_correct(self) -> bool:
+        return self.error is None and all(c.verdict == "correct" for c in self.checks)
+
+    def as_dict(self, assignment: Assignment) -> dict:
+        return {"name": self.name, "student": self.student, "status": "error" if self.error else "graded",
+                "error": self.error, "points": self.points,
+                "max_points": sum(q.points for q in assignment.questions),
+                "all_correct": self.all_correct, "unknown_answers": self.unknown,
+                "questions": [c.as_dict() for c in self.checks]}
+
+
+def grade_submission(assignment: Assignment, answers: dict, name: str, seed: int,
+                     student: str | None = None) -> Graded:
+    """Grade every question of the assignment against ``answers`` (id → answer)."""
+    result = Graded(name, student)
+    ids = {q.id for q in assignment.questions}
+    result.unknown = sorted(set(answers) - ids)
+    for q in assignment.questions:
+        result.checks.append(grade_answer(q, answers.get(q.id), seed))
+    return result
+
+
+def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Graded]:
+    """Grade each submission file; an unreadable or malformed one is reported by name."""
+    if not paths:
+        if assignment.answers is None:
+            raise InputError(f"{assignment.path}: no submissions given and the assignment has no 'answers' "
+                             "to self-check")
+        return [grade_submission(assignment, assignment.answers, assignment.path, seed)]
+    out = []
+    for path in paths:
+        try:
+            answers, student = load_answers(path)
+        except InputError as exc:
+            out.append(Graded(path, error=exc.message))
+            continue
+        out.append(grade_submission(assignment, answers, path, seed, student))
+    return out
