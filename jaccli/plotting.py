@@ -5,12 +5,13 @@ from __future__ import annotations
 from .errors import InputError
 
 
-def pyplot():
-    """``matplotlib.pyplot`` with a file-only backend, or a clear error saying how to install it."""
+def pyplot(needs: str = "--plot"):
+    """``matplotlib.pyplot`` with a file-only backend, or a clear error saying how to install
+    it; ``needs`` names what asked for the picture (``--plot``, ``jaccli draw``)."""
     try:
         import matplotlib
     except ImportError:
-        raise InputError("--plot needs matplotlib: pip install 'jaccli[plot]'") from None
+        raise InputError(f"{needs} needs matplotlib (the 'plot' extra): pip install 'jaccli[plot]'") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 

@@ -1,0 +1,431 @@
+"""The picture of ``jaccli draw``: matplotlib drawings of a :class:`jaccli.drawing.Skeleton`.
+
+matplotlib is imported by :func:`render` only (the ``plot`` extra); without it the error
+names the extra. Everything drawn comes from :mod:`jaccli.drawing`, in base coordinates:
+
+* links: segments ``O_0 → O_1 → … → O_m → tool``, the joint origins as dots;
+* joint axes: an arrow along each ``z`` at its point ``o``; a revolute joint's arrow
+  has a ring around it (the rotation), a prismatic joint's a sleeve along it (the slide);
+* frames: x/y/z triads in red/green/blue, labelled with the frame's index (``{0}``,
+  ``{3}``; frames sharing an origin share a label, ``{4,5,6}``), the tool frame ``tool``;
+* the ellipsoid at the tool origin, scaled by a round factor so that it fits the arm
+  (the legend gives the factor and the true semi-axes); a flat one is drawn as a disc
+  or a segment, with each lost direction as a dashed arrow named in the legend.
+
+A planar arm (:func:`jaccli.drawing.is_planar`) and ``view="top"`` are drawn in 2-D,
+looking down the base z axis: axes along ±z show as ⊙ / ⊗ (out of / into the page).
+Several configurations (``--batch``, ``--path``) are drawn faded behind the last one,
+with the tool's trajectory; a ``.gif`` file is an animation, one frame each.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import drawing
+from .chain import PRISMATIC, REVOLUTE
+from .errors import InputError
+
+FORMATS = ("png", "svg", "pdf", "gif")
+VIEWS = {"iso": (25.0, -60.0), "front": (0.0, -90.0), "side": (0.0, 0.0), "top": (90.0, -90.0)}
+MAX_GHOSTS = 24  # faded configurations drawn behind the last one
+MAX_FRAMES = 120  # frames of an animation
+RGB = ("#d62728", "#2ca02c", "#1f77b4")
+LINK = "#37474f"
+REVOLUTE_COLOR = "#e65100"
+PRISMATIC_COLOR = "#6a1b9a"
+ELLIPSE = "#1565c0"
+LOST = "#c62828"
+PATH = "#8e24aa"
+SUB = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+
+
+def file_format(path: str) -> str:
+    """``png``, ``svg``, ``pdf`` or ``gif`` from the file name, else an InputError."""
+    ext = path.rsplit(".", 1)[-1].lower() if "." in path.rsplit("/", 1)[-1] else ""
+    if ext not in FORMATS:
+        raise InputError(f"-o {path}: the picture's format comes from the file name; "
+                         f"end it in {', '.join('.' + f for f in FORMATS)}")
+    return ext
+
+
+def parse_view(text: str) -> tuple[float, float] | str:
+    """``iso``/``front``/``side``/``top`` or ``AZ,EL`` in degrees: ``(elev, azim)`` or ``"top"``."""
+    text = text.strip().lower()
+    if text == "top":
+        return "top"
+    if text in VIEWS:
+        return VIEWS[text]
+    parts = text.split(",")
+    try:
+        az, el = (float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"--view {text!r}: expected iso, front, side, top or AZ,EL in degrees "
+                         "(e.g. --view -60,25)") from None
+    if not (math.isfinite(az) and math.isfinite(el)):
+        raise InputError(f"--view {text!r}: the angles must be finite numbers")
+    return (el, az)
+
+
+def nice_scale(longest: float, target: float) -> float:
+    """A round factor (1, 2 or 5 times a power of ten) that makes ``longest`` about ``target``."""
+    if not (longest > 0 and math.isfinite(longest)):
+        return 1.0
+    raw = target / longest
+    e = math.floor(math.log10(raw))
+    m = raw / 10 ** e
+    return (5 if m >= 5 else 2 if m >= 2 else 1) * 10.0 ** e
+
+
+def _number(x: float) -> str:
+    return f"{x:.3g}"
+
+
+class Scene:
+    """What to draw: the robot's skeleton ``sk`` at the N configurations ``Q``, an optional
+    ellipsoid, and how (``view``: (elev, azim) or ``"top"``; ``planar``: draw in 2-D;
+    ``unit``: the length unit, or None when the robot file does not say). With many
+    configurations, ``Q`` may be a sample of them: ``trajectory`` holds the tool origins
+    of all, and ``index`` says where each of ``Q`` is among them."""
+
+    def __init__(self, chain, Q, sk, ell=None, title=None, view=VIEWS["iso"], unit="m", trajectory=None,
+                 index=None, planar=None):
+        self.chain, self.Q, self.sk, self.ell, self.title, self.unit = chain, np.atleast_2d(Q), sk, ell, title, unit
+        self.trajectory = trajectory  # (K, 3) tool origins of all configurations, or None
+        self.index = np.arange(len(self.Q)) if index is None else np.asarray(index)  # into trajectory
+        self.total = len(self.Q) if trajectory is None else len(trajectory)
+        self.planar = (view == "top" or drawing.is_planar(chain, sk)) if planar is None else planar
+        self.view = VIEWS["iso"] if view == "top" else view
+        self.L = drawing.reach(sk)
+        self.scale = 1.0
+        if ell is not None:
+            longest = max((ell.semi_axes(i)[1][:1].max(initial=0.0) for i in range(len(sk.points))), default=0.0)
+            self.scale = nice_scale(longest, 0.3 * self.L)
+
+    @property
+    def N(self) -> int:
+        return len(self.sk.points)
+
+
+def render(path: str, scene: Scene) -> None:
+    """Draw ``scene`` into ``path`` (PNG, SVG, PDF by the extension; GIF: an animation)."""
+    from .plotting import pyplot
+
+    fmt = file_format(path)
+    plt = pyplot("jaccli draw")
+    import matplotlib
+
+    matplotlib.rcParams["svg.fonttype"] = "none"  # SVG text stays text (searchable, small)
+    fig = plt.figure(figsize=(7.0, 6.4), dpi=100)
+    try:
+        if fmt == "gif":
+            _animate(fig, scene, path)
+        else:
+            ax = _axes(fig, scene)
+            _draw(ax, scene, scene.N - 1, ghosts=True)
+            _finish(fig, ax, scene, scene.N - 1)
+            meta = {"Date": None} if fmt in ("svg", "pdf") else {}
+            fig.savefig(path, format=fmt, dpi=110, metadata=meta, bbox_inches="tight", pad_inches=0.12)
+    except OSError as exc:
+        raise InputError(f"-o {path}: {exc.strerror or exc}") from None
+    finally:
+        plt.close(fig)
+
+
+def _animate(fig, scene: Scene, path: str) -> None:
+    from matplotlib import animation
+
+    if not animation.writers.is_available("pillow"):
+        raise InputError(f"-o {path}: an animation needs Pillow (it comes with matplotlib): pip install pillow")
+    frames = _spread(scene.N, MAX_FRAMES)
+    ax = _axes(fig, scene)
+    limits = None
+
+    def update(k):
+        nonlocal limits
+        ax.cla()
+        _draw(ax, scene, k, ghosts=False, upto=k)
+        limits = _finish(fig, ax, scene, k, limits)
+        return []
+
+    anim = animation.FuncAnimation(fig, update, frames=list(frames), blit=False)
+    anim.save(path, writer=animation.PillowWriter(fps=10), dpi=80)
+
+
+def _spread(N: int, most: int) -> np.ndarray:
+    return np.unique(np.linspace(0, N - 1, min(N, most)).round().astype(int))
+
+
+# ---------------------------------------------------------------- axes, limits, legend
+
+
+def _axes(fig, scene: Scene):
+    if scene.planar:
+        return fig.add_axes([0.1, 0.1, 0.85, 0.85])
+    ax = fig.add_axes([0.0, 0.0, 1.0, 1.0], projection="3d")
+    return ax
+
+
+def _extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Bounding box of everything drawn: all points, triad tips and the ellipsoid."""
+    sk = scene.sk
+    P = [sk.points.reshape(-1, 3), (sk.frames[..., :3, 3, None] + 0.2 * scene.L * sk.frames[..., :3, :3])
+         .swapaxes(-1, -2).reshape(-1, 3),
+         (sk.axis_origin + 0.2 * scene.L * sk.axis_direction).reshape(-1, 3)]
+    if scene.trajectory is not None:
+        P.append(scene.trajectory)
+    if scene.ell is not None:
+        for i in range(scene.N):
+            A, _ = scene.ell.semi_axes(i)
+            c = scene.ell.center[i]
+            r = np.sqrt((scene.scale * A) ** 2).sum(axis=0) if len(A) else np.zeros(3)
+            P += [c - r, c + r]
+            for v in scene.ell.lost[i]:
+                P.append(c + 0.3 * scene.L * v)
+    P = np.vstack([np.atleast_2d(p) for p in P])
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    return lo, hi
+
+
+def _finish(fig, ax, scene: Scene, i: int, limits=None):
+    """Equal axis scales, unit labels, title and legend; returns the limits used."""
+    unit = f" ({scene.unit})" if scene.unit else " (file's length unit)"
+    if limits is None:
+        lo, hi = _extent(scene)
+        span = hi - lo
+        pad = 0.08 * span.max()
+        if scene.planar:
+            lo, hi = lo[:2] - pad, hi[:2] + pad
+        else:
+            center = (lo + hi) / 2
+            half = np.maximum(span / 2 + pad, 0.2 * span.max())
+            lo, hi = center - half, center + half
+        limits = (lo, hi)
+    lo, hi = limits
+    if scene.planar:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x" + unit)
+        ax.set_ylabel("y" + unit)
+        ax.grid(True, alpha=0.25)
+    else:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_zlim(lo[2], hi[2])
+        ax.set_box_aspect(hi - lo, zoom=1.0)
+        ax.set_proj_type("ortho")
+        ax.view_init(elev=scene.view[0], azim=scene.view[1])
+        for name, axis in (("x", ax.xaxis), ("y", ax.yaxis), ("z", ax.zaxis)):
+            axis.set_label_text(name + unit, fontsize=9)
+        ax.tick_params(labelsize=7.5)
+    title = scene.title if scene.title is not None else _default_title(scene, i)
+    ax.set_title(title, fontsize=11)
+    ax.legend(handles=_legend(scene, i), loc="upper center", ncol=2, fontsize=8.5, frameon=False,
+              bbox_to_anchor=(0.5, -0.1 if scene.planar else 0.0), handlelength=2.2, columnspacing=1.5)
+    return limits
+
+
+def _default_title(scene: Scene, i: int) -> str:
+    """``Puma 560, q = (0°, 45°, …)``; with several configurations, which one is drawn."""
+    chain, q = scene.chain, scene.Q[i]
+    values = [f"{math.degrees(v):.4g}°" if j.type == REVOLUTE else f"{v:.4g}"
+              for j, v in zip(chain.variable_joints, q)]
+    text = f"{chain.name}, q = ({', '.join(values)})"
+    if scene.total > 1:
+        text += f"\nconfiguration {scene.index[i] + 1} of {scene.total}"
+    return text
+
+
+def _legend(scene: Scene, i: int) -> list:
+    from matplotlib.lines import Line2D
+
+    sk = scene.sk
+    h = [Line2D([], [], color=LINK, lw=4, marker="o", mfc="white", mec=LINK, label="links O₀ … O" + str(
+        len(sk.joints)).translate(SUB) + ", tool")]
+    if REVOLUTE in sk.types:
+        h.append(Line2D([], [], color=REVOLUTE_COLOR, lw=2, marker=r"$\circlearrowleft$", ms=10,
+                        label="revolute joint axis"))
+    if PRISMATIC in sk.types:
+        h.append(Line2D([], [], color=PRISMATIC_COLOR, lw=2, marker="s", ms=6, mfc="none", label="prismatic joint axis"))
+    h.append(Line2D([], [], color="none", marker=None, label="frames: x red, y green, z blue"))
+    if scene.total > 1:
+        h.append(Line2D([], [], color=PATH, lw=1.5, label=f"tool path ({scene.total} configurations)"))
+    ell = scene.ell
+    if ell is not None:
+        _, lengths = ell.semi_axes(i)
+        per = "/s" if ell.kind == "velocity" else ""
+        what = ("velocity ellipsoid {J_v q̇ : |q̇| ≤ 1}" if ell.kind == "velocity"
+                else "force ellipsoid {F : |J_vᵀ F| ≤ 1}")
+        unit = (scene.unit or "length") + per if ell.kind == "velocity" else "force"
+        axes = ", ".join(_number(v) for v in lengths) or "none"
+        h.append(Line2D([], [], color=ELLIPSE, lw=6, alpha=0.35,
+                        label=f"{what}, rows {','.join(ell.rows)}\nsemi-axes {axes} ({unit}), drawn ×{_number(scene.scale)}"))
+        word = "lost (no motion)" if ell.kind == "velocity" else "unbounded (held at no torque)"
+        for name in ell.lost_names[i]:
+            h.append(Line2D([], [], color=LOST, lw=1.8, ls="--", label=f"{word}: {name}"))
+    return h
+
+
+# ---------------------------------------------------------------- drawing one configuration
+
+
+def _draw(ax, scene: Scene, i: int, ghosts: bool, upto: int | None = None) -> None:
+    sk = scene.sk
+    P = _proj(scene, sk.points)
+    if scene.total > 1:
+        path = scene.trajectory if scene.trajectory is not None else sk.points[:, -1]
+        k = len(path) if upto is None else scene.index[upto] + 1
+        ax.plot(*_proj(scene, path[:k]).T, color=PATH, lw=1.5, alpha=0.9, zorder=1)
+        if ghosts:
+            for g in _spread(scene.N, MAX_GHOSTS):
+                if g != i:
+                    ax.plot(*P[g].T, color=LINK, lw=2.5, alpha=0.15, solid_capstyle="round", zorder=1)
+    ax.plot(*P[i].T, color=LINK, lw=4, solid_capstyle="round", zorder=3)
+    ax.plot(*P[i].T, ls="none", marker="o", ms=5.5, mfc="white", mec=LINK, mew=1.5, zorder=4)
+    _joint_axes(ax, scene, i)
+    _frames(ax, scene, i)
+    if scene.ell is not None:
+        _ellipsoid(ax, scene, i)
+
+
+def _proj(scene: Scene, X: np.ndarray) -> np.ndarray:
+    """Points as drawn: (…, 3) in 3-D, their x, y in 2-D."""
+    return X[..., :2] if scene.planar else X
+
+
+def _text(ax, scene, X, s, **kw):
+    kw.setdefault("fontsize", 9)
+    if scene.planar:
+        ax.text(X[0], X[1], s, **kw)
+    else:
+        ax.text(X[0], X[1], X[2], s, **kw)
+
+
+def _arrow(ax, scene: Scene, o, v, color, lw=2.0, head=0.25, ls="-", big=True):
+    """An arrow from ``o`` along ``v`` (3-vectors). In 2-D, a vector along the view axis is
+    drawn as ⊙ (towards the viewer) or ⊗ (``big``), or as a small ring inside one."""
+    if scene.planar:
+        if math.hypot(v[0], v[1]) < 0.25 * np.linalg.norm(v):
+            ms = 13 if big else 8
+            ax.plot(o[0], o[1], ls="none", marker="o", ms=ms, mfc="white" if big else "none", mec=color, mew=1.6,
+                    zorder=5)
+            if big:
+                ax.plot(o[0], o[1], ls="none", marker="." if v[2] > 0 else "x", ms=7 if v[2] > 0 else 6,
+                        color=color, mew=1.6, zorder=6)
+            return False
+        ax.annotate("", xy=(o[0] + v[0], o[1] + v[1]), xytext=(o[0], o[1]), zorder=5,
+                    arrowprops=dict(arrowstyle="-|>", color=color, lw=lw, ls=ls, shrinkA=0, shrinkB=0,
+                                    mutation_scale=12))
+        return True
+    ax.quiver(*o, *v, color=color, lw=lw, arrow_length_ratio=head, linestyles=ls)
+    return True
+
+
+def _perp(z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    a = np.cross(z, helper)
+    a /= np.linalg.norm(a)
+    return a, np.cross(z, a)
+
+
+def _joint_axes(ax, scene: Scene, i: int) -> None:
+    sk = scene.sk
+    length = 0.24 * scene.L
+    t = np.linspace(0, 2 * np.pi, 40)
+    for k, (kind, label) in enumerate(zip(sk.types, sk.axis_labels)):
+        o, z = sk.axis_origin[i, k], sk.axis_direction[i, k]
+        color = REVOLUTE_COLOR if kind == REVOLUTE else PRISMATIC_COLOR
+        drawn = _arrow(ax, scene, o, length * z, color, lw=1.6, head=0.15)
+        if kind == REVOLUTE and not scene.planar:
+            a, b = _perp(z)
+            ring = o + 0.3 * length * z + 0.035 * scene.L * (np.cos(t)[:, None] * a + np.sin(t)[:, None] * b)
+            ax.plot(*ring.T, color=color, lw=1.2)
+        elif kind == PRISMATIC:
+            seg = np.array([o - 0.5 * length * z, o + 0.5 * length * z])
+            ax.plot(*_proj(scene, seg).T, color=color, lw=7, alpha=0.3, solid_capstyle="butt")
+        tip = o + (1.12 * length * z if drawn else 0.0)
+        offset = 0.0 if drawn else 0.03 * scene.L
+        _text(ax, scene, tip + offset, label.translate(SUB) if label.startswith("z") else label,
+              color=color, fontsize=9, fontweight="bold", ha="left", va="bottom")
+
+
+def _frames(ax, scene: Scene, i: int) -> None:
+    """Triads; frames sharing an origin get one label and shorter arrows each."""
+    sk = scene.sk
+    F = sk.frames[i]
+    groups: list[list[int]] = []
+    for k in range(len(F)):
+        for g in groups:
+            if np.linalg.norm(F[g[0], :3, 3] - F[k, :3, 3]) <= 1e-6 * scene.L:
+                g.append(k)
+                break
+        else:
+            groups.append([k])
+    last = len(F) - 1
+    for g in groups:
+        for rank, k in enumerate(g):
+            main = k in (0, last)
+            length = (0.16 if main else 0.11) * scene.L * (0.8 ** rank)
+            o = F[k, :3, 3]
+            for a in range(3):
+                v = length * F[k, :3, a]
+                drawn = _arrow(ax, scene, o, v, RGB[a], lw=2.2 if main else 1.3, head=0.2, big=False)
+                if main and drawn:
+                    sub = "₀" if k == 0 else "ₜ"
+                    _text(ax, scene, o + 1.12 * v, "xyz"[a] + sub, color=RGB[a], fontsize=9, ha="center",
+                          va="center", bbox=dict(boxstyle="round,pad=0.05", fc="white", ec="none", alpha=0.7))
+        labels = [sk.frame_labels[k] for k in g]
+        names = [lab for lab in labels if lab != "tool"]
+        text = ("{" + ",".join(names) + "}") if names else ""
+        if "tool" in labels:
+            text = (text + ", " if text else "") + "tool"
+        offset = -0.05 * scene.L * np.array([1.0, 1.0, 0.6])
+        _text(ax, scene, F[g[0], :3, 3] + offset, text, color="black", fontsize=8.5, ha="right", va="top",
+              bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
+
+
+def _ellipsoid(ax, scene: Scene, i: int) -> None:
+    ell = scene.ell
+    A, _ = ell.semi_axes(i)
+    A = scene.scale * A
+    c = ell.center[i]
+    t = np.linspace(0, 2 * np.pi, 73)
+    if scene.planar:
+        # the shadow on the xy plane: {P A w : |w| <= 1}, an ellipse with the SVD of P A
+        B = A[:, :2].T if len(A) else np.zeros((2, 0))
+        U, s, _ = np.linalg.svd(B) if B.size else (np.eye(2), np.zeros(0), None)
+        s = np.concatenate([s, np.zeros(2 - len(s))])
+        ring = c[:2] + (np.cos(t)[:, None] * s[0] * U[:, 0] + np.sin(t)[:, None] * s[1] * U[:, 1])
+        if s[1] > 1e-9 * scene.L:
+            ax.fill(*ring.T, color=ELLIPSE, alpha=0.18, zorder=2)
+        ax.plot(*ring.T, color=ELLIPSE, lw=1.8 if s[1] > 1e-9 * scene.L else 3, zorder=2)
+    elif len(A) == 3:
+        u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 36), np.linspace(0, np.pi, 18))
+        X = (c[:, None, None] + A[0][:, None, None] * (np.cos(u) * np.sin(v))
+             + A[1][:, None, None] * (np.sin(u) * np.sin(v)) + A[2][:, None, None] * np.cos(v))
+        ax.plot_surface(*X, color=ELLIPSE, alpha=0.16, linewidth=0, shade=False)
+        ax.plot_wireframe(*X, color=ELLIPSE, alpha=0.25, lw=0.4, rstride=3, cstride=3)
+    elif len(A) == 2:
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        ring = c + np.cos(t)[:, None] * A[0] + np.sin(t)[:, None] * A[1]
+        ax.add_collection3d(Poly3DCollection([ring], facecolor=ELLIPSE, alpha=0.2, edgecolor=ELLIPSE))
+        ax.plot(*ring.T, color=ELLIPSE, lw=1.5)
+    if not scene.planar:
+        for a in A:
+            seg = np.array([c - a, c + a])
+            ax.plot(*seg.T, color=ELLIPSE, lw=3 if len(A) == 1 else 1.2)
+    for v, name in zip(ell.lost[i], ell.lost_names[i]):
+        if scene.planar and math.hypot(v[0], v[1]) < 0.25:
+            continue  # out of the page: named in the legend
+        w = 0.3 * scene.L * v
+        if ell.kind == "force":  # unbounded both ways
+            seg = _proj(scene, np.array([c - 1.2 * w, c + 1.2 * w]))
+            ax.plot(*seg.T, color=LOST, lw=1.6, ls="--")
+        _arrow(ax, scene, c, w, LOST, lw=1.8, ls="--")
+        _arrow(ax, scene, c, -w, LOST, lw=1.8, ls="--")
+        _text(ax, scene, c + 1.1 * w, "lost" if ell.kind == "velocity" else "unbounded", color=LOST,
+              fontsize=8.5, ha="center", va="bottom")
