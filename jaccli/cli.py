@@ -15,6 +15,7 @@ import numpy as np
 
 from . import __version__
 from .commands.euler_zyz import euler_zyz
+from .commands.draw import draw
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
@@ -94,7 +95,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities):
+                singularities, draw):
     main.add_command(command)
 
 

@@ -133,6 +133,11 @@ def reach(sk: Skeleton) -> float:
     return size if size > 0 else 1.0
 
 
+def spread(N: int, most: int) -> np.ndarray:
+    """Up to ``most`` indices spread evenly over 0 … N−1, the first and the last included."""
+    return np.unique(np.linspace(0, N - 1, min(N, most)).round().astype(int))
+
+
 # ---------------------------------------------------------------- ellipsoids
 
 

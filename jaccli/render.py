@@ -91,7 +91,7 @@ class Scene:
     of all, and ``index`` says where each of ``Q`` is among them."""
 
     def __init__(self, chain, Q, sk, ell=None, title=None, view=VIEWS["iso"], unit="m", trajectory=None,
-                 index=None, planar=None):
+                 index=None, planar=None, animate=False):
         self.chain, self.Q, self.sk, self.ell, self.title, self.unit = chain, np.atleast_2d(Q), sk, ell, title, unit
         self.trajectory = trajectory  # (K, 3) tool origins of all configurations, or None
         self.index = np.arange(len(self.Q)) if index is None else np.asarray(index)  # into trajectory
@@ -100,9 +100,10 @@ class Scene:
         self.view = VIEWS["iso"] if view == "top" else view
         self.L = drawing.reach(sk)
         self.scale = 1.0
-        if ell is not None:
-            longest = max((ell.semi_axes(i)[1][:1].max(initial=0.0) for i in range(len(sk.points))), default=0.0)
-            self.scale = nice_scale(longest, 0.3 * self.L)
+        if ell is not None:  # one scale for every configuration an animation shows; a still shows the last
+            shown = range(len(sk.points)) if animate else [len(sk.points) - 1]
+            longest = max(ell.semi_axes(i)[1][:1].max(initial=0.0) for i in shown)
+            self.scale = nice_scale(longest, 0.22 * self.L)
 
     @property
     def N(self) -> int:
@@ -139,23 +140,15 @@ def _animate(fig, scene: Scene, path: str) -> None:
 
     if not animation.writers.is_available("pillow"):
         raise InputError(f"-o {path}: an animation needs Pillow (it comes with matplotlib): pip install pillow")
-    frames = _spread(scene.N, MAX_FRAMES)
     ax = _axes(fig, scene)
     limits = None
-
-    def update(k):
-        nonlocal limits
-        ax.cla()
-        _draw(ax, scene, k, ghosts=False, upto=k)
-        limits = _finish(fig, ax, scene, k, limits)
-        return []
-
-    anim = animation.FuncAnimation(fig, update, frames=list(frames), blit=False)
-    anim.save(path, writer=animation.PillowWriter(fps=10), dpi=80)
-
-
-def _spread(N: int, most: int) -> np.ndarray:
-    return np.unique(np.linspace(0, N - 1, min(N, most)).round().astype(int))
+    writer = animation.PillowWriter(fps=10)
+    with writer.saving(fig, path, dpi=80):
+        for k in range(scene.N):  # one frame per configuration (the caller samples at most MAX_FRAMES)
+            ax.cla()
+            _draw(ax, scene, k, ghosts=False, upto=k)
+            limits = _finish(fig, ax, scene, k, limits)
+            writer.grab_frame()
 
 
 # ---------------------------------------------------------------- axes, limits, legend
@@ -164,7 +157,7 @@ def _spread(N: int, most: int) -> np.ndarray:
 def _axes(fig, scene: Scene):
     if scene.planar:
         return fig.add_axes([0.1, 0.1, 0.85, 0.85])
-    ax = fig.add_axes([0.0, 0.0, 1.0, 1.0], projection="3d")
+    ax = fig.add_axes([0.0, 0.08, 1.0, 0.92], projection="3d")
     return ax
 
 
@@ -224,7 +217,7 @@ def _finish(fig, ax, scene: Scene, i: int, limits=None):
     title = scene.title if scene.title is not None else _default_title(scene, i)
     ax.set_title(title, fontsize=11)
     ax.legend(handles=_legend(scene, i), loc="upper center", ncol=2, fontsize=8.5, frameon=False,
-              bbox_to_anchor=(0.5, -0.1 if scene.planar else 0.0), handlelength=2.2, columnspacing=1.5)
+              bbox_to_anchor=(0.5, -0.1 if scene.planar else -0.01), handlelength=2.2, columnspacing=1.5)
     return limits
 
 
@@ -246,8 +239,12 @@ def _legend(scene: Scene, i: int) -> list:
     h = [Line2D([], [], color=LINK, lw=4, marker="o", mfc="white", mec=LINK, label="links O₀ … O" + str(
         len(sk.joints)).translate(SUB) + ", tool")]
     if REVOLUTE in sk.types:
-        h.append(Line2D([], [], color=REVOLUTE_COLOR, lw=2, marker=r"$\circlearrowleft$", ms=10,
-                        label="revolute joint axis"))
+        if scene.planar:
+            h.append(Line2D([], [], color=REVOLUTE_COLOR, ls="none", marker="o", ms=10, mfc="white", mew=1.6,
+                            label="revolute joint axis (⊙ out of, ⊗ into the page)"))
+        else:
+            h.append(Line2D([], [], color=REVOLUTE_COLOR, lw=2, marker=r"$\circlearrowleft$", ms=10,
+                            label="revolute joint axis"))
     if PRISMATIC in sk.types:
         h.append(Line2D([], [], color=PRISMATIC_COLOR, lw=2, marker="s", ms=6, mfc="none", label="prismatic joint axis"))
     h.append(Line2D([], [], color="none", marker=None, label="frames: x red, y green, z blue"))
@@ -280,7 +277,7 @@ def _draw(ax, scene: Scene, i: int, ghosts: bool, upto: int | None = None) -> No
         k = len(path) if upto is None else scene.index[upto] + 1
         ax.plot(*_proj(scene, path[:k]).T, color=PATH, lw=1.5, alpha=0.9, zorder=1)
         if ghosts:
-            for g in _spread(scene.N, MAX_GHOSTS):
+            for g in drawing.spread(scene.N, MAX_GHOSTS):
                 if g != i:
                     ax.plot(*P[g].T, color=LINK, lw=2.5, alpha=0.15, solid_capstyle="round", zorder=1)
     ax.plot(*P[i].T, color=LINK, lw=4, solid_capstyle="round", zorder=3)
@@ -402,11 +399,14 @@ def _ellipsoid(ax, scene: Scene, i: int) -> None:
         if s[1] > 1e-9 * scene.L:
             ax.fill(*ring.T, color=ELLIPSE, alpha=0.18, zorder=2)
         ax.plot(*ring.T, color=ELLIPSE, lw=1.8 if s[1] > 1e-9 * scene.L else 3, zorder=2)
+        for k in range(2):
+            seg = np.array([c[:2] - s[k] * U[:, k], c[:2] + s[k] * U[:, k]])
+            ax.plot(*seg.T, color=ELLIPSE, lw=1.0, zorder=2)
     elif len(A) == 3:
         u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 36), np.linspace(0, np.pi, 18))
         X = (c[:, None, None] + A[0][:, None, None] * (np.cos(u) * np.sin(v))
              + A[1][:, None, None] * (np.sin(u) * np.sin(v)) + A[2][:, None, None] * np.cos(v))
-        ax.plot_surface(*X, color=ELLIPSE, alpha=0.16, linewidth=0, shade=False)
+        ax.plot_surface(*X, color=ELLIPSE, alpha=0.12, linewidth=0, shade=False)
         ax.plot_wireframe(*X, color=ELLIPSE, alpha=0.25, lw=0.4, rstride=3, cstride=3)
     elif len(A) == 2:
         from mpl_toolkits.mplot3d.art3d import Poly3DCollection

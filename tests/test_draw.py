@@ -203,3 +203,221 @@ def test_planar_arms_are_recognised(name, planar):
     chain = load(name)
     sk = drawing.skeleton(chain, random_q(chain, np.random.default_rng(5), 3))
     assert drawing.is_planar(chain, sk) is planar
+
+
+# ---------------------------------------------------------------- the command
+
+
+@pytest.fixture
+def draw(run):
+    """run("draw", ...) as the user types it."""
+
+    def _draw(*args, input=None):
+        return run("draw", *args, input=input)
+
+    return _draw
+
+
+def _q_text(q):
+    return ",".join(repr(float(v)) for v in q)
+
+
+def _draw_json(draw, *args, input=None):
+    import json
+
+    res = draw(*args, "--json", input=input)
+    assert res.exit_code == 0, res.stderr
+    return [json.loads(line) for line in res.stdout.splitlines()]
+
+
+ROBOT_ARGS = [[name] for name in BUILTINS] + [[path, "--tip", tip] for path, tip in URDFS]
+
+
+@pytest.mark.parametrize("robot", ROBOT_ARGS, ids=[a[0] for a in ROBOT_ARGS])
+def test_json_equals_fk_link_frames_and_the_singular_values(draw, run, robot):
+    """The drawing's frames are fk --all's link frames, its points their origins, its last
+    point fk's tool origin; the ellipsoid's lengths are `singularities`' σ (rows vx,vy,vz;
+    vx,vy for the planar arms)."""
+    import json
+
+    from conftest import check_schema
+
+    chain = load(robot[0], tip=robot[2] if len(robot) > 2 else None)
+    rows = "vx,vy" if robot[0].startswith("planar") else "vx,vy,vz"
+    for q in random_q(chain, np.random.default_rng(7), 3):
+        qt = _q_text(q)
+        (data,) = _draw_json(draw, *robot, "-q", qt, "--frames", "--ellipsoid", "velocity", "--rows", rows)
+        check_schema("draw", data)
+        fk = json.loads(run("fk", *robot, "-q", qt, "--all", "--json").stdout)
+        frames = [f["T"] for f in data["frames"]]
+        np.testing.assert_allclose(frames[1:-1], [f["T"] for f in fk["frames"]], atol=1e-12)
+        np.testing.assert_allclose(frames[-1], fk["T"], atol=1e-12)
+        np.testing.assert_allclose(data["points"][1:-1], np.array([f["T"] for f in fk["frames"]])[:, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(data["points"][-1], np.array(fk["T"])[:3, 3], atol=1e-12)
+        sing = json.loads(run("singularities", *robot, "-q", qt, "--rows", rows, "--json").stdout)
+        ell = data["ellipsoid"]
+        np.testing.assert_allclose(ell["singular_values"], sing["singular_values"], rtol=1e-12)
+        np.testing.assert_allclose(ell["lengths"], sing["singular_values"][:ell["rank"]], rtol=1e-12)
+        assert ell["rank"] == sing["rank"] and ell["degenerate"] == sing["singular"]
+
+
+def test_force_lengths_are_reciprocal_singular_values(draw, run):
+    import json
+
+    q = "0,45,-135,0,45,0"
+    (data,) = _draw_json(draw, "puma560", "-q", q, "--deg", "--ellipsoid", "force")
+    sing = json.loads(run("singularities", "puma560", "-q", q, "--deg", "--task", "position", "--json").stdout)
+    np.testing.assert_allclose(data["ellipsoid"]["lengths"], 1 / np.array(sing["singular_values"][::-1]), rtol=1e-12)
+    assert data["ellipsoid"]["kind"] == "force" and data["planar"] is False
+
+
+def test_stretched_two_link_picture_says_what_is_lost(draw, tmp_path):
+    """At q = (30°, 0) the velocity ellipse is a segment along the normal (−sin 30°, cos 30°)
+    and the drawing names the lost direction along the arm, in the JSON and the picture."""
+    (data,) = _draw_json(draw, "planar-2r", "-q", "30,0", "--deg", "--ellipsoid", "velocity")
+    ell = data["ellipsoid"]
+    assert ell["rows"] == ["vx", "vy"] and data["planar"]  # the 2-D default
+    assert ell["degenerate"] and ell["rank"] == 1 and len(ell["semi_axes"]) == 1
+    n = np.array([-0.5, math.sqrt(3) / 2, 0])
+    np.testing.assert_allclose(abs(np.dot(ell["semi_axes"][0], n)), math.sqrt(5), rtol=1e-12)
+    assert ell["lost_directions"][0]["name"] == "0.866·vx + 0.5·vy"
+    out = tmp_path / "stretched.svg"
+    res = draw("planar-2r", "-q", "30,0", "--deg", "--ellipsoid", "velocity", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    svg = out.read_text()
+    assert "lost (no motion): 0.866·vx + 0.5·vy" in svg
+    assert "semi-axes 2.24 (m/s)" in svg
+
+
+def _png_size(path):
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+@pytest.mark.parametrize("args", [
+    ["planar-2r", "-q", "30,45", "--deg"],
+    ["scara", "-q", "30,60,0.1,45", "--deg", "--ellipsoid", "velocity"],
+    ["stanford", "-q", "10,80,0.5,0,30,0", "--deg", "--frames", "--view", "front"],
+    ["tests/data/urdf/ur5.urdf", "--tip", "tool0", "-q", "0,-90,90,0,90,0", "--deg", "--frames", "--view", "30,20"],
+    ["puma560", "-q", "0,45,-135,0,45,0", "--deg", "--view", "top", "--ellipsoid", "force"],
+], ids=["2r", "scara", "stanford-front", "ur5-urdf", "puma-top"])
+def test_png_files_open(draw, tmp_path, args):
+    out = tmp_path / "arm.png"
+    res = draw(*args, "-o", out)
+    assert res.exit_code == 0, res.stderr
+    w, h = _png_size(out)
+    assert 500 <= w <= 1200 and 400 <= h <= 1200
+    assert out.stat().st_size < 250_000
+
+
+def test_svg_carries_the_labels_and_pdf_opens(draw, tmp_path):
+    svg = tmp_path / "puma.svg"
+    res = draw("puma560", "-q", "0,45,-135,0,45,0", "--deg", "--frames", "--title", "Puma at the wrist", "-o", svg)
+    assert res.exit_code == 0, res.stderr
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "</svg>" in text
+    for label in ("Puma at the wrist", "x₀", "y₀", "z₀", "z₅", "xₜ", "{1}", "{2}", "{4,5,6}, tool", "{0}",
+                  "revolute joint axis", "x (m)"):
+        assert label in text, label
+    pdf = tmp_path / "scara.pdf"
+    assert draw("scara", "-q", "0,0,0,0", "-o", pdf).exit_code == 0
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_prismatic_joints_are_told_apart(draw, tmp_path):
+    out = tmp_path / "scara.svg"
+    assert draw("scara", "-q", "30,60,0.1,45", "--deg", "-o", out).exit_code == 0
+    text = out.read_text()
+    assert "prismatic joint axis" in text and "revolute joint axis" in text
+    out = tmp_path / "two.svg"
+    assert draw("planar-2r", "-q", "0,0", "-o", out).exit_code == 0
+    assert "prismatic joint axis" not in out.read_text()
+
+
+def test_batch_draws_faded_arms_and_an_animation(draw, tmp_path):
+    from PIL import Image
+
+    lines = "\n".join(f"{a},{2 * a}" for a in range(0, 90, 10)) + "\n"
+    batch = tmp_path / "q.txt"
+    batch.write_text(lines)
+    png = tmp_path / "many.png"
+    res = draw("planar-2r", "--batch", batch, "--deg", "-o", png)
+    assert res.exit_code == 0, res.stderr
+    _png_size(png)
+    gif = tmp_path / "anim.gif"
+    res = draw("planar-2r", "--batch", batch, "--deg", "--ellipsoid", "velocity", "-o", gif)
+    assert res.exit_code == 0, res.stderr
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames == 9
+    data = _draw_json(draw, "planar-2r", "--batch", batch, "--deg")
+    assert len(data) == 9
+    np.testing.assert_allclose(data[3]["q"], np.radians([30, 60]), rtol=1e-12)
+
+
+def test_path_json_on_stdin(draw, run, tmp_path):
+    path = run("path", "planar-2r", "-q", "-1,2", "--deg", "--velocity", "-1,0", "--rows", "vx,vy",
+               "--duration", "1.5", "--steps", "30", "--json")
+    assert path.exit_code == 0, path.stderr
+    import json
+
+    steps = json.loads(path.stdout)["steps"]
+    data = _draw_json(draw, "planar-2r", "--path", input=path.stdout)
+    assert len(data) == len(steps) == 31
+    np.testing.assert_allclose([d["points"][-1] for d in data], [s["p"] for s in steps], atol=1e-12)
+    out = tmp_path / "path.png"
+    res = draw("planar-2r", "--path", "-o", out, input=path.stdout)
+    assert res.exit_code == 0, res.stderr
+    _png_size(out)
+    res = draw("puma560", "--path", "-o", out, input=path.stdout)
+    assert res.exit_code == 2 and "the path is for joints q1, q2" in res.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["planar-2r", "-q", "0,0"], "give the picture's file with -o FILE"),
+    (["planar-2r", "-q", "0,0", "-o", "arm.jpg"], "end it in .png, .svg, .pdf, .gif"),
+    (["planar-2r", "-q", "0,0", "-o", "arm.gif"], "an animation needs several configurations"),
+    (["planar-2r", "-q", "0,0", "--json", "-o", "a.png"], "-o is for pictures"),
+    (["planar-2r", "-q", "0,0", "--json", "--rows", "vx"], "add --ellipsoid"),
+    (["planar-2r", "-q", "0,0", "--json", "--ellipsoid", "velocity", "--rows", "vx,wz"], "wz is angular"),
+    (["planar-2r", "-q", "0,0", "--json", "--view", "up"], "--view 'up'"),
+    (["planar-2r", "-q", "0,0", "--batch", "-", "--json"], "not -q and --batch"),
+    (["planar-2r", "--json"], "needs 2 joint values"),
+    (["planar-2r", "--path", "--json"], "--path: standard input is not JSON"),
+])
+def test_bad_input_is_one_line_exit_2(draw, args, message):
+    res = draw(*args, input="")
+    assert res.exit_code == 2, res.stdout
+    assert message in res.stderr, res.stderr
+    assert res.stderr.startswith("Error: ") and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_without_matplotlib_the_error_names_the_plot_extra(draw, tmp_path, monkeypatch):
+    import sys
+
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` raises ImportError
+    res = draw("planar-2r", "-q", "0,0", "-o", tmp_path / "arm.png")
+    assert res.exit_code == 2
+    assert "jaccli draw needs matplotlib (the 'plot' extra): pip install 'jaccli[plot]'" in res.stderr
+    assert not (tmp_path / "arm.png").exists()
+    (data,) = _draw_json(draw, "planar-2r", "-q", "0,0")  # the data needs no matplotlib
+    assert data["points"][-1] == [2.0, 0.0, 0.0]
+
+
+def test_reference_pictures_script_matches_the_docs():
+    """examples/pictures/make.sh runs the commands docs/draw.md shows above each picture."""
+    import pathlib
+    import re
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    script = [line for line in (root / "examples/pictures/make.sh").read_text().splitlines()
+              if line.startswith("jaccli ")]
+    docs = [line for block in re.findall(r"```sh\n(.*?)```", (root / "docs/draw.md").read_text(), re.S)
+            for line in block.splitlines() if "-o examples/pictures/" in line]
+    assert script == docs and len(script) == 6
+    for line in script:
+        picture = line.rsplit("-o ", 1)[1].split()[0]
+        assert (root / picture).is_file(), picture
+        assert (root / picture).stat().st_size < 200_000, picture

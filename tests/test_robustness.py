@@ -85,14 +85,14 @@ PLACEHOLDERS = ("hw3.yaml", "my_robot.yaml")  # files the reader has, not the re
 @pytest.mark.parametrize("cmd", _help_examples())
 def test_help_examples_run(run, cmd, tmp_path, monkeypatch):
     """The examples are run from the repository (their paths are relative to it); files
-    they write (--plot, --csv) go to a temporary directory."""
+    they write (--plot, --csv, draw -o) go to a temporary directory."""
     import glob
     import shlex
 
     if any(p in cmd for p in PLACEHOLDERS):
         pytest.skip("a file of the reader's")
     root = os.path.abspath(os.path.join(EXAMPLES, os.pardir))
-    args = [a if not a.endswith((".png", ".csv")) else str(tmp_path / a) for a in shlex.split(cmd)[1:]]
+    args = [a if not a.endswith((".png", ".csv", ".svg", ".pdf", ".gif")) else str(tmp_path / a) for a in shlex.split(cmd)[1:]]
     args = [os.path.join(root, a) if os.path.exists(os.path.join(root, a)) else a for a in args]
     args = [p for a in args for p in (sorted(glob.glob(os.path.join(root, a))) if "*" in a else [a])]
     res = run(*args)
