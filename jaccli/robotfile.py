@@ -134,20 +134,26 @@ def is_urdf(label: str, text: str) -> bool:
 
 
 def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = None,
-         tip: str | None = None) -> Chain:
+         tip: str | None = None, cache: bool = True) -> Chain:
     """Read, validate and compile the ROBOT ``spec``; ``overrides`` are ``-p NAME=VALUE``.
 
     A URDF (see :func:`is_urdf`) goes to :func:`jaccli.urdf.load_urdf` with the chain
-    from link ``base`` to link ``tip``; ``base``/``tip`` are an error for YAML files,
-    whose chain is the whole file.
+    from link ``base`` to link ``tip``, through the cache of compiled chains
+    (:mod:`jaccli.cache`) unless ``cache`` is False; ``base``/``tip`` are an error for
+    YAML files, whose chain is the whole file.
     """
-    text, label = resolve(spec)
+    return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache)
+
+
+def load_text(text: str, label: str, overrides: dict[str, str] | None = None, base: str | None = None,
+              tip: str | None = None, cache: bool = True) -> Chain:
+    """:func:`load` of a ROBOT already read (:func:`resolve`)."""
     if is_urdf(label, text):
         if overrides:
             raise InputError(f"-p {next(iter(overrides))}: {label} is a URDF, which has no parameters")
-        from .urdf import load_urdf
+        from .cache import urdf_chain
 
-        return load_urdf(text, label, base=base, tip=tip)
+        return urdf_chain(text, label, base=base, tip=tip, use=cache)
     if base is not None or tip is not None:
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "

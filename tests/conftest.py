@@ -14,6 +14,22 @@ from jaccli.transforms import unskew
 BUILTINS = robots.names()
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _session_cache(tmp_path_factory):
+    """The cache of compiled URDF chains (jaccli.cache) of this test session, in a
+    temporary directory: the tests never read or write the user's ~/.cache. Set in the
+    environment, so subprocesses inherit it."""
+    import os
+
+    old = os.environ.get("XDG_CACHE_HOME")
+    os.environ["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("xdg-cache"))
+    yield
+    if old is None:
+        os.environ.pop("XDG_CACHE_HOME", None)
+    else:
+        os.environ["XDG_CACHE_HOME"] = old
+
+
 @pytest.fixture
 def run():
     """run(*args, input=None) -> click Result, with stdout and stderr kept apart."""

@@ -238,3 +238,83 @@ def test_a_wide_tree_lists_a_screenful_of_leaves():
     text = f'<robot name="wide"><link name="root"/>{links}{joints}</robot>'
     msg = refused(text, f"has {n} leaves", "and 9990 more", "--tip")
     assert len(msg) < 400
+
+
+def _lxml_tree(path):
+    """parent link, joint, type and mimic source of every child link, read with lxml."""
+    from lxml import etree
+
+    root = etree.parse(str(path), etree.XMLParser(resolve_entities=False, no_network=True)).getroot()
+    out = {}
+    for j in root.findall("joint"):  # the robot's own joints, not a transmission's
+        m = j.find("mimic")
+        out[j.find("child").get("link")] = (j.find("parent").get("link"), j.get("name"), j.get("type"),
+                                            None if m is None else m.get("joint"))
+    return out
+
+
+def _expected_dof(links, leaf):
+    """Moving joints without a mimic on the path, plus one per off-path joint a mimic follows."""
+    path, node = [], leaf
+    while node in links:
+        path.append(links[node])
+        node = links[node][0]
+    names = {p[1] for p in path}
+    own = sum(1 for p in path if p[2] in ("revolute", "continuous", "prismatic") and p[3] is None)
+    drivers = {p[3] for p in path if p[2] in ("revolute", "continuous", "prismatic") and p[3] is not None}
+    return own + len(drivers - names)
+
+
+@pytest.mark.parametrize("which", ["panda", "pr2", "tiago_pro"])
+def test_info_shows_the_tree_of_a_urdf_with_several_leaves(run, which):
+    import json
+    import pathlib
+
+    from conftest import check_schema
+
+    if which == "panda":
+        path = pathlib.Path(__file__).parent / "data" / "urdf" / "panda.urdf"
+    else:
+        from corpus import urdf_paths
+
+        path = next((p for p in urdf_paths() if p.stem == which), None)
+        if path is None:
+            pytest.skip("example-robot-data is not installed")
+    res = run("info", path, "--json")
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    check_schema("info", data)
+    links = _lxml_tree(path)
+    tree_links = data["tree"]["links"]
+    assert {r["name"] for r in tree_links} == set(links) | {data["tree"]["base"]}
+    for r in tree_links:
+        if r["parent"] is not None:
+            assert (r["parent"], r["joint"], r["type"]) == links[r["name"]][:3]
+            assert r["depth"] == next(p["depth"] for p in tree_links if p["name"] == r["parent"]) + 1
+        assert r["leaf"] == (r["name"] not in {v[0] for v in links.values()})
+    for leaf in data["tree"]["leaves"]:
+        assert leaf["dof"] == _expected_dof(links, leaf["name"]), leaf
+    text = run("info", path).stdout
+    lines = text.splitlines()
+    assert "URDF tree below" in lines[0] and "Choose a chain with --tip LEAF" in text
+    assert len(lines) <= 45
+    child = next(r for r in tree_links if r["depth"] == 1)
+    assert f"  {child['name']}  ({child['joint']}: {child['type']})" in text
+    assert "leaf, " in text
+
+
+def test_info_on_a_wide_tree_shows_a_screenful(run, tmp_path):
+    import json
+
+    n = 3000
+    links = "".join(f'<link name="l{k}"/>' for k in range(n))
+    joints = "".join(f'<joint name="j{k}" type="revolute"><parent link="root"/><child link="l{k}"/>'
+                     '<axis xyz="0 0 1"/></joint>' for k in range(n))
+    path = tmp_path / "wide.urdf"
+    path.write_text(f'<robot name="wide"><link name="root"/>{links}{joints}</robot>')
+    res = run("info", path)
+    assert res.exit_code == 0 and len(res.stdout.splitlines()) <= 45
+    assert f"and {n + 1 - 40} more links ({n + 1 - 40} of them leaves)" in res.stdout
+    assert "... and 2994 more" in res.stdout
+    data = json.loads(run("info", path, "--json").stdout)
+    assert len(data["tree"]["leaves"]) == n and all(r["dof"] == 1 for r in data["tree"]["leaves"])

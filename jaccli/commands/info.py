@@ -9,16 +9,16 @@ import math
 
 import click
 
-from .options import CONVENTIONS, robot_options, output_options
+from .options import CONVENTIONS, load_robot, output_options, robot_arguments
 
 
 KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF chain", "chain": "chain form"}
 
 
 @click.command(epilog=CONVENTIONS)
-@robot_options
+@robot_arguments
 @output_options
-def info(chain):
+def info(robot, params, base, tip, no_cache):
     """The parsed robot: joints, types, DH values or URDF origins, limits, mimics, DOF.
 
     Angles in the table are in degrees; JSON gives radians. For a URDF (and a chain-form
@@ -26,12 +26,36 @@ def info(chain):
     link with the fixed joints folded in, axis, limits, and the joint it mimics
     (theta = multiplier * theta_source + offset).
 
+    A URDF whose tree has several leaves below --base, given no --tip, is shown as its
+    tree instead: each link under its parent with the joint's type, the leaves, and the
+    DOF of the chain from the base to each leaf (--json: the same as a flat list).
+
     \b
     Examples:
       jaccli info puma560
       jaccli info examples/planar-2r.yaml -p L1=2 --json
+      jaccli info tests/data/urdf/panda.urdf
       jaccli info tests/data/urdf/panda.urdf --tip panda_hand
     """
+    from ..errors import InputError
+    from ..robotfile import is_urdf, resolve
+
+    resolved = resolve(robot)
+    try:
+        chain = load_robot(robot, params, base, tip, no_cache, resolved=resolved)
+    except InputError:
+        text, label = resolved
+        if tip is None and not params and is_urdf(label, text):
+            from ..urdf import tree
+
+            found = tree(text, label, base)
+            if len(found["leaves"]) > 1:
+                return _tree_report(found)
+        raise
+    return _chain_report(chain)
+
+
+def _chain_report(chain):
     from ..output import Report, escape_markup
 
     rows = [dict(r) for r in chain.table]
@@ -115,3 +139,35 @@ def _chain_notes(chain) -> list[str]:
         if r.get("note"):
             out.append(f"{r['name']}: {r['note']}")
     return out
+
+
+TREE_LINES = 40  # lines of the tree shown in a table; --json has every link
+
+
+def _tree_report(found):
+    """The tree of a URDF (:func:`jaccli.urdf.tree`): each link indented under its parent
+    (two spaces a level, at most 24 levels drawn; deeper ones carry their depth), the
+    joint to it and its type, leaves marked with the DOF from the base."""
+    from ..output import Report, escape_markup
+
+    links, leaves = found["links"], found["leaves"]
+    data = {"robot": found["robot"], "source": found["source"], "convention": "urdf",
+            "tree": {"base": found["base"], "links": links,
+                     "leaves": [{"name": r["name"], "dof": r["dof"]} for r in links if r["leaf"]]}}
+    lines = []
+    for r in links[:TREE_LINES]:
+        indent = "  " * min(r["depth"], 24) + (f"[{r['depth']}] " if r["depth"] > 24 else "")
+        joint = "" if r["joint"] is None else f"  ({r['joint']}: {r['type']})"
+        leaf = f"  leaf, {r['dof']} DOF" if r["leaf"] else ""
+        lines.append(escape_markup(f"{indent}{r['name']}{joint}{leaf}"))
+    if len(links) > TREE_LINES:
+        rest = links[TREE_LINES:]
+        lines.append(f"... and {len(rest)} more links ({sum(r['leaf'] for r in rest)} of them leaves); "
+                     "--json lists them all")
+    by_dof = sorted((r for r in links if r["leaf"]), key=lambda r: -r["dof"])
+    shown = ", ".join(f"{r['name']} ({r['dof']} DOF)" for r in by_dof[:6])
+    more = f", ... and {len(by_dof) - 6} more" if len(by_dof) > 6 else ""
+    header = [f"[bold]{escape_markup(found['robot'])}[/bold]: URDF tree below {escape_markup(found['base'])}, "
+              f"{len(links)} links, {len(leaves)} leaves, from {escape_markup(found['source'])}"]
+    footer = lines + ["Choose a chain with --tip LEAF; the leaves, most DOF first:", escape_markup(f"  {shown}{more}")]
+    return Report(data, header=header, footer=footer)

@@ -41,22 +41,44 @@ def stderr(message: str) -> None:
 # ---------------------------------------------------------------- shared options
 
 
+def robot_arguments(f):
+    """The click argument and options of :func:`robot_options`, without the loading:
+    ``f`` gets ``robot``, ``params``, ``base``, ``tip`` and ``no_cache``."""
+    f = click.option("--no-cache", is_flag=True,
+                     help="URDF only: read the file, not the cached chain, and cache nothing "
+                          "(also JACCLI_NO_CACHE=1; the cache is in $XDG_CACHE_HOME/jaccli or ~/.cache/jaccli).")(f)
+    f = click.option("--tip", metavar="LINK",
+                     help="URDF only: the chain's last link (default: the only leaf below --base).")(f)
+    f = click.option("--base", metavar="LINK", help="URDF only: the chain's first link (default: the root).")(f)
+    f = click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
+                     help="Override a parameter of the robot file (repeatable).")(f)
+    return click.argument("robot")(f)
+
+
 def robot_options(f):
-    """ROBOT argument, ``-p/--param`` overrides, and ``--base``/``--tip`` for URDFs."""
+    """ROBOT argument, ``-p/--param`` overrides, ``--base``/``--tip`` for URDFs and
+    ``--no-cache``; ``f`` gets the loaded ``chain``."""
 
-    @click.argument("robot")
-    @click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
-                  help="Override a parameter of the robot file (repeatable).")
-    @click.option("--base", metavar="LINK", help="URDF only: the chain's first link (default: the root).")
-    @click.option("--tip", metavar="LINK",
-                  help="URDF only: the chain's last link (default: the only leaf below --base).")
+    @robot_arguments
     @functools.wraps(f)
-    def wrapper(robot, params, base=None, tip=None, **kw):
-        from ..robotfile import load
-
-        return f(chain=load(robot, parse_params(params), base=base, tip=tip), **kw)
+    def wrapper(robot, params, base=None, tip=None, no_cache=False, **kw):
+        return f(chain=load_robot(robot, params, base, tip, no_cache), **kw)
 
     return wrapper
+
+
+def load_robot(robot, params=(), base=None, tip=None, no_cache=False, resolved=None):
+    """The chain of a ROBOT argument (``-p`` items, ``--base``/``--tip``), its loading
+    warnings written to stderr (``Warning: FILE: ...``). ``resolved``: its (text, label)
+    when already read (:func:`jaccli.robotfile.resolve`)."""
+    from ..robotfile import load, load_text
+
+    overrides, use = parse_params(params), not no_cache
+    chain = (load(robot, overrides, base=base, tip=tip, cache=use) if resolved is None
+             else load_text(*resolved, overrides, base=base, tip=tip, cache=use))
+    for warning in chain.warnings:
+        stderr(f"Warning: {chain.source}: {warning}")
+    return chain
 
 
 def parse_params(params) -> dict[str, str]:

@@ -1,0 +1,163 @@
+"""The cache of compiled URDF chains, so that the second call on a URDF starts as fast as
+a chain-form file (no lxml, no yourdfpy).
+
+A URDF's chain is kept as the chain-form document ``jaccli export`` writes
+(:func:`jaccli.chainfile.export_document`), in JSON, in one file per entry:
+
+* where: ``$XDG_CACHE_HOME/jaccli`` (an absolute ``XDG_CACHE_HOME``), else
+  ``~/.cache/jaccli``;
+* key: SHA-256 of the cache format, jaccli's version, ``--base``, ``--tip`` and the
+  file's text (its content, not its name or time, so an edited file is read again);
+* written atomically: a temporary file in the same directory, then ``os.replace``, so
+  a reader sees a whole entry or none, and concurrent runs are safe;
+* read back through the same validation and compilation as any chain-form file
+  (:func:`jaccli.robotfile.compile_document`); anything wrong with an entry (corrupt,
+  unreadable, another version, not valid) or with the directory (missing, read-only)
+  means the URDF is read as if there were no cache. The cache never causes an error.
+* ``JACCLI_NO_CACHE=1`` (or ``--no-cache``) turns it off, reading and writing.
+
+A URDF read without a cache entry is compiled, exported to that document and compiled
+back from it, so the numbers are the same whether or not the entry was there (the
+document's numbers round-trip exactly; they agree with the URDF's own chain to about
+1e-15). What the chain form does not hold (the convention, the fixed joints folded into
+each origin, notes, the tip link, warnings) is kept beside the document.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+FORMAT = 1  # bump when an entry's layout changes
+MAX_ENTRY = 4 << 20  # bytes; a larger file in the cache is not an entry of ours
+MAX_ENTRIES = 256  # entries kept; the oldest go first
+ENV = "JACCLI_NO_CACHE"
+
+
+def enabled() -> bool:
+    """False when ``JACCLI_NO_CACHE`` is set to anything but empty or 0."""
+    return os.environ.get(ENV, "") in ("", "0")
+
+
+def directory() -> Path:
+    """``$XDG_CACHE_HOME/jaccli``, or ``~/.cache/jaccli`` (a relative XDG_CACHE_HOME is
+    ignored, as the XDG spec asks)."""
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    root = Path(base) if base and os.path.isabs(base) else Path.home() / ".cache"
+    return root / "jaccli"
+
+
+def key(text: str, base: str | None, tip: str | None) -> str:
+    from . import __version__
+
+    head = json.dumps([FORMAT, __version__, base, tip]).encode("utf-8")
+    return hashlib.sha256(head + b"\0" + text.encode("utf-8", "surrogatepass")).hexdigest()
+
+
+def urdf_chain(text: str, label: str, base: str | None = None, tip: str | None = None, use: bool = True):
+    """The chain of a URDF from ``base`` to ``tip``, from the cache when it holds it."""
+    use = use and enabled()
+    k = key(text, base, tip)
+    if use:
+        chain = _read(k, label)
+        if chain is not None:
+            return chain
+    from .errors import InputError
+    from .urdf import load_urdf
+
+    chain = load_urdf(text, label, base=base, tip=tip)
+    entry = _entry(chain, k)
+    try:
+        compiled = _compile(entry, label)
+    except InputError:  # a chain the chain form cannot hold: use it as it is, uncached
+        return chain
+    if use:
+        _write(k, entry)
+    return compiled
+
+
+def _entry(chain, k: str) -> dict:
+    from .chainfile import export_document
+
+    return {"format": FORMAT, "key": k, "convention": chain.convention, "warnings": list(chain.warnings),
+            "rows": [{"folded": r.get("folded", []), "note": r.get("note"), "tip": r.get("tip")}
+                     for r in chain.table],
+            "robot": export_document(chain)}
+
+
+def _compile(entry: dict, label: str):
+    """The chain of an entry: its document validated and compiled as a chain-form file,
+    then the convention, folded joints, notes, tip and warnings put back."""
+    from .robotfile import compile_document
+
+    chain = compile_document(entry["robot"], label)
+    rows = entry["rows"]
+    if len(rows) != len(chain.table):
+        raise ValueError("rows do not match the chain")
+    table = []
+    for row, extra in zip(chain.table, rows):
+        row = {**row, "folded": list(extra["folded"]), "note": extra["note"]}
+        row.pop("tip", None)
+        if extra.get("tip"):
+            row["tip"] = str(extra["tip"])
+        table.append(row)
+    return replace(chain, convention=str(entry["convention"]), table=tuple(table),
+                   warnings=tuple(str(w) for w in entry["warnings"]))
+
+
+def _read(k: str, label: str):
+    """The cached chain for key ``k``, or None for anything short of a good entry."""
+    try:
+        with open(directory() / f"{k}.json", "rb") as fh:
+            raw = fh.read(MAX_ENTRY + 1)
+        if len(raw) > MAX_ENTRY:
+            return None
+        entry = json.loads(raw)
+        if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
+            return None
+        return _compile(entry, label)
+    except Exception:  # noqa: BLE001 - a bad entry is no entry; the URDF is read instead
+        return None
+
+
+def _write(k: str, entry: dict) -> None:
+    """Store ``entry`` atomically; any failure (read-only, full, missing home) is ignored."""
+    tmp = None
+    try:
+        folder = directory()
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{k[:16]}.", suffix=".tmp")
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(entry, fh, allow_nan=False)
+        os.replace(tmp, folder / f"{k}.json")
+        tmp = None
+        _trim(folder)
+    except (OSError, ValueError, TypeError):
+        pass
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _trim(folder: Path) -> None:
+    """Keep the newest :data:`MAX_ENTRIES` entries."""
+    entries = list(folder.glob("*.json"))
+    if len(entries) <= MAX_ENTRIES:
+        return
+    def age(p):
+        try:
+            return p.stat().st_mtime
+        except OSError:
+            return 0.0
+    for p in sorted(entries, key=age)[:len(entries) - MAX_ENTRIES]:
+        try:
+            p.unlink()
+        except OSError:
+            pass

@@ -1,0 +1,182 @@
+"""The cache of compiled URDF chains (jaccli.cache): the same numbers warm and cold, no
+yourdfpy on a warm call, and every fault of the cache read as no cache at all."""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from jaccli import cache
+from jaccli.kinematics import fk, jacobian
+from jaccli.robotfile import load
+
+DATA = pathlib.Path(__file__).parent / "data" / "urdf"
+PANDA = DATA / "panda.urdf"
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def xdg(tmp_path, monkeypatch):
+    """A fresh, empty cache home for one test."""
+    home = tmp_path / "xdg"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(home))
+    monkeypatch.delenv(cache.ENV, raising=False)
+    return home
+
+
+def entries(home):
+    folder = home / "jaccli"
+    return sorted(folder.iterdir()) if folder.is_dir() else []
+
+
+def same(a, b):
+    Q = np.random.default_rng(0).uniform(-2, 2, (20, a.dof))
+    assert a.variables == b.variables and a.convention == b.convention == "urdf"
+    assert np.array_equal(fk(a, Q), fk(b, Q))
+    for frame in ("base", "tool"):
+        assert np.array_equal(jacobian(a, Q, frame), jacobian(b, Q, frame))
+    assert a.table == b.table and a.warnings == b.warnings
+
+
+def test_warm_equals_cold_and_differs_by_content_base_and_tip(xdg, tmp_path):
+    cold = load(str(PANDA), tip="panda_rightfinger")
+    (entry,) = entries(xdg)
+    assert entry.suffix == ".json" and entry.name == cache.key(PANDA.read_text(), None, "panda_rightfinger") + ".json"
+    warm = load(str(PANDA), tip="panda_rightfinger")
+    same(cold, warm)
+    assert warm.variables[-1] == "panda_finger_joint1"  # the off-chain finger, kept in the entry
+    assert any(r["folded"] for r in warm.table) and warm.table[-1]["tip"] == "panda_rightfinger"
+    direct = load(str(PANDA), tip="panda_rightfinger", cache=False)
+    Q = np.random.default_rng(1).uniform(-2, 2, (20, direct.dof))
+    assert np.abs(fk(direct, Q) - fk(warm, Q)).max() < 1e-14
+    load(str(PANDA), base="panda_link2", tip="panda_rightfinger")
+    copy = tmp_path / "copy.urdf"
+    copy.write_text(PANDA.read_text() + "\n<!-- edited -->\n")
+    load(str(copy), tip="panda_rightfinger")
+    assert len(entries(xdg)) == 3
+
+
+def _urdf_with_reversed_limits(tmp_path):
+    text = (DATA / "ur5.urdf").read_text().replace('lower="-3.141592653589793" upper="3.141592653589793"',
+                                                    'lower="3.141592653589793" upper="-3.141592653589793"', 1)
+    assert "-3.141592653589793\"" in text
+    path = tmp_path / "reversed.urdf"
+    path.write_text(text)
+    return path
+
+
+def test_warnings_come_back_from_the_cache(run, xdg, tmp_path):
+    path = _urdf_with_reversed_limits(tmp_path)
+    for _ in range(2):  # cold, then warm
+        res = run("fk", path, "--tip", "tool0", "-q", "0,0,0,0,0,0", "--json")
+        assert res.exit_code == 0
+        assert res.stderr.count("Warning:") == 1 and "its lower limit 3.14159 is above its upper limit" in res.stderr
+    assert len(entries(xdg)) == 1
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty", "not an object", "deep", "other key",
+                                    "invalid document", "wrong rows", "huge", "directory"])
+def test_a_damaged_entry_is_read_as_no_entry(xdg, damage):
+    good = load(str(PANDA), tip="panda_hand_tcp")
+    (entry,) = entries(xdg)
+    text = entry.read_text()
+    doc = json.loads(text)
+    if damage == "garbage":
+        entry.write_bytes(os.urandom(300))
+    elif damage == "truncated":
+        entry.write_text(text[: len(text) // 2])
+    elif damage == "empty":
+        entry.write_text("")
+    elif damage == "not an object":
+        entry.write_text("[1, 2, 3]")
+    elif damage == "deep":
+        entry.write_text("[" * 100_000 + "]" * 100_000)
+    elif damage == "other key":
+        doc["key"] = "0" * 64
+        entry.write_text(json.dumps(doc))
+    elif damage == "invalid document":  # fails the chain-form validation: no direction
+        doc["robot"]["joints"][0]["axis"] = [0, 0, 0]
+        entry.write_text(json.dumps(doc))
+    elif damage == "wrong rows":
+        doc["rows"] = doc["rows"][:2]
+        entry.write_text(json.dumps(doc))
+    elif damage == "huge":
+        entry.write_text(" " * (cache.MAX_ENTRY + 10) + text)
+    else:
+        entry.unlink()
+        entry.mkdir()  # unreadable as a file, and os.replace cannot overwrite it
+    again = load(str(PANDA), tip="panda_hand_tcp")
+    same(good, again)
+    if damage != "directory":  # rewritten whole
+        assert json.loads(entry.read_text())["key"] == cache.key(PANDA.read_text(), None, "panda_hand_tcp")
+    assert [p.name for p in entries(xdg)] == [entry.name]  # no temporary file left behind
+
+
+def test_an_unusable_cache_directory_is_no_cache(xdg, tmp_path, monkeypatch):
+    good = load(str(PANDA), tip="panda_hand_tcp", cache=False)
+    # the cache home is a file: nothing can be made under it
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(blocker))
+    same(good, load(str(PANDA), tip="panda_hand_tcp"))
+    # a read-only directory (as root, permissions do not stop writes: os.replace is made to fail)
+    folder = tmp_path / "ro" / "jaccli"
+    folder.mkdir(parents=True)
+    folder.chmod(0o500)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(folder.parent))
+    try:
+        if os.geteuid() == 0:
+            def refuse(*args, **kwargs):
+                raise PermissionError(13, "Permission denied")
+            monkeypatch.setattr(os, "replace", refuse)
+        same(good, load(str(PANDA), tip="panda_hand_tcp"))
+        same(good, load(str(PANDA), tip="panda_hand_tcp"))
+        assert list(folder.iterdir()) == []
+    finally:
+        folder.chmod(0o700)
+    # no home directory at all, and a relative XDG_CACHE_HOME (ignored, as XDG asks)
+    monkeypatch.setenv("XDG_CACHE_HOME", "relative/path")
+    monkeypatch.setenv("HOME", str(tmp_path / "no" / "such" / "home"))
+    monkeypatch.setattr(pathlib.Path, "home", classmethod(lambda cls: tmp_path / "no" / "such" / "home"))
+    assert cache.directory() == tmp_path / "no" / "such" / "home" / ".cache" / "jaccli"
+
+
+def test_no_cache_option_and_environment(run, xdg, monkeypatch):
+    args = ("fk", PANDA, "--tip", "panda_hand_tcp", "-q", "0,0,0,-1,0,1,0", "--json")
+    res = run(*args, "--no-cache")
+    assert res.exit_code == 0 and entries(xdg) == []
+    monkeypatch.setenv(cache.ENV, "1")
+    assert run(*args).exit_code == 0 and entries(xdg) == []
+    monkeypatch.setenv(cache.ENV, "0")
+    warm = run(*args)
+    assert warm.exit_code == 0 and len(entries(xdg)) == 1
+    assert json.loads(warm.stdout) == json.loads(res.stdout)
+
+
+def _jaccli(args, env):
+    return subprocess.Popen([sys.executable, "-m", "jaccli", *map(str, args)], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def test_processes_at_once_and_a_warm_call_without_yourdfpy(xdg):
+    env = {**os.environ, "XDG_CACHE_HOME": str(xdg)}
+    args = ["jacobian", PANDA, "--tip", "panda_hand_tcp", "-q", "0.1,-0.4,0.2,-1.9,0.3,1.6,0.5", "--json"]
+    procs = [_jaccli(args, env) for _ in range(4)]
+    outs = [p.communicate(timeout=120) for p in procs]
+    assert all(p.returncode == 0 for p in procs), [o[1] for o in outs]
+    assert len({o[0] for o in outs}) == 1
+    (entry,) = entries(xdg)  # one entry, whole, no temporary files
+    assert json.loads(entry.read_text())["format"] == cache.FORMAT
+    code = ("import sys, runpy; sys.argv = ['jaccli', *sys.argv[1:]]\n"
+            "try:\n    runpy.run_module('jaccli', run_name='__main__')\nexcept SystemExit as e:\n    assert not e.code\n"
+            "bad = [m for m in ('yourdfpy', 'trimesh', 'lxml') if m in sys.modules]\nassert not bad, bad\n")
+    warm = subprocess.run([sys.executable, "-c", code, *map(str, args)], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=120)
+    assert warm.returncode == 0, warm.stderr
+    assert warm.stdout == outs[0][0]
