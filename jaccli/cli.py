@@ -15,9 +15,11 @@ import numpy as np
 
 from . import __version__
 from .commands.euler_zyz import euler_zyz
+from .commands.draw import draw
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
+from .commands.ik import ik
 from .commands.info import info
 from .commands.jacobian import jacobian
 from .commands.path import path
@@ -94,7 +96,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities):
+                singularities, draw, ik):
     main.add_command(command)
 
 
