@@ -97,11 +97,14 @@ class Result(_Record):
     table/latex/csv output. ``lines(i)``: optional lines for people about configuration
     i (table output only). ``warnings``: ``(i, message, failed)`` for configuration i, written
     on stderr (``Warning: line N: …`` in a batch); ``failed`` marks a result that does not
-    do what was asked (an unreachable twist), which makes the command exit 1.
+    do what was asked (an unreachable twist), which makes the command exit 1. ``csv``: the
+    fields a ``--batch`` csv row holds, when not the shown ones (numbers only: a flag as
+    0/1 where the table says it in words).
     """
 
-    _fields = ("fields", "constants", "show", "matrices", "lines", "warnings")
-    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None, "warnings": list}
+    _fields = ("fields", "constants", "show", "matrices", "lines", "warnings", "csv")
+    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None, "warnings": list,
+                  "csv": lambda: None}
 
     def values(self, name: str):
         """The shown matrix or field ``name`` for every configuration (leading axis N)."""
@@ -590,10 +593,10 @@ class CsvBatchWriter(BatchWriter):
         self.header = None
 
     def _start(self, result: Result) -> str:
-        if not result.show:
+        if not (result.csv or result.show):
             raise _no_matrix()
         labels = list(self.chain.variables)
-        for f in result.show:
+        for f in result.csv or result.show:
             labels += csv_labels(f, np.atleast_2d(result.matrix(f.name, 0)).shape)
         self.header = ",".join(labels)
         return self.header + "\n"
@@ -602,7 +605,7 @@ class CsvBatchWriter(BatchWriter):
         head = "" if self.header is not None else self._start(result)
         k = len(Q)
         try:
-            blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.show]
+            blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.csv or result.show]
         except (TypeError, ValueError):
             from .errors import InputError
 

@@ -11,11 +11,17 @@ import click
 from .options import CONVENTIONS, per_configuration, symbolic_options
 
 
+ORIENTATIONS = ("matrix", "rpy", "quat", "zyz", "axis-angle")
+
+
 @click.command(epilog=CONVENTIONS)
 @click.option("--all", "all_frames", is_flag=True, help="Also give every link frame T_0^i.")
+@click.option("--orientation", type=click.Choice(ORIENTATIONS), default="matrix", show_default=True,
+              help="Also give the tool orientation as roll-pitch-yaw, a quaternion, Z-Y-Z angles or "
+                   "axis-angle (radians; see Orientation below).")
 @symbolic_options("fk_report")
 @per_configuration
-def fk(chain, Q, all_frames):
+def fk(chain, Q, all_frames, orientation):
     """Forward kinematics: the 4x4 transform base -> tool.
 
     Columns of T are the tool's x, y, z axes (n, o, a) and origin p, in base
@@ -23,11 +29,25 @@ def fk(chain, Q, all_frames):
     the frames the Jacobian is built from.
 
     \b
+    Orientation (--orientation; T is always given; radians):
+      rpy         R = Rz(yaw) Ry(pitch) Rx(roll), fixed axes as URDF and ROS;
+                  roll, yaw in (-180, 180], pitch in [-90, 90]; at pitch = +-90
+                  (gimbal lock) roll = 0 and rpy_singular. JSON rpy, rpy_singular;
+                  csv rpy_roll, rpy_pitch, rpy_yaw, rpy_singular (0/1)
+      quat        unit quaternion (x, y, z, w), scalar last as ROS, w >= 0.
+                  JSON quat; csv quat_x, quat_y, quat_z, quat_w
+      zyz         the first Z-Y-Z solution (see euler-zyz). JSON zyz,
+                  zyz_singular; csv zyz_phi, zyz_theta, zyz_psi, zyz_singular
+      axis-angle  R = exp(angle [axis]x), angle in [0, 180]; axis (0, 0, 1) at
+                  angle 0. JSON axis, angle; csv axis_x, axis_y, axis_z, angle
+
+    \b
     Examples:
       jaccli fk planar-2r -q 30,45 --deg
       jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --all --format latex
       jaccli fk stanford -q 0,0,0.5,0,0,0 --json | jq .T
       jaccli fk planar-2r --symbolic --short
+      jaccli fk ur5 -q 0,-90,90,0,90,0 --deg --orientation quat --json
     """
     from ..kinematics import forward
     from ..output import T_COLS, T_ROWS, Field, Result
@@ -42,4 +62,63 @@ def fk(chain, Q, all_frames):
                   for k, name in enumerate(names)]
         result.matrices = {f.name: pose.frames[:, k] for k, f in enumerate(frames)}
         result.show = frames + result.show
+    if orientation != "matrix":
+        _add_orientation(result, orientation, pose.T[:, :3, :3])
     return result
+
+
+def _add_orientation(result, orientation, R):
+    """fk --orientation: the chosen form of the tool rotations ``R`` (N, 3, 3) as fields
+    (JSON), a shown block (table, latex, csv) and its singular flag (csv, JSON)."""
+    import numpy as np
+
+    from ..output import Field
+
+    deg = None
+    csv = list(result.show)
+    if orientation == "rpy":
+        from ..orientation import matrix_to_rpy
+
+        values, singular = matrix_to_rpy(R)
+        result.fields.update({"rpy": values, "rpy_singular": singular})
+        shown = [Field("rpy", "Tool orientation: roll-pitch-yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll)",
+                       r"(r, p, y)", [""], ["roll", "pitch", "yaw"])]
+        csv += shown + [Field("rpy_singular", "", "", [""], [""])]
+        deg, names, flag = values, ("roll", "pitch", "yaw"), singular
+        note = "gimbal lock (pitch = ±90°): only yaw ∓ roll is determined, shown with roll = 0"
+    elif orientation == "zyz":
+        from ..euler import matrix_to_zyz
+
+        solutions, singular = matrix_to_zyz(R)
+        values = solutions[:, 0]
+        result.fields.update({"zyz": values, "zyz_singular": singular})
+        shown = [Field("zyz", "Tool orientation: Z-Y-Z angles (rad), R = Rz(phi) Ry(theta) Rz(psi), first solution",
+                       r"(\phi, \theta, \psi)", [""], ["phi", "theta", "psi"])]
+        csv += shown + [Field("zyz_singular", "", "", [""], [""])]
+        deg, names, flag = values, ("phi", "theta", "psi"), singular
+        note = "representation singularity (theta = 0 or 180°): only phi ± psi is determined, shown with phi = 0"
+    elif orientation == "quat":
+        from ..orientation import matrix_to_quaternion
+
+        result.fields["quat"] = matrix_to_quaternion(R)
+        shown = [Field("quat", "Tool orientation: unit quaternion (x, y, z, w), w >= 0", "q", [""],
+                       ["x", "y", "z", "w"])]
+        csv += shown
+    else:
+        from ..orientation import matrix_to_axis_angle
+
+        axis, angle = matrix_to_axis_angle(R)
+        result.fields.update({"axis": axis, "angle": angle})
+        result.matrices["angle"] = angle[:, None, None]
+        shown = [Field("axis", "Tool orientation: axis-angle, R = exp(angle [axis]x)", "k", [""], ["x", "y", "z"]),
+                 Field("angle", "angle (rad), in [0, pi]", r"\vartheta", [""], [""])]
+        csv += shown
+        result.lines = lambda i: [f"angle = {np.degrees(angle[i]):.6g}°"]
+    result.show = result.show + shown
+    result.csv = csv
+    if deg is not None:
+        def lines(i):
+            out = [", ".join(f"{n} = {np.degrees(v):.6g}°" for n, v in zip(names, deg[i]))]
+            return out + ([f"Note: {note}"] if flag[i] else [])
+
+        result.lines = lines

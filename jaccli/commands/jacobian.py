@@ -18,10 +18,11 @@ from .options import CONVENTIONS, per_configuration, symbolic_options
 @click.command(epilog=CONVENTIONS)
 @click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
               help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
-@click.option("--analytic", type=click.Choice(["zyz"]), default=None,
-              help="Also the analytic Jacobian J_a = blkdiag(I, B(phi, theta)^-1) J, rows "
-                   "[vx vy vz phi_dot theta_dot psi_dot], with the Z-Y-Z angles of the tool "
-                   "(first solution, theta in (0, 180); see `jaccli euler-zyz --help`). Base frame only.")
+@click.option("--analytic", type=click.Choice(["zyz", "rpy"]), default=None,
+              help="Also the analytic Jacobian J_a = blkdiag(I, B^-1) J for the tool's Z-Y-Z angles "
+                   "(rows vx vy vz phi_dot theta_dot psi_dot; first solution, see `jaccli euler-zyz "
+                   "--help`) or its roll-pitch-yaw (rows vx vy vz roll_dot pitch_dot yaw_dot; as "
+                   "fk --orientation rpy). Base frame only.")
 @symbolic_options("jacobian_report")
 @per_configuration
 def jacobian(chain, Q, frame, analytic):
@@ -35,6 +36,11 @@ def jacobian(chain, Q, frame, analytic):
     B = [[0, -s_phi, c_phi s_theta], [0, c_phi, s_phi s_theta], [1, 0, c_theta]].
     At theta = 0 or 180 (|sin theta| <= 1e-12) B is singular (det B = -sin theta):
     an error, since that is the representation singularity, not a robot one.
+
+    With --analytic rpy: the same with R = Rz(yaw) Ry(pitch) Rx(roll) and
+    w = E [roll_dot pitch_dot yaw_dot]^T, E = [[c_y c_p, -s_y, 0], [s_y c_p, c_y, 0],
+    [-s_p, 0, 1]], det E = cos pitch: singular (an error) at pitch = +-90
+    (|cos pitch| <= 1e-12), gimbal lock, again the angles' singularity.
     JSON adds J_a, angles (rad) and analytic; table, csv and latex show J_a.
 
     \b
@@ -43,6 +49,7 @@ def jacobian(chain, Q, frame, analytic):
       jaccli jacobian scara -q 0,90,0.1,0 --deg --format latex
       jaccli jacobian ur5 -q 0,-90,90,0,90,0 --deg --frame tool --json
       jaccli jacobian puma560 -q 0,45,-45,0,30,0 --deg --analytic zyz
+      jaccli jacobian ur5 -q 0,-90,90,0,90,0 --deg --analytic rpy
       jaccli jacobian scara --symbolic --short --format latex
       jaccli jacobian puma560 --symbolic -q q1=0,q4=0
     """
@@ -51,6 +58,8 @@ def jacobian(chain, Q, frame, analytic):
 
     pose = forward(chain, Q)
     J = jacobian_from_pose(chain, pose, frame)
+    if analytic == "rpy":
+        return _analytic_rpy_result(chain, pose, J, frame)
     if analytic:
         return _analytic_result(chain, pose, J, frame)
     title = f"J ({frame} frame, rows [v; w] of the tool origin)"
@@ -86,4 +95,36 @@ def _analytic_result(chain, pose, J, frame):
     rows = TWIST_ROWS[:3] + ["phi_dot", "theta_dot", "psi_dot"]
     title = "J_a (analytic, Z-Y-Z: rows [p_dot; phi_dot theta_dot psi_dot] of the tool)"
     return Result({"J": J, "J_a": Ja, "angles": angles}, constants={"frame": frame, "analytic": "zyz"},
+                  show=[Field("J_a", title, "J_a", rows, chain.variables)], lines=lines)
+
+
+def _analytic_rpy_result(chain, pose, J, frame):
+    """jacobian --analytic rpy: J_a = blkdiag(I3, E^-1) J with the tool's roll-pitch-yaw."""
+    from ..errors import InputError
+    from ..orientation import TOL, GimbalLock, analytic_jacobian_rpy, matrix_to_rpy
+    from ..output import TWIST_ROWS, Field, Result
+
+    if frame != "base":
+        raise InputError("--analytic rpy uses the base-frame Jacobian (it maps qdot to the rates of the "
+                         "base-frame pose): drop --frame tool")
+    R = pose.T[:, :3, :3]
+    angles, singular = matrix_to_rpy(R, TOL)
+    try:
+        Ja = analytic_jacobian_rpy(J, R, TOL)
+    except GimbalLock as exc:
+        at = f" (configuration {int(np.argmax(singular)) + 1} of {len(R)})" if len(R) > 1 else ""
+        raise InputError(f"--analytic rpy{at}: {exc}; use the geometric Jacobian here (omit --analytic), "
+                         "or --analytic zyz") from None
+    deg = np.degrees(angles)
+
+    def lines(i):
+        out = [f"Roll-pitch-yaw of the tool: roll = {deg[i, 0]:.6g}°, pitch = {deg[i, 1]:.6g}°, "
+               f"yaw = {deg[i, 2]:.6g}°"]
+        if abs(math.cos(angles[i, 1])) < 1e-6:
+            out.append("Note: near gimbal lock (pitch = ±90°): the rate rows grow as 1/cos pitch")
+        return out
+
+    rows = TWIST_ROWS[:3] + ["roll_dot", "pitch_dot", "yaw_dot"]
+    title = "J_a (analytic, roll-pitch-yaw: rows [p_dot; roll_dot pitch_dot yaw_dot] of the tool)"
+    return Result({"J": J, "J_a": Ja, "angles": angles}, constants={"frame": frame, "analytic": "rpy"},
                   show=[Field("J_a", title, "J_a", rows, chain.variables)], lines=lines)
