@@ -40,7 +40,7 @@ import numpy as np
 
 from .chain import REVOLUTE
 from .errors import InputError
-from .inputs import limit_warnings, parse_q, split_values
+from .inputs import limit_warnings, parse_json, parse_q, split_values
 
 CHUNK_BYTES = 1 << 18  # 256 KiB of input per pass (a few thousand configurations)
 MAX_LINE = 1 << 20  # a longer line is refused, so memory stays bounded
@@ -220,26 +220,27 @@ def _top_level_comma(s: str) -> bool:
 
 
 def _json_items(s: str, where: str) -> list[str]:
-    try:
-        doc = json.loads(s)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+    doc = parse_json(s, where)
 
     def item(v, label):
-        if isinstance(v, bool) or not isinstance(v, (int, float, str)):
-            raise InputError(f"{where}: {label} must be a number or an expression string, not {json.dumps(v)}")
-        if isinstance(v, str):
-            return v
-        try:
-            return repr(float(v))
-        except OverflowError:
-            raise InputError(f"{where}: {label} {v} is not a finite number") from None
+        if isinstance(v, bool) or not isinstance(v, (float, str)):
+            raise InputError(f"{where}: {label} must be a number or an expression string, not {_short_json(v)}")
+        return v if isinstance(v, str) else repr(v)
 
     if isinstance(doc, list):
         return [item(v, f"value {k + 1}") for k, v in enumerate(doc)]
     if isinstance(doc, dict):
         return [f"{key}={item(v, repr(key))}" for key, v in doc.items()]
-    raise InputError(f"{where}: expected a JSON array or object, got {json.dumps(doc)}")
+    raise InputError(f"{where}: expected a JSON array or object, got {_short_json(doc)}")
+
+
+def _short_json(v) -> str:
+    """A JSON value for a message: nested lists and objects by their kind only."""
+    if isinstance(v, list):
+        return "a list"
+    if isinstance(v, dict):
+        return "an object"
+    return json.dumps(v)
 
 
 def read_configurations(stream, chain, deg: bool = False, size: int = CHUNK_BYTES):

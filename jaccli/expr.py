@@ -66,6 +66,15 @@ class ExprError(ValueError):
     """An expression that does not parse or evaluate; the message says where."""
 
 
+def shown(text, limit: int = 60) -> str:
+    """``repr(text)`` for a message, cut to about ``limit`` characters with its length said,
+    so that a hostile 2 000-character expression does not fill the screen."""
+    text = str(text)
+    if len(text) <= limit:
+        return repr(text)
+    return f"{text[:limit - 20]!r}… ({len(text)} characters)"
+
+
 def _tokens(text: str) -> list[tuple[str, str, int]]:
     out, pos, text = [], 0, text.rstrip()
     while pos < len(text):
@@ -112,10 +121,17 @@ class _Parser:
             raise ExprError(f"unexpected {tok[1]!r} at position {tok[2] + 1}")
         return value
 
-    def expr(self):
+    def enter(self):
+        """One level deeper: parentheses, a function's arguments, a sign or a power's
+        exponent. The bound keeps the recursion far below Python's own limit."""
         self.depth += 1
         if self.depth > MAX_DEPTH:
-            raise ExprError("expression nested too deeply")
+            pos = self.peek()[2] + 1
+            raise ExprError(f"expression nested more than {MAX_DEPTH} levels deep (parentheses, "
+                            f"signs and powers such as 2^2^2 count) at position {pos}")
+
+    def expr(self):
+        self.enter()
         value = self.term()
         while self.peek()[1] in ("+", "-"):
             op = self.take()[1]
@@ -133,15 +149,15 @@ class _Parser:
         return value
 
     def unary(self):
+        self.enter()
         if self.peek()[1] in ("+", "-"):
-            self.depth += 1
-            if self.depth > MAX_DEPTH:
-                raise ExprError("expression nested too deeply")
             op = self.take()[1]
             value = self.unary()
-            self.depth -= 1
-            return -value if op == "-" else value
-        return self.power()
+            value = -value if op == "-" else value
+        else:
+            value = self.power()
+        self.depth -= 1
+        return value
 
     def power(self):
         base = self.postfix()
@@ -201,8 +217,13 @@ def evaluate(text: str, names: dict | None = None, angle_unit: str | None = "rad
     """Evaluate ``text``; ``angle_unit`` is the unit the result is wanted in
     (``"rad"``/``"deg"``), or None for a length, where ``deg``/``rad`` are errors.
     ``ops`` is the arithmetic (numpy floats unless told otherwise)."""
-    with np.errstate(all="ignore"):  # 1/0 gives inf, reported by value() as non-finite
-        return _Parser(str(text), names or {}, angle_unit, ops).parse()
+    try:
+        with np.errstate(all="ignore"):  # 1/0 gives inf, reported by value() as non-finite
+            return _Parser(str(text), names or {}, angle_unit, ops).parse()
+    except RecursionError:  # MAX_DEPTH keeps the parser itself shallow; this is the arithmetic's
+        raise ExprError("expression nested too deeply to evaluate") from None
+    except OverflowError:  # exact arithmetic (sympy) converting a huge number to a float
+        raise ExprError("a number in the expression is too large") from None
 
 
 def value(entry, names: dict | None = None, angle_unit: str | None = "rad") -> float:
@@ -213,7 +234,10 @@ def value(entry, names: dict | None = None, angle_unit: str | None = "rad") -> f
     if isinstance(entry, bool):
         raise ExprError(f"expected a number, got {entry!r}")
     if isinstance(entry, (int, float)):
-        out = float(entry)
+        try:
+            out = float(entry)
+        except OverflowError:  # an int beyond 1.8e308 (the loaders refuse these first)
+            raise ExprError("an integer too large for a float (above 1.8e308)") from None
     elif isinstance(entry, str):
         out = evaluate(entry, names, angle_unit)
     else:
@@ -222,5 +246,5 @@ def value(entry, names: dict | None = None, angle_unit: str | None = "rad") -> f
     if out.ndim != 0:
         raise ExprError("expected a single number")
     if not np.isfinite(out):
-        raise ExprError(f"{entry!r} is not a finite number")
+        raise ExprError(f"{shown(entry)} is not a finite number")
     return float(out)

@@ -7,13 +7,14 @@ result is in radians and length units, in the chain's variable order.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 
 from .chain import REVOLUTE, Chain
 from .errors import InputError
-from .expr import ExprError, value
+from .expr import ExprError, shown, value
 
 
 def split_values(text: str, where: str) -> list[str]:
@@ -83,7 +84,7 @@ def parse_q(text: str | None, chain: Chain, deg: bool, where: str = "-q") -> np.
         try:
             v = value(item, {}, unit)
         except ExprError as exc:
-            raise InputError(f"{where}: value {k + 1} ({joint.name}) {item!r}: {exc}") from None
+            raise InputError(f"{where}: value {k + 1} ({joint.name}) {shown(item)}: {exc}") from None
         out[k] = math.radians(v) if angle and deg else v
     return out
 
@@ -116,5 +117,38 @@ def parse_vector(text: str, where: str, length: int | None = None, labels: list[
             out[k] = value(item, {}, angle_unit)
         except ExprError as exc:
             label = f" ({labels[k]})" if labels and k < len(labels) else ""
-            raise InputError(f"{where}: value {k + 1}{label} {item!r}: {exc}") from None
+            raise InputError(f"{where}: value {k + 1}{label} {shown(item)}: {exc}") from None
     return out
+
+
+class _Refused(ValueError):
+    pass
+
+
+def _json_number(text: str):
+    """A JSON number as a float; refused when it is no finite float (1e999, a 5 000-digit integer)."""
+    out = float(text)  # float() has no digit limit, unlike int()
+    if not math.isfinite(out):
+        short = text if len(text) <= 24 else f"{text[:12]}…{text[-4:]} ({len(text)} characters)"
+        raise _Refused(f"the number {short} is beyond the largest float (1.8e308)")
+    return out
+
+
+def _json_constant(name: str):
+    raise _Refused(f"{name} is not a finite number (and not JSON)")
+
+
+def parse_json(text: str, where: str):
+    """Untrusted JSON text: numbers (integers too) become floats, and a number beyond the
+    float range, ``NaN``/``Infinity``, or nesting deeper than the decoder recurses are
+    :class:`InputError` naming ``where``, never an exception from the decoder.
+    """
+    try:
+        return json.loads(text, parse_int=_json_number, parse_float=_json_number,
+                          parse_constant=_json_constant)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+    except _Refused as exc:
+        raise InputError(f"{where}: {exc}") from None
+    except RecursionError:
+        raise InputError(f"{where}: JSON nested too deeply") from None

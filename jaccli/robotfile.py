@@ -14,6 +14,8 @@ YAML's safe loader with aliases refused (no billion-laughs), validated against
 from __future__ import annotations
 
 import math
+import os
+import stat
 import sys
 from pathlib import Path
 
@@ -23,28 +25,86 @@ import yaml
 from . import robots
 from .chain import PRISMATIC, REVOLUTE, Chain, Joint
 from .errors import InputError
-from .expr import ExprError, value
+from .expr import ExprError, shown, value
 from .transforms import rotx, rotz, translation, xyz_rpy
 
 MAX_BYTES = 1 << 20  # robot files are small; anything larger is refused unread
 
 
-class _AliasRefused(yaml.MarkedYAMLError):
-    pass
+class _Refused(yaml.MarkedYAMLError):
+    """Something the loader refuses in an otherwise well-formed YAML file, with its place."""
 
 
-class _Loader(yaml.SafeLoader):
-    """YAML's safe loader without aliases: ``*ref`` would let a tiny file expand
-    exponentially, and robot files have ``parameters`` for reuse."""
+MAX_FLOAT = sys.float_info.max  # about 1.8e308: an integer beyond it is no float
+
+
+class _Checks:
+    """What the loaders refuse while building data, whichever parser produced the events:
+
+    * aliases (``*ref`` would let a tiny file expand exponentially; robot files have
+      ``parameters`` for reuse);
+    * a key given twice in one mapping (YAML would keep the last one silently: a second
+      ``joints:`` replacing the first list), and merge keys (``<<``), which override
+      keys silently in the same way;
+    * integers beyond the largest float (1.8e308), including those of more than 4 300
+      digits that Python will not even convert.
+    """
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
-            raise _AliasRefused(
-                None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
-                event.start_mark,
-            )
+            raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
+                           event.start_mark)
         return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    raise _Refused(None, None, "YAML merge keys (<<) are not allowed: write the keys out",
+                                   key_node.start_mark)
+                if not isinstance(key_node, yaml.ScalarNode):
+                    continue
+                key = self.construct_object(key_node)
+                try:
+                    first = seen.setdefault(key, key_node)
+                except TypeError:  # unhashable: the constructor's own error says so
+                    continue
+                if first is not key_node:
+                    a, b = first.start_mark, key_node.start_mark
+                    at = ((f"line {a.line + 1} column {a.column + 1} and column {b.column + 1}")
+                          if a.line == b.line else f"lines {a.line + 1} and {b.line + 1}")
+                    raise _Refused(None, None, f"key {shown(key)} is given twice in one mapping ({at}); "
+                                   "YAML would silently keep the last", key_node.start_mark)
+        return super().construct_mapping(node, deep)
+
+    def construct_yaml_int(self, node):
+        text = str(node.value)
+        try:
+            out = super().construct_yaml_int(node) if len(text) <= 400 else None
+        except ValueError:  # more digits than Python converts
+            out = None
+        if out is None or abs(out) > MAX_FLOAT:
+            short = text if len(text) <= 24 else f"{text[:12]}…{text[-4:]} ({len(text)} characters)"
+            raise _Refused(None, None, f"integer {short} is too large (above 1.8e308, the largest float)",
+                           node.start_mark)
+        return out
+
+
+class _Loader(_Checks, yaml.SafeLoader):
+    """YAML's safe loader with :class:`_Checks` (pure Python: messages with places)."""
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Checks.construct_yaml_int)
+
+if hasattr(yaml, "CSafeLoader"):
+    class _FastLoader(_Checks, yaml.CSafeLoader):
+        """The same, on libyaml's parser."""
+
+    _FastLoader.add_constructor("tag:yaml.org,2002:int", _Checks.construct_yaml_int)
+else:  # pragma: no cover - pyyaml without libyaml
+    _FastLoader = None
 
 
 def stdin_binary():
@@ -56,15 +116,32 @@ def stdin_binary():
 
 def open_binary(path: str, what: str, where: str = ""):
     """``path`` opened for reading bytes; a missing, unreadable or directory path is an
-    InputError that names it (``where`` prefixes the message, e.g. ``--batch ``)."""
+    InputError that names it (``where`` prefixes the message, e.g. ``--batch ``).
+
+    Only a regular file is read: a FIFO, a device or a socket is refused without waiting
+    (the file is opened non-blocking, then checked), so a named pipe with no writer
+    cannot hang jaccli and ``/dev/zero`` cannot fill memory; ``-`` reads a stream from
+    standard input.
+    """
     try:
-        return open(path, "rb")
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except FileNotFoundError:
         raise InputError(f"{where}{path}: no such file") from None
     except IsADirectoryError:
         raise InputError(f"{where}{path}: is a directory, not a {what}") from None
+    except ValueError:  # a NUL byte in the name
+        raise InputError(f"{where}{path}: a file name cannot contain a NUL byte") from None
     except OSError as exc:
         raise InputError(f"{where}{path}: cannot read: {exc.strerror or exc}") from None
+    mode = os.fstat(fd).st_mode
+    if not stat.S_ISREG(mode):
+        os.close(fd)
+        kind = ("a directory" if stat.S_ISDIR(mode) else "a named pipe (FIFO)" if stat.S_ISFIFO(mode)
+                else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "not a regular file")
+        raise InputError(f"{where}{path}: is {kind}, not a {what}; only regular files are read "
+                         "(give '-' to read from standard input)")
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, "rb")
 
 
 def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
@@ -86,31 +163,41 @@ def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
 
 
 def parse_yaml(text: str, label: str):
-    """Parse YAML safely; syntax errors name the line and column.
+    """Parse YAML safely (:class:`_Checks`); problems name the line and column.
 
     libyaml's parser (when pyyaml has it) does the work, about 25 times faster than the
-    pure-Python one: its event stream is checked for aliases first, then the same safe
-    constructor builds the data. Any problem is reported by the pure-Python loader, so
-    messages do not depend on which parser is installed.
+    pure-Python one, with the same constructor. A syntax error is reported by the
+    pure-Python parser, so messages do not depend on which parser is installed.
     """
-    fast = getattr(yaml, "CSafeLoader", None)
-    if fast is not None:
+    if _FastLoader is not None:
         try:
-            if not any(isinstance(event, yaml.AliasEvent) for event in yaml.parse(text, Loader=fast)):
-                return yaml.load(text, Loader=fast)  # noqa: S506 - the safe loader
-        except yaml.YAMLError:
+            if not any(isinstance(event, yaml.AliasEvent) for event in yaml.parse(text, Loader=_FastLoader)):
+                return yaml.load(text, Loader=_FastLoader)  # noqa: S506 - a SafeLoader subclass
+        except _Refused as exc:
+            raise InputError(_yaml_message(exc, label)) from None
+        except (yaml.YAMLError, RecursionError):
             pass
     try:
         return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
-        kind = "" if isinstance(exc, _AliasRefused) else "YAML syntax error: "
-        raise InputError(f"{label}{where}: {kind}{exc.problem or exc.context}") from None
+        raise InputError(_yaml_message(exc, label)) from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        code = ord(exc.character) if isinstance(exc.character, str) else int(exc.character)
+        what = "a NUL byte" if code == 0 else f"character U+{code:04X}"
+        raise InputError(f"{label}:{line}: {what}, which YAML does not allow in text "
+                         f"(character {exc.position + 1}; a binary file?)") from None
     except yaml.YAMLError as exc:
         raise InputError(f"{label}: YAML error: {exc}") from None
     except RecursionError:
         raise InputError(f"{label}: YAML nested too deeply for a robot file") from None
+
+
+def _yaml_message(exc: yaml.MarkedYAMLError, label: str) -> str:
+    mark = exc.problem_mark or exc.context_mark
+    where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+    kind = "" if isinstance(exc, _Refused) else "YAML syntax error: "
+    return f"{label}{where}: {kind}{exc.problem or exc.context}"
 
 
 def resolve(spec: str) -> tuple[str, str]:
