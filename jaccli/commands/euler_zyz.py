@@ -11,7 +11,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import stderr, format_options, per_configuration
+from .options import Number, stderr, format_options, per_configuration
 
 
 EULER_CONVENTIONS = """\b
@@ -44,7 +44,7 @@ Z-Y-Z Euler angles:
               help="With ROBOT: override a parameter of the robot file (repeatable).")
 @click.option("--deg", is_flag=True,
               help="Angles in degrees: the output angles, --angles, and revolute -q values.")
-@click.option("--tol", type=click.FloatRange(0, 1, max_open=True), default=1e-12, show_default=True,
+@click.option("--tol", type=Number(0, 1, max_open=True), default=1e-12, show_default=True,
               help="Singular when |sin theta| <= TOL; below it the reported angles reproduce R "
                    "to within |sin theta|, above it to rounding.")
 @click.option("--orthonormalize", is_flag=True,

@@ -10,19 +10,19 @@ import sys
 
 import click
 
-from .options import stderr
+from .options import SEED, Number, stderr
 
 
 @click.command()
 @click.argument("assignment")
 @click.argument("submissions", nargs=-1)
-@click.option("--rtol", type=click.FloatRange(min=0), default=None,
+@click.option("--rtol", type=Number(min=0), default=None,
               help="Relative tolerance for every question, overriding the files' "
                    "(default: the question's rtol, else the file's, else 1e-3).")
-@click.option("--atol", type=click.FloatRange(min=0), default=None,
+@click.option("--atol", type=Number(min=0), default=None,
               help="Absolute tolerance for every question, overriding the files' "
                    "(default: the question's atol, else the file's, else 1e-3).")
-@click.option("--seed", type=int, default=0, show_default=True,
+@click.option("--seed", type=SEED, default=0, show_default=True,
               help="Seed of the random points where expression answers are checked.")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None,
               help="Also write one row per submission (name, each question's points, total) to FILE.")

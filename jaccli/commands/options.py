@@ -38,6 +38,57 @@ def stderr(message: str) -> None:
     click.echo(message, err=True)
 
 
+# ---------------------------------------------------------------- option types
+
+
+class Number(click.ParamType):
+    """A float option: a finite number within ``[min, max]`` (ends open when told).
+
+    click's ``FloatRange`` lets NaN through (every comparison with NaN is false) and
+    takes ``inf``; every float option of jaccli uses this type instead, so ``--tol nan``
+    or ``--duration inf`` is an error naming the option rather than a silently wrong
+    answer. ``max`` keeps derived values finite where that matters (``--damping``
+    squares its value).
+    """
+
+    name = "float"
+
+    def __init__(self, min: float | None = None, max: float | None = None,
+                 min_open: bool = False, max_open: bool = False):
+        self.min, self.max, self.min_open, self.max_open = min, max, min_open, max_open
+
+    def convert(self, value, param, ctx):
+        import math
+
+        try:
+            x = float(value)
+        except (TypeError, ValueError, OverflowError):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if math.isnan(x):
+            self.fail("NaN is not a number; give a finite value", param, ctx)
+        if math.isinf(x):
+            self.fail(f"{value!r} is not finite; give a finite value{self._range()}", param, ctx)
+        low = self.min is not None and (x < self.min or (self.min_open and x == self.min))
+        high = self.max is not None and (x > self.max or (self.max_open and x == self.max))
+        if low or high:
+            self.fail(f"{x:g} is not in the range{self._range()}", param, ctx)
+        return x
+
+    def _range(self) -> str:
+        if self.min is None and self.max is None:
+            return ""
+        lo = "" if self.min is None else f"{self.min:g} {'<' if self.min_open else '<='} "
+        hi = "" if self.max is None else f" {'<' if self.max_open else '<='} {self.max:g}"
+        return f" {lo}x{hi}"
+
+    def __repr__(self) -> str:
+        return f"Number({self.min}, {self.max})"
+
+
+#: A random seed: numpy takes any integer >= 0 (a negative one is its ValueError).
+SEED = click.IntRange(min=0)
+
+
 # ---------------------------------------------------------------- shared options
 
 
@@ -235,6 +286,10 @@ class VectorOptionCommand(click.Command):
         return super().parse_args(ctx, fixed)
 
 
-DAMPING = click.option("--damping", type=click.FloatRange(0, min_open=True), metavar="LAMBDA",
+#: LAMBDA^2 must stay a finite float (1e155^2 overflows), and any LAMBDA far above the
+#: singular values already gives rates of about sigma / LAMBDA^2, i.e. none.
+MAX_DAMPING = 1e150
+
+DAMPING = click.option("--damping", type=Number(0, MAX_DAMPING, min_open=True), metavar="LAMBDA",
                         help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
                              "the inverse / pseudo-inverse (finite rates at a singularity).")

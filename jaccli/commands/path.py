@@ -11,7 +11,7 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, stderr, robot_options, output_options, DAMPING
+from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING
 
 
 @click.command(epilog=CONVENTIONS)
@@ -21,7 +21,7 @@ from .options import CONVENTIONS, stderr, robot_options, output_options, DAMPING
 @click.option("--velocity", "velocity_text", required=True, metavar="XDOT",
               help="Constant task velocity in base axes, one value per selected row (--rows/--task).")
 @row_options
-@click.option("--duration", type=click.FloatRange(0, min_open=True), required=True, metavar="T",
+@click.option("--duration", type=Number(0, min_open=True), required=True, metavar="T",
               help="Length of the motion in seconds.")
 @click.option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True,
               help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")

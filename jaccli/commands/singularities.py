@@ -16,7 +16,7 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, robot_options, output_options, per_configuration, symbolic_options
+from .options import CONVENTIONS, SEED, Number, robot_options, output_options, per_configuration, symbolic_options
 
 
 SINGULARITY_NOTES = """\b
@@ -44,7 +44,7 @@ def _singularity_modes(f):
                   help="Search the joint space for singular configurations and describe their families.")
     @click.option("--samples", type=click.IntRange(1, 1_000_000), default=None,
                   help="--search: random starting configurations.  [default: 2000]")
-    @click.option("--seed", type=int, default=None,
+    @click.option("--seed", type=SEED, default=None,
                   help="--search: random seed (same seed, same answer).  [default: 0]")
     @click.option("--grid", "grid_text", metavar="QI,QJ",
                   help="Map s_min (|det J_s| when square) over two joints, the others at -q (default 0).")
@@ -84,7 +84,7 @@ def _singularity_modes(f):
 @symbolic_options("det_report")
 @click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
               help="Axes of J (the singular values of all six rows do not depend on it).")
-@click.option("--tol", type=click.FloatRange(0, 1, min_open=True), default=1e-8, show_default=True,
+@click.option("--tol", type=Number(0, 1, min_open=True), default=1e-8, show_default=True,
               help="Relative rank tolerance: s_i <= tol * s_1 counts as zero.")
 @per_configuration
 def singularities(chain, Q, rows, frame, tol):
