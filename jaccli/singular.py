@@ -286,21 +286,44 @@ HOLDS = 1e-8  # σ_g / σ_1 below which a condition is taken to hold (checks, su
 CHECKS = 4  # random settings of the uninvolved joints tried per singular point
 
 
+CHUNK_BYTES = 64 << 20
+"""The search's working memory for Jacobians at once (samples are taken in chunks)."""
+
+MAX_SEARCH_JOINTS = 12
+"""``search`` refuses longer chains: its work grows as samples · n³ (a Jacobian of n
+joints at each of n + 1 points per Newton step), minutes at 50 joints, and a random
+search finds little in so many dimensions."""
+
+
 class _Sigma:
     """σ_g of J_s and its gradient for one chain, row selection and frame."""
 
     def __init__(self, chain, rows, frame, g):
         self.chain, self.rows, self.frame, self.g = chain, list(rows), frame, g
 
+    def rows_per_chunk(self, configurations_per_row: int = 1) -> int:
+        """How many rows of Q to take at once so that the Jacobians and the frames behind
+        them (about ``n · 160`` bytes per configuration) stay within :data:`CHUNK_BYTES`."""
+        per = max(1, configurations_per_row) * self.chain.dof * 160
+        return max(1, CHUNK_BYTES // per)
+
     def ratio(self, Q):
-        """σ_g / σ_1 at each row of Q (0 when J_s = 0)."""
+        """σ_g / σ_1 at each row of Q (0 when J_s = 0), in chunks of bounded memory."""
+        step = self.rows_per_chunk()
+        if len(Q) > step:
+            return np.concatenate([self.ratio(Q[i:i + step]) for i in range(0, len(Q), step)])
         S = np.linalg.svd(selected_jacobian(self.chain, Q, self.rows, self.frame), compute_uv=False)
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(S[:, 0] > 0, S[:, self.g - 1] / S[:, 0], 0.0)
 
     def with_gradient(self, Q, free, h=1e-7):
         """σ_g, σ_1 and ∂σ_g/∂q_k = u_gᵀ (∂J_s/∂q_k) v_g for k in ``free`` (forward
-        differences of J_s; zero for the other joints): (N,), (N,), (N, n)."""
+        differences of J_s; zero for the other joints): (N,), (N,), (N, n). Computed in
+        chunks of Q, so memory stays bounded however many samples and joints."""
+        step = self.rows_per_chunk(len(free) + 1)
+        if len(Q) > step:
+            parts = [self.with_gradient(Q[i:i + step], free, h) for i in range(0, len(Q), step)]
+            return tuple(np.concatenate(p) for p in zip(*parts))
         N, n = Q.shape
         batch = [Q] + [Q + h * np.eye(n)[k] for k in free]
         J = selected_jacobian(self.chain, np.concatenate(batch), self.rows, self.frame).reshape(
@@ -356,8 +379,10 @@ def _supports(sig: _Sigma, P, ranges, delta=1e-3):
     lo, hi, _ = ranges
     M, n = P.shape
     d = delta * (hi - lo)
-    moved = np.concatenate([P + s * d[k] * np.eye(n)[k] for k in range(n) for s in (1, -1)])
-    ratio = sig.ratio(moved).reshape(n, 2, M).max(axis=1)
+    ratio = np.empty((n, M))
+    for k in range(n):  # one joint at a time: 2M configurations, not 2nM
+        moved = np.concatenate([P + s * d[k] * np.eye(n)[k] for s in (1, -1)])
+        ratio[k] = sig.ratio(moved).reshape(2, M).max(axis=0)
     return (ratio > HOLDS).T
 
 
@@ -498,6 +523,10 @@ def _spread(P: np.ndarray, count: int = 5) -> np.ndarray:
     return P[chosen]
 
 
+class SearchTooLarge(ValueError):
+    """A chain too long for :func:`search` (more than :data:`MAX_SEARCH_JOINTS` joints)."""
+
+
 def search(chain: Chain, rows=range(6), samples: int = 2000, seed: int = 0, frame: str = "base",
            tol: float = DEFAULT_TOL, progress=None) -> SearchResult:
     """Singular configurations of ``J_s`` inside the joint limits, as families.
@@ -516,13 +545,18 @@ def search(chain: Chain, rows=range(6), samples: int = 2000, seed: int = 0, fram
 
     ``progress``: optional callable(total) returning a callable() called once per step.
     """
+    if chain.dof > MAX_SEARCH_JOINTS:
+        raise SearchTooLarge(f"the search handles chains of up to {MAX_SEARCH_JOINTS} joints; this one has "
+                             f"{chain.dof} (its work grows as samples x joints^3)")
     rng = np.random.default_rng(seed)
     rows = row_indices(rows)
     ranges = joint_ranges(chain)
     lo, hi, periodic = ranges
     n = chain.dof
     Q0 = rng.uniform(lo, hi, size=(samples, n))
-    S = np.linalg.svd(selected_jacobian(chain, Q0, rows, frame), compute_uv=False)
+    step = _Sigma(chain, rows, frame, 1).rows_per_chunk()
+    S = np.concatenate([np.linalg.svd(selected_jacobian(chain, Q0[i:i + step], rows, frame), compute_uv=False)
+                        for i in range(0, samples, step)])
     g = int((S > tol * S[:, :1]).sum(axis=1).max()) if S.size and S[:, 0].max() > 0 else 0
     result = SearchResult([], g, samples, 0, seed, row_names(rows))
     if g == 0:

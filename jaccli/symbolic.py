@@ -41,6 +41,18 @@ from .expr import Arithmetic, ExprError, evaluate
 INSTALL = "pip install 'jaccli[symbolic]'"
 WRENCH = ("fx", "fy", "fz", "nx", "ny", "nz")  # F = (f; n): force, then moment
 MAX_EXPONENT = 1000  # above it, a number's power is taken in floating point
+MAX_BITS = 4096
+"""An exact rational whose numerator and denominator together would take more bits than
+this (about 1 200 decimal digits) is computed in floating point instead, with
+:data:`FLOAT_DIGITS` digits: a number token such as ``1e-999`` or a power such as
+``(1 + 10^-300)^1000``. Sums and products of bounded rationals stay bounded by the
+expression's length, so only these two can make exact arithmetic explode."""
+FLOAT_DIGITS = 30
+
+
+def _bits(r) -> int:
+    """Bits of an exact rational p/q: the size its arithmetic costs."""
+    return int(r.p).bit_length() + int(r.q).bit_length()
 
 
 def sympy():
@@ -56,15 +68,22 @@ def arithmetic() -> Arithmetic:
     """:mod:`jaccli.expr`'s grammar evaluated exactly with sympy."""
     sp = sympy()
 
+    def number(token):
+        r = sp.Rational(token)
+        return r if _bits(r) <= MAX_BITS else sp.Float(token, FLOAT_DIGITS)  # 1e-99999: no 330 000-bit rational
+
     def power(base, exponent):
         if base.is_Number and exponent.is_Number and abs(exponent) > MAX_EXPONENT:
-            return sp.Pow(sp.Float(base), exponent)  # exact would be a huge rational
+            return sp.Pow(sp.Float(base, FLOAT_DIGITS), exponent)  # exact would be a huge rational
+        if base.is_Rational and exponent.is_Integer and _bits(base) * abs(int(exponent)) > MAX_BITS:
+            # (1 + 10^-300)^1000 would have 300 000 digits, and its 1000th power 300 million
+            return sp.Pow(sp.Float(base, FLOAT_DIGITS), exponent)
         return sp.Pow(base, exponent)
 
     functions = {"sin": sp.sin, "cos": sp.cos, "tan": sp.tan, "asin": sp.asin, "acos": sp.acos,
                  "atan": sp.atan, "atan2": sp.atan2, "sqrt": sp.sqrt, "abs": sp.Abs,
                  "exp": sp.exp, "log": sp.log}
-    return Arithmetic(number=sp.Rational, divide=lambda a, b: sp.Mul(a, sp.Pow(b, -1)), power=power,
+    return Arithmetic(number=number, divide=lambda a, b: sp.Mul(a, sp.Pow(b, -1)), power=power,
                       functions=functions, constants={"pi": sp.pi, "e": sp.E}, pi=sp.pi)
 
 
@@ -297,13 +316,37 @@ def _simplified(M):
 # ---------------------------------------------------------------- kinematics
 
 
+MAX_JOINTS = 8
+"""--symbolic refuses longer chains unless forced: the closed forms grow with every joint
+and so does the time (8 joints took about 34 s on one core, 12 more than 4 minutes)."""
+
+progress = None
+"""While set (a command on a terminal sets it), ``progress(message)`` is called as each
+joint's frame is built, so that a long run shows where it is."""
+
+
+def _tick(what: str, i: int, n: int) -> None:
+    if progress is not None:
+        progress(f"{what}: joint {i + 1} of {n}")
+
+
+def check_size(model: Model, force: bool = False) -> None:
+    """An InputError for a chain of more than :data:`MAX_JOINTS` joints unless ``force``."""
+    n = len(model.links)
+    if n > MAX_JOINTS and not force:
+        raise InputError(f"--symbolic on {n} joints: closed forms of chains longer than {MAX_JOINTS} "
+                         "joints take many minutes and pages of output (8 joints about half a minute); "
+                         "give --force to run anyway")
+
+
 def frames(model: Model) -> tuple[list, list, object]:
     """``(joint_frames, link_frames, T)``: per joint the frame after ``pre_i`` (z is the
     joint axis, the origin on it: z_{i-1}, O_{i-1} in standard DH) and the link frame
     T_0^i after ``post_i``; and T = base → tool. Simplified after every factor."""
     T = _simplified(product(model.base))
     joint_frames, link_frames = [], []
-    for pre, motion, post, _ in model.links:
+    for i, (pre, motion, post, _) in enumerate(model.links):
+        _tick("frames", i, len(model.links))
         F = _simplified(T * product(pre))
         joint_frames.append(F)
         T = _simplified(F * product(motion + post))
@@ -341,6 +384,7 @@ def symbolic_jacobian(robot, frame: str = "base"):
         return J
     K = _simplified(product(model.tool, inverse=True))
     for i in range(n - 1, -1, -1):
+        _tick("tool-frame Jacobian", n - 1 - i, n)
         pre, motion, post, jtype = model.links[i]
         K = _simplified(K * product(post, inverse=True))
         z = K[:3, :3] * a
@@ -359,6 +403,7 @@ def jacobian_at_joint(model: Model, k: int):
     G = [None] * n
     F = sp.eye(4)
     for i in range(k, n):  # joints after the split: forward from frame k
+        _tick(f"Jacobian at joint {k + 1}", i - k, n)
         pre, motion, post, _ = model.links[i]
         if i > k:
             F = _simplified(F * product(pre))

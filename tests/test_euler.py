@@ -528,7 +528,7 @@ def test_cli_orthonormalize(run):
     (["-"], "[[1, 0, 0], [0, 1, 0], [0, 0]]", "stdin: expected a 3x3 or 4x4 matrix"),
     (["-"], '{"T": [[1, 0, 0], [0, 1, 0], [0, 0, "1"]]}', "stdin: T: every entry must be a number"),
     (["-"], "[[1, 0, 0], [0, 1, 0], [0, 0, true]]", "every entry must be a number"),
-    (["-"], "[[1, 0, 0], [0, 1, 0], [0, 0, NaN]]", "every entry must be a finite number"),
+    (["-"], "[[1, 0, 0], [0, 1, 0], [0, 0, NaN]]", "NaN is not a finite number"),
     (["-"], "[[1, 0, 0], [0, 2, 0], [0, 0, 1]]", "stdin: not a rotation matrix"),
     (["-"], " " * (1 << 20) + "[]", "<stdin>: larger than 1024 KiB"),
     (["nosuchrobot", "-q", "0"], None, "nosuchrobot: no such file or built-in robot"),

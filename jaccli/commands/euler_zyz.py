@@ -130,17 +130,15 @@ def _matrix_option(text):
 
 def _matrix_from_stdin():
     """A 3x3 from JSON on stdin: an object with T (fk --json) or R (euler-zyz --json), or a nested list."""
-    import json
-
     from ..errors import InputError
+    from ..inputs import parse_json
     from ..robotfile import read_text
 
     text, _ = read_text("-", "rotation (JSON)")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"stdin: not valid JSON ({exc}); expected the output of `jaccli fk ... --json`, "
-                         "or a 3x3 or 4x4 nested list") from None
+    if not text.strip():
+        raise InputError("stdin: not valid JSON (no input); expected the output of `jaccli fk ... --json`, "
+                         "or a 3x3 or 4x4 nested list")
+    doc = parse_json(text, "stdin")
     if isinstance(doc, dict):
         key = next((k for k in ("T", "R") if k in doc), None)
         if key is None:

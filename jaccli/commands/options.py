@@ -119,6 +119,9 @@ def parse_params(params) -> dict[str, str]:
         key, sep, val = item.partition("=")
         if not sep or not key.strip():
             raise InputError(f"-p {item!r}: expected NAME=VALUE, e.g. -p L1=0.5")
+        if key.strip() in overrides:
+            raise InputError(f"-p {key.strip()}: given twice ({key.strip()}={overrides[key.strip()]} and "
+                             f"{key.strip()}={val.strip()}); give each parameter once")
         overrides[key.strip()] = val.strip()
     return overrides
 
@@ -192,13 +195,13 @@ def per_configuration(f):
             q = parse_q(q_text, chain, deg)
             for warning in limit_warnings(chain, q):
                 stderr(f"Warning: {warning}")
-            write(f(chain=chain, Q=q[None, :], **kw).report(0, chain, q), fmt, precision)
+            write(finite(f(chain=chain, Q=q[None, :], **kw)).report(0, chain, q), fmt, precision)
             return
         if q_text is not None:
             raise InputError("give the configuration with -q or many with --batch FILE, not both")
         from ..batch import run
 
-        status = run(chain, batch, deg, lambda Q: f(chain=chain, Q=Q, **kw), fmt, precision,
+        status = run(chain, batch, deg, lambda Q: finite(f(chain=chain, Q=Q, **kw)), fmt, precision,
                      keep_going, err=stderr)
         if status:
             sys.exit(status)
@@ -209,6 +212,39 @@ def per_configuration(f):
 
         wrapper.__doc__ = inspect.cleandoc(wrapper.__doc__) + "\n\n" + BATCH_HELP
     return wrapper
+
+
+#: Result fields where a non-finite value is an answer: the condition number of a singular
+#: J is infinite. Anywhere else inf or nan means the inputs overflowed the arithmetic.
+MAY_BE_INFINITE = {"condition_number"}
+
+
+def finite(result):
+    """``result`` (a :class:`jaccli.output.Result`) if its numbers are answers; else an
+    InputError naming the field and the inputs given (a twist of ``null`` is no answer).
+
+    Checked on the values themselves, not on numpy's floating-point flags: ``1e308 *
+    1 + 1e308 * 1`` overflows to inf without raising one. NaN is never an answer; inf
+    only in :data:`MAY_BE_INFINITE`. In ``--batch`` the error refuses that line.
+    """
+    import numpy as np
+
+    for name, values in result.fields.items():
+        if not isinstance(values, np.ndarray) or values.dtype.kind != "f":
+            continue
+        bad = np.isnan(values) if name in MAY_BE_INFINITE else ~np.isfinite(values)
+        if bad.any():
+            from ..errors import InputError
+
+            ctx = click.get_current_context(silent=True)
+            given = ["-q"]
+            if ctx is not None:
+                given += [p.opts[0] for p in ctx.command.params
+                          if isinstance(p, click.Option) and p.opts[0] not in ("-q", "--batch") and isinstance(ctx.params.get(p.name), (str, tuple))
+                          and ctx.get_parameter_source(p.name) == click.core.ParameterSource.COMMANDLINE]
+            raise InputError(f"{name} is not finite (inf or nan): the arithmetic overflows with these inputs "
+                             f"({', '.join(given)}); give values of a sensible size")
+    return result
 
 
 def symbolic_options(builder: str):
@@ -226,38 +262,56 @@ def symbolic_options(builder: str):
                       help="Closed form in the joint variables and the file's parameters, for a DH file (needs sympy: "
                            "pip install 'jaccli[symbolic]'); -q then optional, its values substituted.")
         @click.option("--short", is_flag=True, help="With --symbolic: write s1, c12 for sin q1, cos(q1+q2).")
+        @click.option("--force", is_flag=True,
+                      help="With --symbolic: run on a chain of more than 8 joints (it takes minutes).")
         @functools.wraps(f)
-        def wrapper(symbolic, short, **kw):
-            import inspect
-
+        def wrapper(symbolic, short, force, **kw):
             from ..errors import InputError
 
             if not symbolic:
-                if short:
-                    raise InputError("--short goes with --symbolic")
+                if short or force:
+                    raise InputError(f"{'--short' if short else '--force'} goes with --symbolic")
                 return f(**kw)
             from .. import symbolic as sym
             from ..output import write
 
             model = sym.load(kw.pop("robot"), parse_params(kw.pop("params")))
+            sym.check_size(model, force)
             q_text, deg = kw.pop("q_text"), kw.pop("deg")
             if q_text is not None:
                 model = sym.substitute(model, sym.parse_q(q_text, model, deg))
             as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
             fmt = "json" if as_json else fmt
-            build = getattr(sym, builder)
-            accepted = inspect.signature(build).parameters
-            ctx = click.get_current_context()
-            flags = {p.name: p.opts[0] for p in ctx.command.params}
-            for name in kw:
-                source = ctx.get_parameter_source(name)
-                if name not in accepted and source not in (None, click.core.ParameterSource.DEFAULT):
-                    raise InputError(f"{flags.get(name, name)} does not combine with --symbolic")
-            write(build(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted}), fmt, precision)
+            if sys.stderr.isatty():  # a progress line, rewritten in place, cleared at the end
+                sym.progress = lambda message: click.echo(f"\r\x1b[2Ksymbolic {message} ...", err=True, nl=False)
+            try:
+                report = _symbolic_report(sym, builder, model, fmt, short, kw)
+            finally:
+                if sym.progress is not None:
+                    click.echo("\r\x1b[2K", err=True, nl=False)
+                    sym.progress = None
+            write(report, fmt, precision)
 
         return wrapper
 
     return decorate
+
+
+def _symbolic_report(sym, builder, model, fmt, short, kw):
+    """The Report of ``jaccli.symbolic.<builder>``; options it has no closed form for are errors."""
+    import inspect
+
+    from ..errors import InputError
+
+    build = getattr(sym, builder)
+    accepted = inspect.signature(build).parameters
+    ctx = click.get_current_context()
+    flags = {p.name: p.opts[0] for p in ctx.command.params}
+    for name in kw:
+        source = ctx.get_parameter_source(name)
+        if name not in accepted and source not in (None, click.core.ParameterSource.DEFAULT):
+            raise InputError(f"{flags.get(name, name)} does not combine with --symbolic")
+    return build(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted})
 
 
 _NUMBER_START = re.compile(r"^-[\d.(]|^-(pi|e)\b")

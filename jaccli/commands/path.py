@@ -71,6 +71,11 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     q0 = parse_q(q_text, chain, deg)
     names = row_names(rows)
     xdot = parse_vector(velocity_text, "--velocity", len(names), names)
+    with np.errstate(over="ignore"):
+        travel = np.abs(xdot) * duration
+    if not np.isfinite(travel).all():  # 1e10 m/s for 1e300 s: no line to follow in floats
+        raise InputError(f"--velocity x --duration: the motion's length ({xdot.tolist()} for {duration:g} s) "
+                         "is beyond the float range; give values of a sensible size")
     try:
         P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
     except vel.StartSingular as exc:

@@ -174,12 +174,15 @@ def _whole_robot(chain, rows, frame, tol, q_text, deg, table, search, samples, s
 
 
 def _search_report(chain, rows, frame, tol, samples, seed, table):
+    from ..errors import InputError
     from ..output import Block, Report, escape_markup
-    from ..singular import search
+    from ..singular import SearchTooLarge, search
 
     progress = _progress_bar() if sys.stderr.isatty() else None
     try:
         found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol, progress=progress)
+    except SearchTooLarge as exc:
+        raise InputError(f"--search: {exc}; check configurations with -q or --batch instead") from None
     finally:
         if progress:
             progress.stop()
