@@ -142,18 +142,53 @@ def read_document(path: str, what: str) -> tuple[dict, str]:
     if not isinstance(data, dict):
         keys = "'questions' (and 'answers')" if what == "assignment" else "'answers'"
         raise InputError(f"{label}: not {_a(what)} (expected a mapping with {keys})")
-    if isinstance(data.get("answers"), dict):
-        data["answers"] = {str(k): v for k, v in data["answers"].items()}
+    answers, unreadable = data.get("answers"), {}
+    if isinstance(answers, dict):
+        # one answer's problem spoils that question only; a blank answer is a missing one
+        answers = data["answers"] = {str(k): v for k, v in answers.items() if v is not None}
+        for key, v in answers.items():
+            if _depth(v, 2) > MAX_DEPTH:
+                unreadable[key] = (f"nested more than {MAX_DEPTH} levels deep; answers are numbers, lists "
+                                   "and matrices")
+        for key in unreadable:
+            answers[key] = 0
     if _depth(data) > MAX_DEPTH:
         raise InputError(f"{label}: nested more than {MAX_DEPTH} levels deep; answers are numbers, lists and matrices")
-    problems = schema_problems(data)
+    problems = []
+    for p, m in schema_problems(data):
+        if isinstance(answers, dict) and len(p) >= 2 and p[0] == "answers" and p[1] in answers:
+            from .robotfile import problem
+
+            unreadable.setdefault(p[1], problem(label, text, p, _number_hint(m)))
+        else:
+            problems.append((p, m))
+    for key, message in unreadable.items():
+        answers[key] = Unreadable(message)
     if problems:
         from .robotfile import problem
 
-        shown = [problem(label, text, p, m) for p, m in problems[:5]]
+        shown = [problem(label, text, p, _number_hint(m)) for p, m in problems[:5]]
         more = f" (and {len(problems) - 5} more)" if len(problems) > 5 else ""
         raise InputError("; ".join(shown) + more)
     return data, label
+
+
+class Unreadable(str):
+    """An answer the file gives but that cannot be read: graded "invalid" with this message."""
+
+
+_YAML11_FLOAT = re.compile(r"'[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+'")
+
+
+def _number_hint(message: str) -> str:
+    """A schema message about a string such as '1e3', which YAML 1.1 reads as text."""
+    m = _YAML11_FLOAT.search(message)
+    if m and "not of type" in message:
+        text = m.group()[1:-1]
+        mantissa, _, exponent = text.lower().partition("e")
+        fixed = f"{mantissa if '.' in mantissa else mantissa + '.0'}e{exponent}"
+        return f"{message} (YAML reads {text} as text: write {fixed})"
+    return message
 
 
 def _a(noun: str) -> str:
@@ -227,8 +262,14 @@ class Assignment:
     answers: dict | None  # the file's own answers (self-check), or None
 
 
-def load_assignment(path: str, rtol: float | None = None, atol: float | None = None) -> Assignment:
-    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's."""
+def load_assignment(path: str, rtol: float | None = None, atol: float | None = None,
+                    allow_paths: bool = False) -> Assignment:
+    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's.
+
+    A question's ``robot`` is a built-in name or a path relative to the assignment's
+    folder; one that leaves that folder (``../``, an absolute path, a symbolic link out)
+    is refused unless ``allow_paths`` (``--allow-paths``): an assignment from elsewhere
+    must not make jaccli read, say, /etc/shadow."""
     data, label = read_document(path, "assignment")
     if "questions" not in data:
         raise InputError(f"{label}: no 'questions' (an assignment lists questions; answers alone are a submission)")
@@ -240,25 +281,40 @@ def load_assignment(path: str, rtol: float | None = None, atol: float | None = N
         if qid in seen:
             raise InputError(f"{where}: id {qid!r} is used twice")
         seen.add(qid)
-        questions.append(_question(raw, where, base, data, rtol, atol))
+        questions.append(_question(raw, where, base, data, rtol, atol, allow_paths))
     return Assignment(label, questions, data.get("answers"))
 
 
-def _robot_path(robot: str, base: Path) -> str:
+def _robot_path(robot: str, base: Path, allow_paths: bool, where: str) -> str:
+    """A question's robot: a built-in name, or the path ``base / robot`` (see load_assignment)."""
     import os.path
 
+    from . import robots
+
     candidate = base / robot
-    return os.path.normpath(candidate) if candidate.exists() else robot
+    if not candidate.exists() and robots.path(robot) is not None:
+        return robot
+    if not candidate.exists() and "/" not in robot and "." not in robot:
+        raise InputError(f"{where}: robot {robot!r}: no such file or built-in robot (built-ins: "
+                         f"{', '.join(robots.names())}; files are read relative to the assignment)")
+    if robot == "-":
+        raise InputError(f"{where}: robot '-': an assignment names robot files or built-ins, not standard input")
+    folder = os.path.realpath(base)
+    real = os.path.realpath(candidate)
+    if not allow_paths and os.path.commonpath([real, folder]) != folder:
+        raise InputError(f"{where}: robot {robot!r} is outside the assignment's folder ({folder}); robot files "
+                         "are read relative to the assignment, and --allow-paths allows others")
+    return os.path.normpath(candidate)
 
 
-def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol) -> Question:
+def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_paths: bool = False) -> Question:
     quantity = raw["quantity"]
     spec = QUANTITIES[quantity]
     extra = sorted((set(raw) & OPTION_KEYS) - set(spec.options))
     if extra:
         takes = ", ".join(spec.options) or "no options"
         raise InputError(f"{where}: {quantity} does not take {', '.join(extra)} (it takes {takes})")
-    robot = _robot_path(raw["robot"], base)
+    robot = _robot_path(raw["robot"], base, allow_paths, where)
     params = {str(k): v for k, v in (raw.get("parameters") or {}).items()}
     links = {k: raw[k] for k in ("base", "tip") if k in raw}
     try:
@@ -277,10 +333,20 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol) -> Quest
                          f"{chain.dof} joints (give rows or task, e.g. rows: vx,vy for a planar 2R)")
     return Question(
         id=str(raw["id"]), robot=robot, parameters=params, links=links, q=q, unit=unit, quantity=quantity, opts=opts,
-        points=float(raw.get("points", 1)),
+        points=_points_of(raw.get("points", 1), where),
         rtol=_tolerance(where, "rtol", rtol, raw.get("rtol"), doc.get("rtol"), DEFAULT_RTOL),
         atol=_tolerance(where, "atol", atol, raw.get("atol"), doc.get("atol"), DEFAULT_ATOL),
         _chain=chain)
+
+
+def _points_of(entry, where) -> float:
+    """A question's points: a finite number >= 0 (``.nan`` passes the schema's minimum)."""
+    import math
+
+    points = float(entry)
+    if not math.isfinite(points):
+        raise InputError(f"{where}: points must be a finite number, got {entry!r}")
+    return points
 
 
 def _tolerance(where, key, *candidates) -> float:
@@ -517,6 +583,9 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
     if answer is None:
         check.verdict, check.message = "missing", "no answer"
         return check
+    if isinstance(answer, Unreadable):
+        check.verdict, check.message = "invalid", str(answer)
+        return check
     try:
         if q.kind == "set":
             ok = grade_singularities(q, answer, seed, check)
@@ -531,6 +600,12 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
                 ok = _grade_numbers(q, answer, check)
     except Invalid as exc:
         check.verdict, check.message = "invalid", str(exc)
+        return check
+    except (InputError, ExprError, ValueError, ArithmeticError, RecursionError, TypeError,
+            np.linalg.LinAlgError) as exc:
+        # a hostile answer (too deep, too large, of a strange shape) spoils only its question
+        message = exc.message if isinstance(exc, InputError) else str(exc) or type(exc).__name__
+        check.verdict, check.message = "invalid", f"the answer cannot be evaluated: {message}"
         return check
     if ok:
         check.verdict, check.points = "correct", q.points
@@ -713,7 +788,7 @@ class Condition:
                 P[:, e.pinned] = evaluate(e.rhs, dict(s.parameters), "rad")
             return P
         (e,) = self.parts
-        on = np.concatenate([_roots_along(lambda Q: e.at(s, Q), s.Q, k, *_joint_range(j))
+        on = np.concatenate([_roots_along(lambda Q: e.at(s, Q), s.Q, k, *_joint_range(j), touching=True)
                              for k, j in enumerate(s.chain.variable_joints) if j.name in e.names])
         return on[np.abs(e.at(s, on)) < 1e-9]
 
@@ -754,15 +829,21 @@ def parse_conditions(answer, chain, parameters) -> list[Condition]:
     return out
 
 
-def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float) -> np.ndarray:
+def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float, touching: bool = False) -> np.ndarray:
     """Points where the scalar function f (batched (M, n) -> (M,)) changes sign along joint k,
-    from the points Q0 (M, n): a grid of GRID values, then bisection. (R, n)."""
+    from the points Q0 (M, n): a grid of GRID values, then bisection. (R, n).
+
+    With ``touching``, also the local minima of |f| on the grid, refined by golden-section
+    search: the zeros of ``abs(sin(q2))`` or ``sin(q2)^2``, where f touches 0 without
+    changing sign (the caller keeps those where f is 0)."""
     M, n = Q0.shape
     grid = np.linspace(lo, hi, GRID)
     Qg = np.repeat(Q0[:, None, :], GRID, axis=1)
     Qg[:, :, k] = grid
     fg = f(Qg.reshape(-1, n)).reshape(M, GRID)
     exact = Qg[fg == 0]
+    if touching:
+        exact = np.concatenate([exact, _minima_along(f, Q0, k, grid, np.abs(fg))])
     m, g = np.nonzero(np.sign(fg[:, :-1]) * np.sign(fg[:, 1:]) < 0)
     if m.size == 0:
         return exact
@@ -777,6 +858,29 @@ def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float) -> np.ndarray:
         b = np.where(left, b, Q[:, k])
     Q[:, k] = 0.5 * (a + b)
     return np.concatenate([exact, Q])
+
+
+def _minima_along(f, Q0, k, grid, af) -> np.ndarray:
+    """Local minima of |f| along joint k inside the grid (|f| no larger than both
+    neighbours, not already 0), each refined by golden-section search on its two cells."""
+    inner = (af[:, 1:-1] <= af[:, :-2]) & (af[:, 1:-1] <= af[:, 2:]) & (af[:, 1:-1] > 0)
+    m, g = np.nonzero(inner)
+    if m.size == 0:
+        return np.zeros((0, Q0.shape[1]))
+    a, b = grid[g].copy(), grid[g + 2].copy()
+    Q = Q0[m].copy()
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+
+    def at(x):
+        Q[:, k] = x
+        return np.abs(f(Q))
+
+    for _ in range(BISECTIONS):
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        left = at(c) < at(d)
+        a, b = np.where(left, a, c), np.where(left, d, b)
+    Q[:, k] = 0.5 * (a + b)
+    return Q
 
 
 def _joint_range(joint) -> tuple[float, float]:
@@ -846,8 +950,12 @@ def _distance(cond: Condition, s: Sample, P) -> np.ndarray:
         fwd[:, k], bwd[:, k] = (cond.at(s, P + dq) - r0) / h, (r0 - cond.at(s, P - dq)) / h
     g = np.linalg.norm(0.5 * (fwd + bwd), axis=1)
     smooth = np.linalg.norm(fwd - bwd, axis=1) <= 1e-3 * (g + 1.0)
+    # a kink, as |sin q2| has at its zeros: both one-sided slopes of the same size
+    gf, gb = np.linalg.norm(fwd, axis=1), np.linalg.norm(bwd, axis=1)
+    kink = np.abs(gf - gb) <= 1e-3 * (gf + gb + 1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(r0 == 0, 0.0, np.where(smooth, np.abs(r0) / g, np.inf))
+        return np.where(r0 == 0, 0.0, np.where(smooth, np.abs(r0) / g,
+                                               np.where(kink, np.abs(r0) / np.maximum(gf, gb), np.inf)))
 
 
 def grade_singularities(q: Question, answer, seed: int, check: Check) -> bool:

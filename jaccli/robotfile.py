@@ -162,8 +162,34 @@ def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
     return text, label
 
 
+MAX_ENTRIES = 1000
+"""Entries in any one YAML list or mapping: what the schemas allow (1000 joints, 1000
+answers), counted in the event stream before any data is built, so a 1 MiB file of 36 000
+joints is refused at entry 1001 instead of after seconds of building and validating."""
+
+
+def _scan(text: str, loader) -> None:
+    """Refuse aliases and over-long collections from the parser's events (no data built)."""
+    stack: list[list[int]] = []  # per open collection: [entries so far, limit]
+    for event in yaml.parse(text, Loader=loader):
+        if isinstance(event, yaml.AliasEvent):
+            raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
+                           event.start_mark)
+        if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)) and stack:
+            stack[-1][0] += 1
+            if stack[-1][0] > stack[-1][1]:
+                raise _Refused(None, None, f"more than {MAX_ENTRIES} entries in one list or mapping "
+                               f"(jaccli's files have at most {MAX_ENTRIES} joints, questions or answers)",
+                               event.start_mark)
+        if isinstance(event, yaml.CollectionStartEvent):
+            stack.append([0, MAX_ENTRIES * (2 if isinstance(event, yaml.MappingStartEvent) else 1)])
+        elif isinstance(event, yaml.CollectionEndEvent):
+            stack.pop()
+
+
 def parse_yaml(text: str, label: str):
-    """Parse YAML safely (:class:`_Checks`); problems name the line and column.
+    """Parse YAML safely (:func:`_scan`, then :class:`_Checks`); problems name the line
+    and column.
 
     libyaml's parser (when pyyaml has it) does the work, about 25 times faster than the
     pure-Python one, with the same constructor. A syntax error is reported by the
@@ -171,13 +197,14 @@ def parse_yaml(text: str, label: str):
     """
     if _FastLoader is not None:
         try:
-            if not any(isinstance(event, yaml.AliasEvent) for event in yaml.parse(text, Loader=_FastLoader)):
-                return yaml.load(text, Loader=_FastLoader)  # noqa: S506 - a SafeLoader subclass
+            _scan(text, _FastLoader)
+            return yaml.load(text, Loader=_FastLoader)  # noqa: S506 - a SafeLoader subclass
         except _Refused as exc:
             raise InputError(_yaml_message(exc, label)) from None
         except (yaml.YAMLError, RecursionError):
             pass
     try:
+        _scan(text, _Loader)
         return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.MarkedYAMLError as exc:
         raise InputError(_yaml_message(exc, label)) from None

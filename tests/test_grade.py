@@ -85,7 +85,7 @@ def verdicts(data, k=0):
 def self_check(run, tmp_path, questions, answers, *args):
     """Grade a single file holding both questions and answers; (exit code, verdicts, report)."""
     path = write(tmp_path, "hw.json", {**TIGHT, "questions": questions, "answers": answers})
-    code, data = grade_json(run, path, *args)
+    code, data = grade_json(run, path, "--allow-paths", *args)  # robots from examples/
     return code, verdicts(data), data
 
 
@@ -424,7 +424,7 @@ def test_rtol_is_relative_to_the_expected_value(run, tmp_path):
     (1.0, "wrong", "wrong shape: expected 4×4, got a single number"),
     ([[1, 0, 0, 0], [0, 1, 0]], "invalid", "rows of different lengths"),
     ([[True, 0, 0, 0]] * 4, "invalid", "expected a number"),
-    ({"a": 1}, None, None),  # not an answer at all: the file is malformed
+    ({"a": 1}, "invalid", "answers.T"),  # not an answer at all: that question is invalid, not the file
     ("sin(q1", "invalid", "expected ')'"),
     ("L3*sin(q1)", "invalid", "unknown name 'L3'"),
     ("__import__('os').system('true')", "invalid", "unexpected character"),
@@ -432,10 +432,6 @@ def test_rtol_is_relative_to_the_expected_value(run, tmp_path):
 def test_malformed_answers(run, tmp_path, answer, verdict, says):
     qs = [question("T", "fk", q=[0.3, 0.4])]
     path = write(tmp_path, "hw.json", {"questions": qs, "answers": {"T": answer}})
-    if verdict is None:
-        res = run("grade", path)
-        assert res.exit_code == 2 and res.stderr.startswith("Error: ") and "answers.T" in res.stderr
-        return
     code, data = grade_json(run, path)
     check = data["submissions"][0]["questions"][0]
     assert code == 1 and check["verdict"] == verdict and says in check["message"]
@@ -580,12 +576,20 @@ def test_yaml_with_numeric_ids_and_expression_q(run, tmp_path):
     assert code == 0 and data["questions"][0]["id"] == "1" and data["questions"][0]["rtol"] == 1e-9
 
 
-@pytest.mark.parametrize("depth, says", [(3000, "nested too deeply"), (50, "nested more than 10 levels")])
-def test_deeply_nested_submission_is_bad_input(run, tmp_path, depth, says):
+@pytest.mark.parametrize("depth, says, code", [(3000, "nested too deeply", 2), (50, "nested more than 10 levels", 1)])
+def test_deeply_nested_submission(run, tmp_path, depth, says, code):
+    """Too deep for YAML to parse: the file is bad input (exit 2). Deep but parsed: that
+    one answer is invalid and the rest is graded (exit 1)."""
     sub = tmp_path / "deep.yaml"
     sub.write_text("answers:\n  T: " + "[" * depth + "1" + "]" * depth + "\n")
-    res = run("grade", EXAMPLE / "assignment.yaml", sub)
-    assert res.exit_code == 2 and says in res.stderr and "Traceback" not in res.stderr
+    res = run("grade", EXAMPLE / "assignment.yaml", sub, "--json")
+    assert res.exit_code == code and "Traceback" not in res.stderr
+    if code == 2:
+        assert says in res.stderr
+    else:
+        checks = json.loads(res.stdout)["submissions"][0]["questions"]
+        assert [c["verdict"] for c in checks if c["id"] == "T"] == ["invalid"]
+        assert says in checks[0]["message"] and {c["verdict"] for c in checks[1:]} == {"missing"}
 
 
 URDF_2R = """<robot name="two_link">

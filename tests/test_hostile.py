@@ -12,6 +12,7 @@ import stat
 import subprocess
 import sys
 
+import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -229,3 +230,286 @@ def test_control_characters_in_a_name_stay_on_one_line(chars):
     res = invoke("fk", f"robot{chars}.yaml", "-q", "0")
     assert_one_error_line(res)
     assert "\x1b" not in res.stderr
+
+
+# ---------------------------------------------------------------- grade: one bad answer, one question
+
+ASSIGNMENT = {"questions": [
+    {"id": "T", "robot": "planar-2r", "q": [0, 0], "quantity": "fk"},
+    {"id": "s", "robot": "planar-2r", "quantity": "singularities", "rows": "vx,vy"},
+    {"id": "d", "robot": "planar-2r", "quantity": "det", "rows": "vx,vy"},
+]}
+GOOD = {"T": [[1, 0, 0, 2], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]], "s": ["q2 = 0", "q2 = pi"],
+        "d": "L1*L2*sin(q2)"}
+
+HOSTILE_ANSWERS = st.one_of(
+    deep_expressions(),                                                     # 2^2^2… and friends
+    st.integers(2, 40).map(lambda k: "[" * k + "1" + "]" * k),             # as YAML flow lists
+    st.integers(11, 60).map(lambda k: json.loads("[" * k + "1" + "]" * k)),
+    st.just(None),                                                          # blank: missing
+    st.sampled_from([{"x": 1}, True, "q2 >= 0", "1/0", "q9", "q2 = = 0", "sin(", "2^2^2^2^2^2"]),
+)
+
+
+@FEW
+@given(st.sampled_from(["T", "s", "d"]), HOSTILE_ANSWERS)
+def test_one_hostile_answer_spoils_only_its_question(tmp_path_factory, qid, answer):
+    folder = tmp_path_factory.mktemp("grade")
+    hw = folder / "hw.json"
+    hw.write_text(json.dumps(ASSIGNMENT))
+    bad = folder / "bad.json"
+    bad.write_text(json.dumps({"answers": {**GOOD, qid: answer}}))
+    good = folder / "good.json"
+    good.write_text(json.dumps({"answers": GOOD}))
+    res = invoke("grade", hw, bad, good, "--json")
+    assert res.exit_code == 1, res.stderr
+    subs = json.loads(res.stdout)["submissions"]
+    assert [s["status"] for s in subs] == ["graded", "graded"]
+    verdicts = [{c["id"]: c["verdict"] for c in s["questions"]} for s in subs]
+    assert verdicts[1] == {"T": "correct", "s": "correct", "d": "correct"}
+    others = {k: v for k, v in verdicts[0].items() if k != qid}
+    assert set(others.values()) == {"correct"}
+    assert verdicts[0][qid] == ("missing" if answer is None else verdicts[0][qid])
+    assert verdicts[0][qid] in ("invalid", "wrong", "missing")
+
+
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(st.sampled_from(["abs(sin(q2)) = 0", "sin(q2)^2 = 0", "-3*abs(sin(q2)) = 0", "abs(L1*L2*sin(q2)) = 0",
+                        "sin(q2)^4 = 0", "abs(sin(q2)) + sin(q2)^2 = 0"]))
+def test_a_singularity_condition_that_touches_zero_is_right(tmp_path_factory, answer):
+    """|f| = 0 and f^2 = 0 have the same zeros as f = 0, though they do not change sign."""
+    folder = tmp_path_factory.mktemp("grade")
+    hw = folder / "hw.json"
+    hw.write_text(json.dumps({**ASSIGNMENT, "answers": {**GOOD, "s": answer}}))
+    res = invoke("grade", hw, "--json")
+    checks = json.loads(res.stdout)["submissions"][0]["questions"]
+    assert {c["id"]: c["verdict"] for c in checks}["s"] == "correct", checks
+
+
+@FEW
+@given(st.sampled_from(["../robot.yaml", "../../etc/passwd", "/etc/shadow", "sub/../../robot.yaml",
+                        "link.yaml"]))
+def test_an_assignment_robot_outside_its_folder_needs_allow_paths(tmp_path_factory, robot):
+    root = tmp_path_factory.mktemp("paths")
+    folder = root / "hw"
+    folder.mkdir()
+    (root / "robot.yaml").write_text("joints:\n  - {a: 1}\n  - {a: 1}\n")
+    if not (folder / "link.yaml").exists():
+        (folder / "link.yaml").symlink_to(root / "robot.yaml")  # a link out of the folder
+    hw = folder / "hw.json"
+    hw.write_text(json.dumps({"questions": [{"id": "T", "robot": robot, "q": [0, 0], "quantity": "fk"}],
+                              "answers": {"T": GOOD["T"]}}))
+    assert_one_error_line(invoke("grade", hw), "outside the assignment's folder", "--allow-paths")
+    if robot in ("../robot.yaml", "link.yaml", "sub/../../robot.yaml"):
+        res = invoke("grade", hw, "--allow-paths")
+        assert res.exit_code == 0, res.stderr
+
+
+def test_an_assignment_robot_is_read_relative_to_the_assignment_and_a_fifo_never_blocks(tmp_path):
+    (tmp_path / "arm.yaml").write_text("joints:\n  - {a: 1}\n  - {a: 1}\n")
+    os.mkfifo(tmp_path / "pipe.yaml")
+    hw = tmp_path / "hw.json"
+    hw.write_text(json.dumps({"questions": [{"id": "T", "robot": "arm.yaml", "q": [0, 0], "quantity": "fk"}],
+                              "answers": {"T": GOOD["T"]}}))
+    out = subprocess.run([sys.executable, "-m", "jaccli", "grade", str(hw)], capture_output=True, text=True,
+                         timeout=60, cwd="/")
+    assert out.returncode == 0, out.stderr
+    hw.write_text(json.dumps({"questions": [{"id": "T", "robot": "pipe.yaml", "q": [0, 0], "quantity": "fk"}]}))
+    out = subprocess.run([sys.executable, "-m", "jaccli", "grade", str(hw)], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 2 and "named pipe" in out.stderr
+
+
+@FEW
+@given(st.sampled_from([".nan", ".inf", "-.inf", "1e3", "2E-1"]), st.sampled_from(["points", "rtol", "atol"]))
+def test_question_numbers_are_finite_and_yaml11_exponents_are_explained(tmp_path_factory, text, key):
+    path = tmp_path_factory.mktemp("grade") / "hw.yaml"
+    path.write_text(f"questions:\n  - {{id: T, robot: planar-2r, q: [0, 0], quantity: fk, {key}: {text}}}\n"
+                    "answers: {T: 0}\n")
+    res = invoke("grade", path)
+    if key != "points" and "e" in text.lower() and "." not in text:  # tolerances are expressions
+        assert res.exit_code in (0, 1), res.stderr
+        return
+    line = assert_one_error_line(res, "questions[0]")
+    if "e" in text.lower() and "." not in text:
+        assert "write" in line and ".0e" in line.lower()
+
+
+@pytest.mark.parametrize("args, option", [
+    (["grade", "examples/grade/assignment.yaml", "--rtol", "nan"], "--rtol"),
+    (["grade", "examples/grade/assignment.yaml", "--atol", "inf"], "--atol"),
+    (["grade", "examples/grade/assignment.yaml", "--seed", "-1"], "--seed"),
+    (["singularities", "planar-2r", "--search", "--seed", "-5"], "--seed"),
+])
+def test_grade_and_search_options_blame_the_option(args, option):
+    res = invoke(*args)
+    assert res.exit_code == 2 and f"'{option}'" in res.stderr, res.stderr
+
+
+# ---------------------------------------------------------------- big files: counted before the work
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(st.integers(1001, 40000), st.sampled_from(["  - {{a: 1, d: 0}}", "  - a: 1\n    d: 0", "  - {{a: {k}}}"]))
+def test_too_many_entries_are_refused_at_the_first_one_too_many(tmp_path_factory, count, row):
+    path = tmp_path_factory.mktemp("big") / "robot.yaml"
+    lines = "\n".join(row.format(k=k) for k in range(count))
+    path.write_text("joints:\n" + lines + "\n")
+    if path.stat().st_size > (1 << 20):
+        return  # the size cap refuses it first
+    per = row.count("\n") + 1
+    line = assert_one_error_line(invoke("fk", path, "-q", "0"), "more than 1000 entries")
+    assert f"{path}:{2 + 1000 * per}:" in line  # the 1001st entry's line
+
+
+# ---------------------------------------------------------------- options: one finite number type
+
+FLOAT_OPTIONS = [  # (command line before the option, option): every float option jaccli has
+    (["singularities", "planar-2r", "-q", "0,1"], "--tol"),
+    (["euler-zyz", "--matrix", "1,0,0,0,1,0,0,0,1"], "--tol"),
+    (["velocity", "planar-2r", "-q", "0,1", "--twist", "1,0", "--rows", "vx,vy"], "--damping"),
+    (["path", "planar-2r", "-q", "0,1", "--velocity", "1,0", "--rows", "vx,vy", "--duration", "1"], "--damping"),
+    (["path", "planar-2r", "-q", "0,1", "--velocity", "1,0", "--rows", "vx,vy"], "--duration"),
+    (["grade", "examples/grade/assignment.yaml"], "--rtol"),
+    (["grade", "examples/grade/assignment.yaml"], "--atol"),
+]
+
+
+@FEW
+@given(st.sampled_from(FLOAT_OPTIONS),
+       st.sampled_from(["nan", "NaN", "-nan", "inf", "-inf", "Infinity", "1e999", "-1e400"]))
+def test_every_float_option_refuses_nan_and_infinity_by_name(case, text):
+    before, option = case
+    res = invoke(*before, option, text)
+    assert res.exit_code == 2 and f"'{option}'" in res.stderr, (res.exit_code, res.stderr)
+    assert "Traceback" not in res.stderr
+
+
+def test_every_float_option_is_the_shared_type():
+    """No click.FloatRange or bare float left: those let NaN through."""
+    from jaccli.commands.options import Number
+
+    seen = []
+    for command in main.commands.values():
+        for p in command.params:
+            if isinstance(p.type, (click.types.FloatParamType, click.FloatRange)) and not isinstance(p.type, Number):
+                seen.append((command.name, p.name))
+    assert seen == []
+
+
+@FEW
+@given(st.floats(1e150, 1e300, exclude_min=True).map(lambda x: f"{x:.6g}"))
+def test_damping_whose_square_overflows_is_refused(text):
+    res = invoke("velocity", "planar-2r", "-q", "0,1", "--twist", "1,0", "--rows", "vx,vy", "--damping", text)
+    if float(text) > 1e150:
+        assert res.exit_code == 2 and "'--damping'" in res.stderr
+
+
+@FEW
+@given(st.integers(1, 10**30).map(lambda k: -k))
+def test_a_negative_seed_is_refused(seed):
+    for args in (["singularities", "planar-2r", "--search"], ["grade", "examples/grade/assignment.yaml"]):
+        res = invoke(*args, "--seed", seed)
+        assert res.exit_code == 2 and "'--seed'" in res.stderr
+
+
+@FEW
+@given(st.sampled_from(["L1", "L2"]), st.lists(st.sampled_from(["1", "2", "0.5", "pi"]), min_size=2, max_size=4))
+def test_a_parameter_given_twice_is_an_error(name, values):
+    args = [x for v in values for x in ("-p", f"{name}={v}")]
+    assert_one_error_line(invoke("fk", "planar-2r", *args, "-q", "0,0"), f"-p {name}", "twice")
+
+
+# ---------------------------------------------------------------- non-finite results
+
+@FEW
+@given(st.floats(1e300, 1.7e308), st.sampled_from([0, 1]))
+def test_rates_that_overflow_the_twist_are_refused(big, k):
+    qdot = ["0", "0"]
+    qdot[k] = qdot[1 - k] = repr(big)
+    res = invoke("velocity", "planar-2r", "-q", "0,0", "--qdot", ",".join(qdot), "--json")
+    xi = None
+    with np.errstate(over="ignore"):
+        xi = np.array([0.0, 2 * big + big, 0.0])  # J at q = 0: vy = 2 qdot1 + qdot2
+    if np.isfinite(xi).all():
+        assert res.exit_code == 0
+    else:
+        assert_one_error_line(res, "not finite", "--qdot")
+
+
+@FEW
+@given(st.floats(1e300, 1.7e308), st.integers(0, 5))
+def test_a_wrench_whose_torques_overflow_is_refused(big, k):
+    F = ["0"] * 6
+    F[k] = repr(big)
+    res = invoke("statics", "planar-2r", "-q", "0,0", "--wrench", ",".join(F), "--json")
+    if res.exit_code == 0:
+        tau = json.loads(res.stdout)["tau"]
+        assert all(t is not None and np.isfinite(t) for t in tau)
+    else:
+        assert_one_error_line(res, "not finite", "--wrench")
+
+
+def test_a_batch_line_whose_result_overflows_is_a_bad_line_and_the_others_are_written():
+    res = invoke("statics", "planar-3r", "--batch", "-", "--wrench", "0,1e308,0,0,0,0", "--json", "--keep-going",
+                 input="0,0,3.14159\n0,0,0\n")
+    assert res.exit_code == 1
+    assert len(res.stdout.splitlines()) == 1 and "line 2" in res.stderr and "not finite" in res.stderr
+
+
+@FEW
+@given(st.floats(1e10, 1e300), st.floats(1e10, 1e300))
+def test_a_path_longer_than_the_float_range_is_refused(speed, duration):
+    res = invoke("path", "planar-2r", "-q", "0,1", "--velocity", f"{speed!r},0", "--rows", "vx,vy",
+                 "--duration", repr(duration))
+    if not np.isfinite(speed * duration):
+        assert_one_error_line(res, "--velocity", "--duration")
+    else:
+        assert "Traceback" not in res.stderr and res.exit_code in (0, 1, 2)
+
+
+# ---------------------------------------------------------------- symbolic and search: bounded work
+
+@settings(max_examples=8, derandomize=True, deadline=None)
+@given(st.one_of(st.sampled_from(["((1+10^-300)^1000)^1000", "(1+1e-300)^5000", "1e-999*1e-999", "(3/7)^4000",
+                                  "((1+2^-200)^100)^100"]),
+                 st.tuples(st.integers(2, 99), st.integers(100, 999), st.integers(500, 5000))
+                 .map(lambda t: f"((1 + {t[0]}^-{t[1]})^{t[2]})^{t[2]}")))
+def test_exact_arithmetic_is_bounded(text):
+    """Each of these has an exact value of millions of digits; jaccli goes to 30-digit floats
+    where a number or a power would pass MAX_BITS, so what is left grows at most by
+    MAX_BITS per token of the expression."""
+    pytest.importorskip("sympy")
+    from jaccli import symbolic
+    from jaccli.expr import evaluate
+
+    v = evaluate(text, {}, None, symbolic.arithmetic())
+    if v.is_Rational:
+        assert symbolic._bits(v) <= symbolic.MAX_BITS * len(text)
+    assert abs(float(v)) < 1e300
+
+
+def test_symbolic_refuses_a_long_chain_without_force(tmp_path):
+    from jaccli.symbolic import MAX_JOINTS
+
+    path = tmp_path / "long.yaml"
+    path.write_text("joints:\n" + "  - {a: 1}\n" * (MAX_JOINTS + 1))
+    assert_one_error_line(invoke("fk", path, "--symbolic"), "--force", f"{MAX_JOINTS + 1} joints")
+    res = invoke("fk", "planar-2r", "--force")
+    assert res.exit_code == 2 and "--symbolic" in res.stderr
+
+
+def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
+    from jaccli import singular
+
+    path = tmp_path / "long.yaml"
+    path.write_text("joints:\n" + "  - {a: 1}\n" * (singular.MAX_SEARCH_JOINTS + 1))
+    assert_one_error_line(invoke("singularities", path, "--search"), "--search", "up to")
+    # the chunk size keeps every batch of Jacobians within CHUNK_BYTES, whatever n
+    chain = pytest.importorskip("conftest").load("puma560")
+    sig = singular._Sigma(chain, range(6), "base", 6)
+    assert sig.rows_per_chunk(7) * 7 * chain.dof * 160 <= singular.CHUNK_BYTES
+    Q = np.random.default_rng(0).uniform(-3, 3, size=(3 * sig.rows_per_chunk(7) + 5, 6))
+    s, s1, grad = sig.with_gradient(Q, list(range(6)))
+    k = sig.rows_per_chunk(7) + 3  # a row inside the second chunk, against a batch of one
+    s_k, s1_k, grad_k = sig.with_gradient(Q[k:k + 1], list(range(6)))
+    assert np.allclose(s[k], s_k[0]) and np.allclose(grad[k], grad_k[0])

@@ -50,12 +50,12 @@ questions:
     rows: vx,vy
   - id: singular_scara
     text: Where is the SCARA singular (rows vx, vy, vz, wz)?
-    robot: ../scara.yaml
+    robot: scara
     quantity: singularities
     rows: vx,vy,vz,wz
   - id: T_scara
     text: Forward kinematics of the SCARA at q = (30°, 60°, 0.1 m, 10°).
-    robot: ../scara.yaml
+    robot: scara
     q: [30, 60, 0.1, 10]
     unit: deg
     quantity: fk

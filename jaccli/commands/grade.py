@@ -29,7 +29,10 @@ from .options import SEED, Number, stderr
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON (schemas/grade.schema.json).")
 @click.option("--precision", type=click.IntRange(1, 17), default=4, show_default=True,
               help="Significant digits of expected and given values in the table.")
-def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precision):
+@click.option("--allow-paths", is_flag=True,
+              help="Let the assignment's robot paths leave its folder (absolute paths, ../); "
+                   "refused by default.")
+def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precision, allow_paths):
     """Check homework answers against computed values: one file or a whole class.
 
     ASSIGNMENT lists questions (robot, q, quantity: fk, jacobian, det, singular,
@@ -39,6 +42,8 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
     elementwise; Euler angles are compared as rotations; expression answers
     (`-L1*sin(q1) - L2*sin(q1+q2)`) are evaluated at random joint and parameter
     values, never by eval. The file format: schemas/assignment.schema.json.
+    A question's robot is a built-in name or a file in the assignment's folder
+    (paths are relative to it; --allow-paths for others).
 
     Exit status: 0 every answer correct, 1 some answer wrong or missing,
     2 bad input (a malformed submission is reported by name; the others are
@@ -54,7 +59,7 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
     from .. import grade as grading
     from ..output import write
 
-    task = grading.load_assignment(assignment, rtol, atol)
+    task = grading.load_assignment(assignment, rtol, atol, allow_paths)
     graded = grading.grade_files(task, list(submissions), seed)
     write(grading.report(task, graded, seed, precision), "json" if as_json else "table")
     for g in graded:

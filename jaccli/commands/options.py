@@ -215,7 +215,8 @@ def per_configuration(f):
 
 
 #: Result fields where a non-finite value is an answer: the condition number of a singular
-#: J is infinite. Anywhere else inf or nan means the inputs overflowed the arithmetic.
+#: J (inf in velocity, NaN "undefined" in singular.measures). Anywhere else inf or nan
+#: means the inputs overflowed the arithmetic.
 MAY_BE_INFINITE = {"condition_number"}
 
 
@@ -224,23 +225,23 @@ def finite(result):
     InputError naming the field and the inputs given (a twist of ``null`` is no answer).
 
     Checked on the values themselves, not on numpy's floating-point flags: ``1e308 *
-    1 + 1e308 * 1`` overflows to inf without raising one. NaN is never an answer; inf
-    only in :data:`MAY_BE_INFINITE`. In ``--batch`` the error refuses that line.
+    1 + 1e308 * 1`` overflows to inf without raising one. Fields in
+    :data:`MAY_BE_INFINITE` are not checked. In ``--batch`` the error refuses that line.
     """
     import numpy as np
 
     for name, values in result.fields.items():
-        if not isinstance(values, np.ndarray) or values.dtype.kind != "f":
+        if name in MAY_BE_INFINITE or not isinstance(values, np.ndarray) or values.dtype.kind != "f":
             continue
-        bad = np.isnan(values) if name in MAY_BE_INFINITE else ~np.isfinite(values)
-        if bad.any():
+        if not np.isfinite(values).all():
             from ..errors import InputError
 
             ctx = click.get_current_context(silent=True)
             given = ["-q"]
             if ctx is not None:
                 given += [p.opts[0] for p in ctx.command.params
-                          if isinstance(p, click.Option) and p.opts[0] not in ("-q", "--batch") and isinstance(ctx.params.get(p.name), (str, tuple))
+                          if isinstance(p, click.Option) and p.opts[0] not in ("-q", "--batch")
+                          and isinstance(ctx.params.get(p.name), (str, tuple))
                           and ctx.get_parameter_source(p.name) == click.core.ParameterSource.COMMANDLINE]
             raise InputError(f"{name} is not finite (inf or nan): the arithmetic overflows with these inputs "
                              f"({', '.join(given)}); give values of a sensible size")
