@@ -248,20 +248,26 @@ def is_urdf(label: str, text: str) -> bool:
 
 
 def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = None,
-         tip: str | None = None) -> Chain:
+         tip: str | None = None, cache: bool = True) -> Chain:
     """Read, validate and compile the ROBOT ``spec``; ``overrides`` are ``-p NAME=VALUE``.
 
     A URDF (see :func:`is_urdf`) goes to :func:`jaccli.urdf.load_urdf` with the chain
-    from link ``base`` to link ``tip``; ``base``/``tip`` are an error for YAML files,
-    whose chain is the whole file.
+    from link ``base`` to link ``tip``, through the cache of compiled chains
+    (:mod:`jaccli.cache`) unless ``cache`` is False; ``base``/``tip`` are an error for
+    YAML files, whose chain is the whole file.
     """
-    text, label = resolve(spec)
+    return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache)
+
+
+def load_text(text: str, label: str, overrides: dict[str, str] | None = None, base: str | None = None,
+              tip: str | None = None, cache: bool = True) -> Chain:
+    """:func:`load` of a ROBOT already read (:func:`resolve`)."""
     if is_urdf(label, text):
         if overrides:
             raise InputError(f"-p {next(iter(overrides))}: {label} is a URDF, which has no parameters")
-        from .urdf import load_urdf
+        from .cache import urdf_chain
 
-        return load_urdf(text, label, base=base, tip=tip)
+        return urdf_chain(text, label, base=base, tip=tip, use=cache)
     if base is not None or tip is not None:
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
@@ -466,11 +472,14 @@ def compile_document(data, label: str, text: str | None = None,
     tool = ctx.transform(data["tool"], ["tool"]) if "tool" in data else np.eye(4)
     robot_name = data.get("name", Path(label).stem)
     if convention == "chain":
-        from .chainfile import build, specs_from_document
+        from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
         return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
-                     robot_name, base=base, tool=tool, source=label, convention="chain")
+                     robot_name, base=base, tool=tool, source=label, convention="chain",
+                     off_chain=off_chain_from_document(data, ctx))
+    if "off_chain" in data:
+        ctx.fail(["off_chain"], "off-chain joints go with convention: chain (mimic joints), not a DH table")
 
     joints, table, seen = [], [], set()
     for k, row in enumerate(data["joints"]):
