@@ -63,6 +63,9 @@ class _Group(click.Group):
                 previous = np.seterrcall(lambda kind, flag: trouble.append(kind))
                 try:
                     return super().invoke(ctx)
+                except click.ClickException:
+                    trouble.clear()  # the error says what went wrong; no warning beside it
+                    raise
                 finally:
                     np.seterrcall(previous)
                     if trouble:

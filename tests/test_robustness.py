@@ -215,11 +215,13 @@ def test_a_linear_algebra_breakdown_is_bad_input_not_a_traceback(run, monkeypatc
     assert res.stderr.startswith("Error: the computation broke down (SVD did not converge)")
 
 
-def test_overflow_is_one_plain_warning(run):
-    """Lengths near the largest double overflow: one jaccli warning, not numpy's noise."""
+def test_overflow_is_one_error_line_naming_the_inputs(run):
+    """Lengths near the largest double overflow: x = L1 + L2 = 2e308 is no double, so T
+    has no answer (JSON null would be a silent wrong one): one error, not numpy's noise."""
     res = run("fk", "planar-2r", "-q", "0,0", "-p", "L1=1e308", "-p", "L2=1e308", "--json")
-    assert res.exit_code == 0
-    assert res.stderr.count("Warning: floating-point overflow") == 1 and "RuntimeWarning" not in res.stderr
-    assert '"T": [[1.0, 0.0, 0.0, null]' in res.stdout  # 2e308 is not a double: JSON null
+    assert res.exit_code == 2 and res.stdout == ""
+    assert res.stderr.splitlines() == [
+        "Error: T is not finite (inf or nan): the arithmetic overflows with these inputs (-q, -p); "
+        "give values of a sensible size"]
     res = run("fk", "planar-2r", "-q", "0,0", "--json")
     assert res.stderr == ""
