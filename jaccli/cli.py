@@ -19,6 +19,7 @@ from .commands.draw import draw
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
+from .commands.ik import ik
 from .commands.info import info
 from .commands.jacobian import jacobian
 from .commands.path import path
@@ -98,7 +99,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities, draw):
+                singularities, draw, ik):
     main.add_command(command)
 
 
