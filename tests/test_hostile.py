@@ -513,3 +513,22 @@ def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
     k = sig.rows_per_chunk(7) + 3  # a row inside the second chunk, against a batch of one
     s_k, s1_k, grad_k = sig.with_gradient(Q[k:k + 1], list(range(6)))
     assert np.allclose(s[k], s_k[0]) and np.allclose(grad[k], grad_k[0])
+
+
+@FEW
+@given(st.one_of(st.integers(1000, 6000).map(lambda k: "[" * k + "]" * k),
+                 st.integers(309, 6000).map(lambda n: '{"T": [[1,0,0,' + "9" * n + '],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}'),
+                 st.just('{"T": [[1,0,0,NaN],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}')),
+       st.sampled_from(["stdin", "batch"]))
+def test_hostile_json_for_euler_and_ik_is_one_error_line(doc, how):
+    if how == "stdin":
+        assert_one_error_line(invoke("euler-zyz", "-", input=doc + "\n"), "stdin")
+        assert_one_error_line(invoke("ik", "planar-2r", "--rows", "vx,vy", "-", input=doc + "\n"), "stdin")
+    else:
+        res = invoke("ik", "planar-2r", "--rows", "vx,vy", "--batch", "-", input=doc + "\n")
+        assert_one_error_line(res, "line 1")
+
+
+def test_ik_seed_is_not_negative():
+    res = invoke("ik", "planar-2r", "--xyz", "1,1,0", "--rows", "vx,vy", "--seed", "-1")
+    assert res.exit_code == 2 and "'--seed'" in res.stderr

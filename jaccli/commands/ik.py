@@ -14,7 +14,7 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, format_options, robot_options, stderr
+from .options import CONVENTIONS, SEED, format_options, robot_options, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
 
@@ -72,7 +72,7 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T row by
 @click.option("--restarts", type=click.IntRange(0, 100_000), default=None,
               help=f"Random starts after the first, tried while no solution is found (all of them with --all).  "
                    f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random starts.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random starts.")
 @click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
 @click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
@@ -202,17 +202,11 @@ def _homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 def _transform_from_stdin() -> np.ndarray:
     """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list."""
-    import json
-
-    from ..errors import InputError
+    from ..inputs import parse_json
     from ..robotfile import read_text
 
     text, _ = read_text("-", "target (JSON)")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"stdin: not valid JSON ({exc}); expected the output of `jaccli fk ... --json`") from None
-    return _matrix_of_json(doc, "stdin")
+    return _matrix_of_json(parse_json(text, "stdin"), "stdin")
 
 
 def _matrix_of_json(doc, where: str) -> np.ndarray:
@@ -408,7 +402,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
     """One batch line as a target (4, 4), or None for a blank or comment line."""
-    import json
+    from ..inputs import parse_json
 
     from ..batch import _split
     from ..errors import InputError
@@ -423,10 +417,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     if not s:
         return None
     if s[0] in "[{":
-        try:
-            doc = json.loads(s)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+        doc = parse_json(s, where)
         if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
             doc = [doc[4 * k:4 * k + 4] for k in range(4)]
         return _checked_transform(_matrix_of_json(doc, where), where)
