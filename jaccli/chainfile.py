@@ -132,44 +132,15 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     tool_T = acc @ (np.eye(4) if tool is None else tool)
 
     # mimic joints: resolve θ = m θ_src + o down to an independent variable
-    index = {link.spec.name: i for i, link in enumerate(links)}
-    variables = [i for i, link in enumerate(links) if link.spec.mimic is None]
-    var_of = {i: v for v, i in enumerate(variables)}
     fixed_names = {s.name for s in specs if s.type == FIXED}
-
-    resolved: dict[int, tuple[int, float, float]] = {}
-
-    def resolve(i: int) -> tuple[int, float, float]:
-        """(variable index, multiplier, offset) with θ_i = multiplier · q[var] + offset,
-        following θ_cur = m θ_src + o down to a joint with a variable (θ = q + offset)."""
-        path, on, cur = [], set(), i
-        while cur not in resolved and links[cur].spec.mimic is not None:
-            src, k = links[cur].spec.mimic[0], links[cur].k
-            if src in fixed_names:
-                fail(k, "mimic", f"mimics {src!r}, a fixed joint")
-            if src not in index:
-                fail(k, "mimic", f"mimics {src!r}, which is not a moving joint of this chain "
-                     f"(joints: {', '.join(link.spec.name for link in links)})")
-            path.append(cur)
-            on.add(cur)
-            cur = index[src]
-            if cur in on:
-                loop = path[path.index(cur):] + [cur]
-                fail(k, "mimic", "mimic joints follow each other in a cycle: "
-                     + " -> ".join(links[t].spec.name for t in loop))
-        if cur not in resolved:
-            resolved[cur] = (var_of[cur], 1.0, links[cur].spec.offset)
-        v, mult, off = resolved[cur]
-        for p in reversed(path):
-            _, m, o = links[p].spec.mimic
-            mult, off = m * mult, m * off + o
-            resolved[p] = (v, mult, off)
-        return resolved[i]
+    resolved = resolve_mimics([link.spec.name for link in links], [link.spec.mimic for link in links],
+                              [link.spec.offset for link in links],
+                              lambda i, msg: fail(links[i].k, "mimic", msg), fixed_names)
 
     joints, table = [], []
     for i, link in enumerate(links):
         s = link.spec
-        v, mult, off = resolve(i)
+        v, mult, off = resolved[i]
         mass, com = lump(link.parts)
         rev = s.type != PRISMATIC
         joints.append(Joint(
@@ -190,6 +161,47 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
         table[-1]["tip"] = specs[-1].child  # the link the chain ends at (after any fixed joints)
     return Chain(name=name, joints=tuple(joints), base=np.eye(4) if base is None else base,
                  tool=tool_T, source=source, convention=convention, table=tuple(table))
+
+
+def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail,
+                   fixed: set[str] = frozenset()) -> list[tuple[int, float, float]]:
+    """``(variable, multiplier, offset)`` per moving joint, with ``θ_i = multiplier · q[variable] + offset``.
+
+    ``mimics[i]`` is None for a joint with its own variable (θ = q + ``offsets[i]``) or
+    ``(source name, m, o)`` for ``θ_i = m θ_source + o``; chains of mimics are followed
+    down to a joint with a variable: ``θ = m (m' q + o') + o``. Variables are numbered
+    in joint order. ``fail(i, message)`` raises the caller's error for joint ``i``
+    (a source that is fixed, missing, or a cycle); it must not return.
+    """
+    index = {name: i for i, name in enumerate(names)}
+    var_of = {i: v for v, i in enumerate(i for i, m in enumerate(mimics) if m is None)}
+    resolved: dict[int, tuple[int, float, float]] = {}
+
+    def resolve(i: int) -> tuple[int, float, float]:
+        path, on, cur = [], set(), i
+        while cur not in resolved and mimics[cur] is not None:
+            src, k = mimics[cur][0], cur
+            if src in fixed:
+                fail(k, f"mimics {src!r}, a fixed joint")
+            if src not in index:
+                fail(k, f"mimics {src!r}, which is not a moving joint of this chain "
+                     f"(joints: {', '.join(names)})")
+            path.append(cur)
+            on.add(cur)
+            cur = index[src]
+            if cur in on:
+                loop = path[path.index(cur):] + [cur]
+                fail(k, "mimic joints follow each other in a cycle: " + " -> ".join(names[t] for t in loop))
+        if cur not in resolved:
+            resolved[cur] = (var_of[cur], 1.0, offsets[cur])
+        v, mult, off = resolved[cur]
+        for p in reversed(path):
+            _, m, o = mimics[p]
+            mult, off = m * mult, m * off + o
+            resolved[p] = (v, mult, off)
+        return resolved[i]
+
+    return [resolve(i) for i in range(len(names))]
 
 
 def specs_from_document(data: dict, ctx) -> list[JointSpec]:

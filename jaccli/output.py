@@ -7,7 +7,9 @@ command, schemas under ``schemas/``), and ``blocks``, labelled matrices for peop
 * ``table``: rich tables, colour only on a terminal, ``NO_COLOR`` respected.
 * ``json``: one object, full double precision (non-finite numbers become null).
 * ``csv``: the bare matrices, full precision, a blank line between blocks.
-* ``latex``: ``SYMBOL = \\begin{bmatrix} … \\end{bmatrix}`` per block.
+* ``latex``: ``SYMBOL = \\begin{bmatrix} … \\end{bmatrix}`` per block (a ``tabular``
+  for a table block).
+* ``yaml``: ``data`` as a YAML document (``dh --format yaml`` writes a robot file so).
 
 A block's entries are numbers, or strings (``--symbolic`` closed forms, already in the
 format's notation), which every writer writes as they are (csv quotes them).
@@ -62,10 +64,13 @@ class _Record:
 class Block(_Record):
     """A labelled matrix: ``title`` for tables, ``symbol`` for LaTeX.
 
-    ``Block(title, symbol, data, rows, cols)``.
+    ``Block(title, symbol, data, rows, cols, kind="matrix")``; ``kind="tabular"``: a
+    table of (LaTeX) strings, written by latex as a ``tabular`` with ``cols`` as its head
+    and ``rows`` as its first column (``symbol`` heads that column).
     """
 
-    _fields = ("title", "symbol", "data", "rows", "cols")
+    _fields = ("title", "symbol", "data", "rows", "cols", "kind")
+    _factories = {"kind": lambda: "matrix"}
 
 
 class Field(_Record):
@@ -201,9 +206,32 @@ def write_latex(report: Report, out, precision: int) -> None:
 
     chunks = []
     for block in report.blocks:
+        if block.kind == "tabular":
+            chunks.append(_tabular(block, cell))
+            continue
         rows = " \\\\\n".join("  " + " & ".join(cell(v) for v in row) for row in np.atleast_2d(block.data))
         chunks.append(f"% {block.title}\n{block.symbol} = \\begin{{bmatrix}}\n{rows}\n\\end{{bmatrix}}")
     out.write("\n\n".join(chunks) + "\n")
+
+
+def _tabular(block: Block, cell) -> str:
+    """A ``tabular`` block: a head row (``symbol`` then ``cols``), then each row's label and cells."""
+    head = " & ".join([block.symbol] + list(block.cols))
+    body = " \\\\\n".join("  " + " & ".join([label] + [cell(v) for v in row])
+                            for label, row in zip(block.rows, block.data))
+    spec = "l" + "r" * len(block.cols)
+    return (f"% {block.title}\n\\begin{{tabular}}{{{spec}}}\n  {head} \\\\\n  \\hline\n{body}\n"
+            "\\end{tabular}")
+
+
+def write_yaml(report: Report, out, precision: int) -> None:
+    """``data`` as a YAML document (full precision), each header line as a comment above it."""
+    import yaml
+
+    for line in report.header:
+        out.write(f"# {line}\n")
+    out.write(yaml.safe_dump(to_jsonable(report.data), sort_keys=False, default_flow_style=None,
+                             allow_unicode=True, width=100))
 
 
 def _broken_pipe() -> None:
@@ -253,7 +281,7 @@ def _no_matrix():
 
 write_csv, write_latex = _needs_blocks(write_csv), _needs_blocks(write_latex)
 
-WRITERS = {"table": write_table, "json": write_json, "csv": write_csv, "latex": write_latex}
+WRITERS = {"table": write_table, "json": write_json, "csv": write_csv, "latex": write_latex, "yaml": write_yaml}
 
 
 def write(report: Report, fmt: str, precision: int = 6, out=None) -> None:

@@ -358,7 +358,7 @@ def compile_document(data, label: str, text: str | None = None,
         return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
                      robot_name, base=base, tool=tool, source=label, convention="chain")
 
-    joints, table, seen = [], [], set()
+    joints, table, mimics, seen = [], [], [], set()
     for k, row in enumerate(data["joints"]):
         path = ["joints", k]
         jtype = row.get("type", REVOLUTE)
@@ -388,14 +388,32 @@ def compile_document(data, label: str, text: str | None = None,
             fixed = translation([0, 0, d]) if jtype == REVOLUTE else rotz(theta)
             pre = rotx(alpha) @ translation([a, 0, 0]) @ fixed
             post = np.eye(4)
-        joints.append(Joint(name=name, type=jtype, axis=np.array([0.0, 0.0, 1.0]), pre=pre,
-                            post=post, source=k, offset=offset, limits=limits, mass=mass, com=com))
+        mimic = None
+        if "mimic" in row:
+            if "offset" in row:
+                ctx.fail(path + ["offset"], "a mimic joint's offset goes in its mimic entry")
+            m = row["mimic"]
+            mimic = (m["joint"], ctx.number(m.get("multiplier", 1), path + ["mimic", "multiplier"], False),
+                     ctx.number(m.get("offset", 0), path + ["mimic", "offset"], jtype == REVOLUTE))
+        mimics.append(mimic)
+        joints.append(dict(name=name, type=jtype, axis=np.array([0.0, 0.0, 1.0]), pre=pre,
+                           post=post, offset=offset, limits=limits, mass=mass, com=com))
         table.append({"name": name, "type": jtype, "a": a, "alpha": alpha,
                       "d": None if jtype == PRISMATIC else d,
                       "theta": None if jtype == REVOLUTE else theta,
                       "offset": offset, "limits": list(limits) if limits else None,
+                      "mimic": None if mimic is None else dict(zip(("joint", "multiplier", "offset"), mimic)),
                       "mass": mass, "com": com.tolist() if com is not None else None})
 
+    from .chainfile import resolve_mimics
+
+    resolved = resolve_mimics([j["name"] for j in joints], mimics, [j["offset"] for j in joints],
+                              lambda k, msg: ctx.fail(["joints", k, "mimic"], msg))
+    for j, m, (v, mult, off) in zip(joints, mimics, resolved):
+        j.update(source=v, multiplier=mult, offset=off)
+        if m is not None:  # θ = mult · q[v] + off; its own limits are shown, not checked
+            j.update(mimic=m[0], limits=None)
+    joints = [Joint(**j) for j in joints]
     return Chain(name=robot_name, joints=tuple(joints), base=base,
                  tool=tool, source=label, convention=convention, table=tuple(table))
 

@@ -132,6 +132,10 @@ def from_document(data, label: str, text: str | None = None,
     if chain.convention not in ("standard", "modified"):  # the links below are DH rows
         raise InputError(f"{label}: --symbolic reads DH robot files (convention standard or modified), "
                          f"not {chain.convention} form")
+    mimic = next((j.name for j in chain.joints if j.mimic is not None), None)
+    if mimic is not None:
+        raise InputError(f"{label}: joint {mimic!r} mimics another; --symbolic takes only joints "
+                         "with their own variable")
     sp = sympy()
     ops = arithmetic()
     unit = data.get("angle_unit", "rad")

@@ -1,0 +1,438 @@
+"""``jaccli dh``: DH tables proven by fk. Every table is loaded back from the robot file
+the command writes and compared with its source (fk, both Jacobian frames, every link
+frame) at random configurations; extracting again from that file gives the same table;
+published tables (Universal Robots' UR5, Franka's Panda, Corke's Puma 560) come out of
+the URDFs and the chain form; generated chains exercise each geometric case."""
+
+import json
+import math
+import pathlib
+
+import numpy as np
+import pytest
+import yaml
+from click.testing import CliRunner
+from conftest import BUILTINS, check_schema, load, random_q
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from jaccli import dh
+from jaccli.chain import PRISMATIC, REVOLUTE
+from jaccli.chainfile import JointSpec, build
+from jaccli.commands.dh import dh as dh_command
+from jaccli.kinematics import fk, jacobian, link_frames
+from jaccli.robotfile import compile_document
+from jaccli.transforms import rpy_matrix
+
+DATA = pathlib.Path(__file__).parent / "data" / "urdf"
+PANDA, UR5 = str(DATA / "panda.urdf"), str(DATA / "ur5.urdf")
+TOL = 1e-12
+CORPUS = pathlib.Path(np.__file__).parents[1] / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+
+
+def run_dh(*args):
+    return CliRunner().invoke(dh_command, [str(a) for a in args], catch_exceptions=False)
+
+
+def yaml_chain(tmp_path, *args):
+    """The chain of the DH robot file ``jaccli dh ARGS --format yaml`` writes."""
+    res = run_dh(*args, "--format", "yaml")
+    assert res.exit_code == 0, res.stderr
+    path = tmp_path / "dh.yaml"
+    path.write_text(res.stdout)
+    return load(str(path))
+
+
+def assert_same_kinematics(source, table, other, rng, N=12):
+    """fk, J (base and tool frames) and every link frame of ``other`` (the DH chain) equal
+    ``source``'s to 1e-12 (lengths relative to the chain's size); DH frame i is the
+    source's link frame i times the constant ``table.rows[i].frame``."""
+    Q = random_q(source, rng, N)
+    A, B = fk(source, Q), fk(other, Q)
+    scale = max(1.0, float(np.abs(A[:, :3, 3]).max()))
+    assert np.abs(A - B).max() <= TOL * scale
+    for frame in ("base", "tool"):
+        assert np.abs(jacobian(source, Q, frame) - jacobian(other, Q, frame)).max() <= TOL * scale
+    S, F = link_frames(source, Q), link_frames(other, Q)
+    X = np.array([row.frame for row in table.rows])
+    assert np.abs(S @ X - F).max() <= TOL * scale
+
+
+def assert_same_table(t1, t2, scale=1.0):
+    """The same rows (a, α, d, θ, offsets, mimic relations) and constants, to 1e-12
+    times ``scale`` (:func:`sensitivity`: lengths relative to the chain's size, and both
+    looser where nearly parallel skew axes make the table sensitive to rounding)."""
+    assert len(t1.rows) == len(t2.rows)
+    for r1, r2 in zip(t1.rows, t2.rows):
+        assert r1.type == r2.type and r1.case == r2.case
+        for key in ("a", "d", "offset"):
+            v1, v2 = getattr(r1, key), getattr(r2, key)
+            assert (v1 is None and v2 is None) or abs(v1 - v2) <= TOL * scale, (r1.name, key, v1, v2)
+        for key in ("alpha", "theta"):
+            v1, v2 = getattr(r1, key), getattr(r2, key)
+            assert (v1 is None and v2 is None) or abs(math.remainder(v1 - v2, 2 * math.pi)) <= TOL * scale, (r1.name, key)
+        assert (r1.mimic is None) == (r2.mimic is None)
+        if r1.mimic:
+            assert np.allclose(r1.mimic[1:], r2.mimic[1:], atol=TOL * scale, rtol=0)
+    assert np.abs(t1.base - t2.base).max() <= TOL * scale
+    assert np.abs(t1.tool - t2.tool).max() <= TOL * scale
+
+
+def prove(tmp_path, rng, spec, *args):
+    """Both conventions of ROBOT ``spec``: the written file reproduces the robot, and the
+    table extracted from that file is the same table."""
+    kw = {a.lstrip("-"): b for a, b in zip(args[::2], args[1::2])}
+    source = load(spec, **kw)
+    for convention in dh.CONVENTIONS:
+        table = dh.extract(source, convention)
+        other = yaml_chain(tmp_path, spec, *args, "--convention", convention)
+        assert_same_kinematics(source, table, other, rng)
+        assert_same_table(table, dh.extract(other, convention))
+        assert not table.approximate
+
+
+# ---------------------------------------------------------------- every robot at hand
+
+
+@pytest.mark.parametrize("name", BUILTINS)
+def test_builtins(tmp_path, name):
+    prove(tmp_path, np.random.default_rng(1), name)
+
+
+@pytest.mark.parametrize("path,tip", [(UR5, "tool0"), (UR5, "ee_link"), (PANDA, "panda_link8"),
+                                      (PANDA, "panda_hand_tcp"), (PANDA, "panda_leftfinger")])
+def test_urdfs(tmp_path, path, tip):
+    prove(tmp_path, np.random.default_rng(2), path, "--tip", tip)
+
+
+def test_a_dh_file_in_the_other_convention(tmp_path):
+    """A DH file converts: the Panda's modified table as standard, and back."""
+    rng = np.random.default_rng(3)
+    std = yaml_chain(tmp_path, "panda", "--convention", "standard")
+    assert std.convention == "standard"
+    assert_same_kinematics(load("panda"), dh.extract(load("panda"), "standard"), std, rng)
+    back = dh.extract(std, "modified")
+    assert_same_table(back, dh.extract(load("panda"), "modified"))
+
+
+def sensitivity(chain) -> float:
+    """How far rounding can move the table of ``chain``: 1 (times its size), or 1 / sin γ
+    for the smallest angle γ between consecutive axes treated as skew: the foot of their
+    common normal moves by about ε · distance / sin γ when an axis turns by ε."""
+    from jaccli.kinematics import forward
+
+    pose = forward(chain, np.zeros((1, chain.dof)))
+    z = pose.z[0]
+    s = np.linalg.norm(np.cross(z[:-1], z[1:]), axis=1)
+    s = s[s >= dh.NEARLY_PARALLEL]
+    scale = max(1.0, float(np.abs(pose.o[0]).max()), float(np.abs(pose.T[0, :3, 3]).max()))
+    return scale / min(1.0, float(s.min()) if s.size else 1.0)
+
+
+def _corpus_chains():
+    """(file, tip) of every root-to-leaf chain with a moving joint in the corpus files
+    jaccli reads."""
+    from jaccli import urdf
+    from jaccli.errors import InputError
+
+    out = []
+    for path in sorted(CORPUS.glob("*/*/*.urdf")):
+        try:
+            robot = urdf.read_robot(path.read_text(), str(path))
+            tree = urdf._Tree(robot, str(path))
+            root = tree.root()
+        except InputError:
+            continue
+        for leaf in (n for n in tree.below(root) if not tree.children[n]):
+            try:
+                out.append((path, leaf, urdf._chain(robot, tree, root, leaf)))
+            except InputError:
+                continue
+    return out
+
+
+@pytest.mark.skipif(not CORPUS.is_dir(), reason="example-robot-data is not installed")
+def test_every_corpus_chain():
+    """Every chain of every example-robot-data URDF jaccli reads, both conventions: the
+    table's own chain (as its file compiles) equals the source, and extracting again
+    from it gives the same table."""
+    rng = np.random.default_rng(4)
+    chains = _corpus_chains()
+    assert len(chains) > 100
+    for path, leaf, source in chains:
+        for convention in dh.CONVENTIONS:
+            table = dh.extract(source, convention)
+            other = compile_document(yaml.safe_load(yaml.safe_dump(dh.to_document(table))), "dh")
+            assert not table.approximate, (path.name, leaf, table.notes)
+            assert_same_kinematics(source, table, other, rng, N=4)
+            assert_same_table(table, dh.extract(other, convention), sensitivity(source))
+
+
+# ---------------------------------------------------------------- published tables
+
+
+def _column(table, key):
+    return np.array([getattr(r, key) for r in table.rows], dtype=float)
+
+
+def test_ur5_urdf_gives_universal_robots_table():
+    """UR's published standard DH. The URDF's base_link is UR's base frame turned by π
+    about z (its base_link-base_fixed_joint says so), so every x axis is reversed: a and
+    α change sign; tool0 is UR's frame 6, which then sits at θ6 offset π."""
+    table = dh.extract(load(UR5, tip="tool0"), "standard")
+    d = [0.089159, 0, 0, 0.10915, 0.09465, 0.0823]
+    a = [0, -0.425, -0.39225, 0, 0, 0]
+    alpha = [math.pi / 2, 0, 0, math.pi / 2, -math.pi / 2, 0]
+    assert np.allclose(_column(table, "d"), d, atol=TOL, rtol=0)
+    assert np.allclose(_column(table, "a"), -np.array(a), atol=TOL, rtol=0)
+    assert np.array_equal(_column(table, "alpha"), -np.array(alpha))  # exactly ±π/2 and 0
+    assert np.array_equal(_column(table, "offset"), [0, 0, 0, 0, 0, math.pi])
+    assert np.array_equal(table.base, np.eye(4)) and np.array_equal(table.tool, np.eye(4))
+    assert [r.case for r in table.rows] == ["intersecting", "parallel", "parallel", "intersecting",
+                                            "intersecting", "tool"]
+
+
+def test_panda_urdf_gives_frankas_modified_table():
+    """Franka's published modified DH (REFERENCE.md), the flange's d = 0.107 folded into
+    joint 7 (the chain ends at panda_link8, the flange), zero offsets, no base or tool."""
+    table = dh.extract(load(PANDA, tip="panda_link8"), "modified")
+    a = [0, 0, 0, 0.0825, -0.0825, 0, 0.088]
+    d = [0.333, 0, 0.316, 0, 0.384, 0, 0.107]
+    alpha = np.array([0, -1, 1, 1, -1, 1, 1]) * math.pi / 2
+    assert np.allclose(_column(table, "a"), a, atol=TOL, rtol=0)
+    assert np.allclose(_column(table, "d"), d, atol=TOL, rtol=0)
+    assert np.array_equal(_column(table, "alpha"), alpha)
+    assert np.array_equal(_column(table, "offset"), np.zeros(7))
+    assert np.array_equal(table.base, np.eye(4)) and np.array_equal(table.tool, np.eye(4))
+
+
+def test_puma560_chain_form_export_gives_back_the_builtin_table(tmp_path):
+    """``jaccli export puma560`` writes the chain form (origins, axes, posts); its standard
+    table is Corke's again, row for row, with no base, tool or offsets."""
+    from jaccli.chainfile import export_yaml
+
+    path = tmp_path / "puma-chain.yaml"
+    path.write_text(export_yaml(load("puma560")))
+    exported = load(str(path))
+    assert exported.convention == "chain"
+    table = dh.extract(exported, "standard")
+    builtin = load("puma560").table
+    for key in ("a", "alpha", "d", "offset"):
+        assert np.allclose(_column(table, key), [r[key] for r in builtin], atol=TOL, rtol=0), key
+    assert np.array_equal(table.base, np.eye(4)) and np.array_equal(table.tool, np.eye(4))
+
+
+# ---------------------------------------------------------------- generated chains
+
+
+CASES = ("skew", "intersecting", "parallel", "coincident")
+
+
+def _unit(v):
+    return v / np.linalg.norm(v)
+
+
+def generated_chain(rng, cases, types):
+    """A chain-form chain whose consecutive axes at q = 0 are ``cases`` apart: each joint
+    frame at a random rpy, its axis there negative or not unit, a random tool. Returns the
+    chain (axes placed in base coordinates as the cases say)."""
+    n = len(types)
+    lines = [(rng.uniform(-0.5, 0.5, 3), _unit(rng.normal(size=3)))]
+    for case in cases:
+        p, u = lines[-1]
+        perp = _unit(np.cross(u, rng.normal(size=3)))
+        if case == "skew":
+            q, v = p + rng.uniform(0.1, 0.5) * perp + rng.uniform(-0.3, 0.3) * u, _unit(rng.normal(size=3))
+            v = _unit(v - 0.5 * (v @ perp) * perp)  # not along the offset: truly skew
+        elif case == "intersecting":
+            q = p + rng.uniform(-0.4, 0.4) * u
+            v = _unit(rng.normal(size=3))
+            q = q + rng.uniform(-0.3, 0.3) * v  # another point of the second line
+        elif case == "parallel":
+            q, v = p + rng.uniform(0.1, 0.5) * perp + rng.uniform(-0.3, 0.3) * u, u * rng.choice([-1, 1])
+        else:
+            q, v = p + rng.uniform(-0.4, 0.4) * u, u * rng.choice([-1, 1])
+        lines.append((q, v))
+    specs, prev = [], np.eye(4)
+    for k, ((p, u), jtype) in enumerate(zip(lines, types)):
+        W = np.eye(4)
+        W[:3, :3] = rpy_matrix(rng.uniform(-math.pi, math.pi, 3))
+        W[:3, 3] = p
+        axis = (W[:3, :3].T @ u) * rng.choice([-1, 1]) * rng.uniform(0.3, 3.0)
+        spec = JointSpec(name=f"j{k}", type=jtype, origin=np.linalg.inv(prev) @ W, axis=axis,
+                         limits=(-0.5, 0.5) if jtype == PRISMATIC else None)
+        specs.append(spec)
+        prev = W
+    tool = np.eye(4)
+    tool[:3, :3] = rpy_matrix(rng.uniform(-math.pi, math.pi, 3))
+    tool[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+    base = np.eye(4)
+    base[:3, :3] = rpy_matrix(rng.uniform(-math.pi, math.pi, 3))
+    base[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+
+    def fail(k, key, msg):
+        raise AssertionError(msg)
+
+    return build(specs, fail, "generated", base=base, tool=tool), n
+
+
+@settings(max_examples=60, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cases=st.lists(st.sampled_from(CASES), min_size=1, max_size=6),
+       prismatic=st.lists(st.booleans(), min_size=7, max_size=7),
+       seed=st.integers(0, 2**32 - 1))
+def test_generated_chains(cases, prismatic, seed):
+    """Each geometric case between consecutive axes (skew, intersecting, parallel,
+    coincident), revolute and prismatic joints, negative and non-unit axes, rpy origins,
+    a base and a tool: the table names the case and reproduces the chain exactly."""
+    rng = np.random.default_rng(seed)
+    types = [PRISMATIC if p else REVOLUTE for p in prismatic[:len(cases) + 1]]
+    if types[0] == PRISMATIC:
+        types[0] = REVOLUTE  # chains need no prismatic first joint to cover the cases
+    chain, n = generated_chain(rng, cases, types)
+    for convention in dh.CONVENTIONS:
+        table = dh.extract(chain, convention)
+        named = [r.case for r in table.rows]
+        assert (named[:-1] if convention == "standard" else named[1:]) == list(cases)
+        other = dh.to_chain(table)
+        assert_same_kinematics(chain, table, other, rng, N=6)
+        assert_same_table(table, dh.extract(other, convention))
+        for r in table.rows:
+            assert -math.pi < r.alpha <= math.pi
+            if r.case == "intersecting" or r.case == "coincident":
+                assert r.a == 0 or convention == "modified"
+        if convention == "standard":
+            for r in table.rows[:-1]:
+                if r.case in ("parallel", "coincident"):
+                    assert (r.d if r.type == REVOLUTE else r.offset) == 0  # d = 0 where it is free
+                if r.case == "coincident":
+                    assert r.a == 0 and r.alpha in (0.0, math.pi)
+                if r.case == "intersecting":
+                    assert r.a == 0
+
+
+def test_offsets_lie_in_the_half_open_quarter_turns():
+    """Each x is signed so that θ at zero (a revolute offset) lies in (−π/2, π/2], except
+    where the tool frame fixes the last one."""
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        chain, n = generated_chain(rng, ["skew"] * 4, [REVOLUTE] * 5)
+        for r in dh.extract(chain).rows[:-1]:
+            assert -math.pi / 2 < r.offset <= math.pi / 2
+
+
+def test_mimic_joints_keep_their_relation(tmp_path):
+    """URDF mimic joints (of revolute and prismatic joints, with offsets): the DH rows keep
+    ``mimic`` and the file reproduces the chain, its Jacobian columns summed as the source's."""
+    from test_urdf import random_urdf, write
+
+    rng = np.random.default_rng(8)
+    found = 0
+    for seed in range(10):
+        xml, tip = random_urdf(np.random.default_rng(seed), n=8, mimic=True)
+        path = write(tmp_path, xml, f"m{seed}.urdf")
+        source = load(path, tip=tip)
+        if all(j.mimic is None for j in source.joints):
+            continue
+        found += 1
+        for convention in dh.CONVENTIONS:
+            table = dh.extract(source, convention)
+            assert any(r.mimic for r in table.rows)
+            other = yaml_chain(tmp_path, path, "--tip", tip, "--convention", convention)
+            assert other.dof == source.dof
+            assert_same_kinematics(source, table, other, rng)
+            assert_same_table(table, dh.extract(other, convention))
+    assert found >= 3
+
+
+def test_nearly_parallel_axes_are_taken_as_parallel_and_said_so():
+    """rpy 3.141593 for π: axes 3.5e-7 rad from parallel. The exact normal would lie
+    ~1e6 away; the table takes them as parallel, is marked not exact, and the fk
+    difference it measures is of the misalignment's size."""
+    doc = {"convention": "chain", "joints": [
+        {"name": "a", "axis": [0, 0, 1]},
+        {"name": "b", "origin": {"xyz": [0.5, 0, 0], "rpy": [3.141593, 0, 0]}, "axis": [0, 0, 1]},
+        {"name": "c", "origin": {"xyz": [0.5, 0, 0]}, "axis": [0, 0, 1]}]}
+    chain = compile_document(doc, "near")
+    table = dh.extract(chain)
+    assert table.approximate and table.rows[0].case == "nearly parallel"
+    assert "from parallel" in table.notes[0]
+    diff = dh.fk_difference(chain, dh.to_chain(table))
+    assert 1e-9 < diff < 1e-5
+    assert abs(table.rows[0].d) < TOL and abs(table.rows[0].a - 0.5) < 1e-9
+
+
+# ---------------------------------------------------------------- the command
+
+
+def test_json_matches_the_schema_and_the_core():
+    res = run_dh(UR5, "--tip", "tool0", "--json")
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    check_schema("dh", data)
+    table = dh.extract(load(UR5, tip="tool0"))
+    assert [r["a"] for r in data["table"]] == [r.a for r in table.rows]
+    assert data["exact"] and data["fk_difference"] < TOL
+    for name in BUILTINS:
+        for convention in dh.CONVENTIONS:
+            res = run_dh(name, "--convention", convention, "--json")
+            check_schema("dh", json.loads(res.stdout))
+
+
+def test_table_and_latex():
+    res = run_dh(UR5, "--tip", "tool0")
+    assert res.exit_code == 0
+    out = res.stdout
+    assert "0.089159" in out and "-90°" in out and "q6 + 180°" in out
+    assert "intersect" in out and "parallel" in out and "fk equals the robot's" in out
+    assert max(len(line) for line in out.splitlines()[1:12]) <= 80  # the title and the table
+    res = run_dh("puma560", "--format", "latex")
+    assert "\\begin{tabular}{lrrrr}" in res.stdout and "$90^\\circ$" in res.stdout
+    assert "0.4318" in res.stdout and "\\end{tabular}" in res.stdout
+    res = run_dh("planar-2r", "--format", "latex", "--convention", "modified")  # tool = Tx(L2)
+    assert "tool = \\begin{bmatrix}" in res.stdout  # a non-identity constant is written too
+
+
+@pytest.mark.parametrize("args,expect", [
+    ([PANDA], "choose the chain's end with --tip"),
+    ([str(DATA / "floating_in_chain.urdf")], "floating"),
+    ([str(DATA / "planar_in_chain.urdf")], "planar"),
+    (["no-such-robot"], "no such file or built-in"),
+])
+def test_bad_input(args, expect):
+    res = run_dh(*args)
+    assert res.exit_code == 2
+    assert res.stderr.startswith("Error:") and expect in res.stderr and "Traceback" not in res.stderr
+
+
+def test_a_table_that_does_not_reproduce_the_robot_exits_1(monkeypatch):
+    monkeypatch.setattr(dh, "fk_difference", lambda a, b: 1e-3)
+    res = run_dh("puma560")
+    assert res.exit_code == 1 and "differs" in res.stderr
+
+
+def test_symbolic_refuses_mimic_dh_files(tmp_path):
+    from jaccli.errors import InputError
+    from jaccli.symbolic import load as symbolic_load
+
+    path = tmp_path / "m.yaml"
+    path.write_text("joints:\n  - {name: q1, a: 1}\n  - {name: q2, a: 1, mimic: {joint: q1, multiplier: 2}}\n")
+    with pytest.raises(InputError, match="mimics another"):
+        symbolic_load(str(path))
+
+
+def test_dh_file_mimic_rows():
+    """A DH file's mimic row: its variable = multiplier · the source's + offset, no -q value."""
+    doc = {"convention": "standard", "joints": [
+        {"name": "q1", "a": 1}, {"name": "q2", "a": 1, "mimic": {"joint": "q1", "multiplier": 2, "offset": 0.1}},
+        {"name": "d3", "type": "prismatic", "mimic": {"joint": "q2", "multiplier": 0.5}}]}
+    chain = compile_document(doc, "m")
+    assert chain.variables == ["q1"]
+    q = 0.3
+    T = fk(chain, [q])
+    t2, d3 = 2 * q + 0.1, 0.5 * (2 * q + 0.1)
+    assert np.allclose(T[:3, 3], [math.cos(q) + math.cos(q + t2), math.sin(q) + math.sin(q + t2), d3], atol=1e-15)
+    bad = {"joints": [{"name": "q1"}, {"name": "q2", "mimic": {"joint": "q9"}}]}
+    from jaccli.errors import InputError
+
+    with pytest.raises(InputError, match="not a moving joint"):
+        compile_document(bad, "m")
