@@ -105,7 +105,8 @@ class Table:
     """A DH table of a chain: ``rows``, constant ``base`` and ``tool`` (4×4) with
     ``T(q) = base · A_1 ⋯ A_n · tool`` equal to the source's fk, and ``notes``."""
 
-    def __init__(self, name, source, convention, rows, base, tool, notes, approximate):
+    def __init__(self, name, source, convention, rows, base, tool, notes, approximate, off_chain=()):
+        self.off_chain = list(off_chain)  # variables of joints off the chain that mimic rows follow
         self.name, self.source, self.convention = name, source, convention
         self.rows, self.base, self.tool, self.notes = rows, base, tool, notes
         self.approximate = approximate  # pairs of axes taken as parallel (not exact)
@@ -291,8 +292,8 @@ def extract(chain: Chain, convention: str = "standard") -> Table:
         if j.mimic is None:
             row.offset, row.limits = zero[j.name], j.limits
         else:
-            src = variables[j.source].name
-            off = zero[j.name] - j.multiplier * zero[src]
+            src = variables[j.source].name  # a row, or a joint off the chain (θ = q there)
+            off = zero[j.name] - j.multiplier * zero.get(src, 0.0)
             row.offset = 0.0
             row.mimic = (src, float(j.multiplier), snap_angle(off) if not prismatic else _snap_length(off, scale))
         rows.append(row)
@@ -303,8 +304,9 @@ def extract(chain: Chain, convention: str = "standard") -> Table:
         Fn = Fn @ M
     tool = np.linalg.inv(Fn) @ pose.T[0]
     _attach_frames(rows, chain, pose, base, A, scale)
+    off_chain = [v for v in variables if not isinstance(v, Joint)]
     table = Table(chain.name, chain.source, convention, rows, _tidy(base, scale), _tidy(tool, scale),
-                  notes, approximate)
+                  notes, approximate, off_chain)
     return table
 
 
@@ -345,7 +347,7 @@ def dh_transforms(rows, convention: str, chain: Chain) -> list[np.ndarray]:
         v = values.get(row.name)
         if row.mimic is not None:
             src, m, o = row.mimic
-            v = m * values[src] + o
+            v = m * values.get(src, 0.0) + o
         th = v if row.type == REVOLUTE else row.theta
         dd = row.d if row.type == REVOLUTE else v
         if convention == "standard":
@@ -381,7 +383,7 @@ def to_document(table: Table) -> dict:
     from .chainfile import xyz_rpy_of
 
     names, used = {}, set()
-    for row in table.rows:
+    for row in table.rows + table.off_chain:
         name = identifier(row.name)
         while name in used:
             name += "_"
@@ -413,6 +415,10 @@ def to_document(table: Table) -> dict:
         joints.append(entry)
     doc = {"name": table.name, "source": f"jaccli dh of {table.source}",
            "convention": table.convention, "angle_unit": "rad", "joints": joints}
+    if table.off_chain:
+        doc["off_chain"] = [{"name": names[v.name], "type": v.type,
+                             **({"limits": [float(x) for x in v.limits]} if v.limits else {})}
+                            for v in table.off_chain]
     for key, T in (("base", table.base), ("tool", table.tool)):
         if not np.array_equal(T, np.eye(4)):
             xyz, rpy = xyz_rpy_of(T)

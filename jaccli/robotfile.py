@@ -352,12 +352,15 @@ def compile_document(data, label: str, text: str | None = None,
     tool = ctx.transform(data["tool"], ["tool"]) if "tool" in data else np.eye(4)
     robot_name = data.get("name", Path(label).stem)
     if convention == "chain":
-        from .chainfile import build, specs_from_document
+        from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
         return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
-                     robot_name, base=base, tool=tool, source=label, convention="chain")
+                     robot_name, base=base, tool=tool, source=label, convention="chain",
+                     off_chain=off_chain_from_document(data, ctx))
+    from .chainfile import off_chain_from_document, resolve_mimics
 
+    off_chain = off_chain_from_document(data, ctx)  # joints off the chain that mimic rows follow
     joints, table, mimics, seen = [], [], [], set()
     for k, row in enumerate(data["joints"]):
         path = ["joints", k]
@@ -405,14 +408,14 @@ def compile_document(data, label: str, text: str | None = None,
                       "mimic": None if mimic is None else dict(zip(("joint", "multiplier", "offset"), mimic)),
                       "mass": mass, "com": com.tolist() if com is not None else None})
 
-    from .chainfile import resolve_mimics
-
-    resolved = resolve_mimics([j["name"] for j in joints], mimics, [j["offset"] for j in joints],
-                              lambda k, msg: ctx.fail(["joints", k, "mimic"], msg))
-    for j, m, (v, mult, off) in zip(joints, mimics, resolved):
-        j.update(source=v, multiplier=mult, offset=off)
+    roots, var_of, first = resolve_mimics([j["name"] for j in joints], mimics, [j["offset"] for j in joints],
+                                          lambda k, msg: ctx.fail(["joints", k, "mimic"], msg), set(), off_chain)
+    for i, (j, m, (root, mult, off)) in enumerate(zip(joints, mimics, roots)):
+        j.update(source=var_of[root], multiplier=mult, offset=off)
         if m is not None:  # θ = mult · q[v] + off; its own limits are shown, not checked
             j.update(mimic=m[0], limits=None)
+        if root in off_chain and first[root] == i:
+            j["variable"] = off_chain[root]
     joints = [Joint(**j) for j in joints]
     return Chain(name=robot_name, joints=tuple(joints), base=base,
                  tool=tool, source=label, convention=convention, table=tuple(table))

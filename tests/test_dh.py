@@ -13,13 +13,14 @@ import pytest
 import yaml
 from click.testing import CliRunner
 from conftest import BUILTINS, check_schema, load, random_q
+import corpus
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from jaccli import dh
 from jaccli.chain import PRISMATIC, REVOLUTE
 from jaccli.chainfile import JointSpec, build
-from jaccli.commands.dh import dh as dh_command
+from jaccli.cli import main
 from jaccli.kinematics import fk, jacobian, link_frames
 from jaccli.robotfile import compile_document
 from jaccli.transforms import rpy_matrix
@@ -27,11 +28,10 @@ from jaccli.transforms import rpy_matrix
 DATA = pathlib.Path(__file__).parent / "data" / "urdf"
 PANDA, UR5 = str(DATA / "panda.urdf"), str(DATA / "ur5.urdf")
 TOL = 1e-12
-CORPUS = pathlib.Path(np.__file__).parents[1] / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
 
 
 def run_dh(*args):
-    return CliRunner().invoke(dh_command, [str(a) for a in args], catch_exceptions=False)
+    return CliRunner().invoke(main, ["dh"] + [str(a) for a in args], catch_exceptions=False)
 
 
 def yaml_chain(tmp_path, *args):
@@ -45,11 +45,12 @@ def yaml_chain(tmp_path, *args):
 
 def assert_same_kinematics(source, table, other, rng, N=12):
     """fk, J (base and tool frames) and every link frame of ``other`` (the DH chain) equal
-    ``source``'s to 1e-12 (lengths relative to the chain's size); DH frame i is the
-    source's link frame i times the constant ``table.rows[i].frame``."""
+    ``source``'s to 1e-12 per joint (lengths relative to the chain's size: each joint's
+    rounding residue below 1e-12 is written as the exact value it stands for); DH frame i
+    is the source's link frame i times the constant ``table.rows[i].frame``."""
     Q = random_q(source, rng, N)
     A, B = fk(source, Q), fk(other, Q)
-    scale = max(1.0, float(np.abs(A[:, :3, 3]).max()))
+    scale = max(1.0, float(np.abs(A[:, :3, 3]).max())) * len(source.joints)
     assert np.abs(A - B).max() <= TOL * scale
     for frame in ("base", "tool"):
         assert np.abs(jacobian(source, Q, frame) - jacobian(other, Q, frame)).max() <= TOL * scale
@@ -116,9 +117,10 @@ def test_a_dh_file_in_the_other_convention(tmp_path):
 
 
 def sensitivity(chain) -> float:
-    """How far rounding can move the table of ``chain``: 1 (times its size), or 1 / sin γ
-    for the smallest angle γ between consecutive axes treated as skew: the foot of their
-    common normal moves by about ε · distance / sin γ when an axis turns by ε."""
+    """How far rounding can move the table of ``chain``: its size times its number of
+    joints (1e-12 per joint, as for fk), over sin γ for the smallest angle γ between
+    consecutive axes treated as skew: the foot of their common normal moves by about
+    ε · distance / sin γ when an axis turns by ε."""
     from jaccli.kinematics import forward
 
     pose = forward(chain, np.zeros((1, chain.dof)))
@@ -126,46 +128,33 @@ def sensitivity(chain) -> float:
     s = np.linalg.norm(np.cross(z[:-1], z[1:]), axis=1)
     s = s[s >= dh.NEARLY_PARALLEL]
     scale = max(1.0, float(np.abs(pose.o[0]).max()), float(np.abs(pose.T[0, :3, 3]).max()))
-    return scale / min(1.0, float(s.min()) if s.size else 1.0)
+    return scale * len(chain.joints) / min(1.0, float(s.min()) if s.size else 1.0)
 
 
-def _corpus_chains():
-    """(file, tip) of every root-to-leaf chain with a moving joint in the corpus files
-    jaccli reads."""
-    from jaccli import urdf
-    from jaccli.errors import InputError
-
-    out = []
-    for path in sorted(CORPUS.glob("*/*/*.urdf")):
-        try:
-            robot = urdf.read_robot(path.read_text(), str(path))
-            tree = urdf._Tree(robot, str(path))
-            root = tree.root()
-        except InputError:
-            continue
-        for leaf in (n for n in tree.below(root) if not tree.children[n]):
-            try:
-                out.append((path, leaf, urdf._chain(robot, tree, root, leaf)))
-            except InputError:
-                continue
-    return out
-
-
-@pytest.mark.skipif(not CORPUS.is_dir(), reason="example-robot-data is not installed")
+@pytest.mark.skipif(not corpus.urdf_paths(), reason="example-robot-data is not installed")
 def test_every_corpus_chain():
-    """Every chain of every example-robot-data URDF jaccli reads, both conventions: the
-    table's own chain (as its file compiles) equals the source, and extracting again
-    from it gives the same table."""
+    """The corpus chains (tests/corpus.py: up to three per file, with mimic joints and a
+    --base below the root among them), both conventions: the table's own chain (as its
+    file compiles) equals the source, and extracting again from it gives the same table.
+    A chain with axes within 1e-6 rad of parallel (romeo's fingers: 4.4e-8) has no useful
+    exact table; its notes say so and its fk difference is of that size."""
     rng = np.random.default_rng(4)
-    chains = _corpus_chains()
-    assert len(chains) > 100
-    for path, leaf, source in chains:
-        for convention in dh.CONVENTIONS:
-            table = dh.extract(source, convention)
-            other = compile_document(yaml.safe_load(yaml.safe_dump(dh.to_document(table))), "dh")
-            assert not table.approximate, (path.name, leaf, table.notes)
-            assert_same_kinematics(source, table, other, rng, N=4)
-            assert_same_table(table, dh.extract(other, convention), sensitivity(source))
+    count, approximate = 0, set()
+    for path in corpus.urdf_paths():
+        for base, tip in corpus.chains(path):
+            source = load(str(path), base=base, tip=tip)
+            for convention in dh.CONVENTIONS:
+                table = dh.extract(source, convention)
+                other = compile_document(yaml.safe_load(yaml.safe_dump(dh.to_document(table))), "dh")
+                if table.approximate:  # axes within 1e-6 rad of parallel: said, and measured
+                    assert sum("from parallel" in note for note in table.notes) == len(table.approximate)
+                    assert dh.fk_difference(source, other) <= dh.NEARLY_PARALLEL * sensitivity(source)
+                    approximate.add((corpus.name(path), tip))
+                    continue
+                assert_same_kinematics(source, table, other, rng, N=4)
+                assert_same_table(table, dh.extract(other, convention), sensitivity(source))
+                count += 1
+    assert count > 100 and len(approximate) < 5, approximate
 
 
 # ---------------------------------------------------------------- published tables

@@ -7,24 +7,29 @@ import math
 import click
 import numpy as np
 
+from .options import robot_options
+
 FORMATS = ("table", "json", "latex", "yaml")
 
 STANDARD = "A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)"
 MODIFIED = "A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)"
 
-HELP = f"""The Denavit-Hartenberg table of ROBOT's chain, with the constant base and tool
-transforms that make its fk the robot's own.
+HELP = f"""The Denavit-Hartenberg table of any serial chain, exact: checked by fk.
 
-ROBOT is a URDF (the chain from --base to --tip), a chain-form or DH file (a DH file
-in the other convention is converted), or a built-in. At the zero configuration each
-joint axis is a line; between consecutive axes the common normal gives a and alpha
-(skew: the unique normal; intersecting: a = 0, x along z_(i-1) x z_i; parallel: the
-normal placed so that d = 0; coincident: a = alpha = 0), and each row's case is in
-the notes. z axes are the joint axes with their sign; each x is signed so that theta
-offsets lie in (-90, 90] deg. Frame 0 is on axis 1 nearest the base origin; the last
-standard frame is the tool frame when that is a DH frame. Residue below 1e-12 is shown
-as the exact 0 or +-90 deg. The result is checked: its fk is compared with the
-robot's at 64 configurations (exit 1 if they differ).
+ROBOT is a URDF (the chain from --base to --tip), a chain-form or DH file (a
+DH file in the other convention is converted), or a built-in. The table comes
+with the constant base and tool transforms that make its fk the robot's own.
+
+At the zero configuration each joint axis is a line; between consecutive axes
+the common normal gives a and alpha (skew: the unique normal; intersecting:
+a = 0, x along z_(i-1) x z_i; parallel: the normal placed so that d = 0;
+coincident: a = alpha = 0); the notes name each row's case. z axes are the
+joint axes with their sign; each x is signed so that theta offsets lie in
+(-90, 90] deg. Frame 0 is on axis 1 nearest the base origin; the last standard
+frame is the tool frame when that is a DH frame. Residue below 1e-12 is shown
+as the exact 0 or +-90 deg. Axes within 1e-6 rad of parallel are taken as
+parallel, and the output says so (not exact). The table's fk is compared with
+the robot's at 64 configurations: exit 1 if an exact table differs.
 
 \b
 Conventions:
@@ -32,13 +37,13 @@ Conventions:
   modified    {MODIFIED}
               (Craig; the row holds a_(i-1), alpha_(i-1))
   transform   T = base * A_1(q_1) ... A_n(q_n) * tool
-  variables   revolute theta_i = q_i + offset, prismatic d_i = q_i + offset; a mimic
-              joint's variable = multiplier * its source's + offset
-  units       table: degrees and the file's length unit; JSON and yaml: radians
+  variables   revolute theta_i = q_i + offset, prismatic d_i = q_i + offset;
+              a mimic joint's = multiplier * its source's + offset
+  units       table: degrees and the file's length unit; JSON, yaml: radians
 
 \b
---format: table (default), json (schemas/dh.schema.json), latex (a tabular for
-homework), yaml (a jaccli DH robot file that loads with the same fk and Jacobians).
+--format: table (default), json (schemas/dh.schema.json), latex (a tabular
+for homework), yaml (a jaccli DH robot file: the same fk and Jacobians).
 
 \b
 Examples:
@@ -190,11 +195,7 @@ def _row_json(row) -> dict:
 
 
 @click.command(help=HELP)
-@click.argument("robot")
-@click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
-              help="Override a parameter of the robot file (repeatable).")
-@click.option("--base", metavar="LINK", help="URDF only: the chain's first link (default: the root).")
-@click.option("--tip", metavar="LINK", help="URDF only: the chain's last link (default: the only leaf below --base).")
+@robot_options
 @click.option("--convention", type=click.Choice(["standard", "modified"]), default="standard", show_default=True,
               help="standard: A_i = Rz Tz Tx Rx; modified (Craig): A_i = Rx Tx Rz Tz.")
 @click.option("--format", "fmt", type=click.Choice(FORMATS), default="table", show_default=True,
@@ -202,15 +203,12 @@ def _row_json(row) -> dict:
 @click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")
 @click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
               help="Decimals in table and latex output.")
-def dh(robot, params, base, tip, convention, fmt, as_json, precision):
-    from ..cli import parse_params
-    from ..dh import extract, fk_difference, to_chain
+def dh(chain, convention, fmt, as_json, precision):
+    from .. import dh as core
     from ..output import write
-    from ..robotfile import load
 
-    chain = load(robot, parse_params(params), base=base, tip=tip)
-    table = extract(chain, convention)
-    difference = fk_difference(chain, to_chain(table))
+    table = core.extract(chain, convention)
+    difference = core.fk_difference(chain, core.to_chain(table))
     fmt = "json" if as_json else fmt
     write(report(table, chain, fmt, precision, difference), fmt, precision)
     if not table.approximate and difference > CHECK:
