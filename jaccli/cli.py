@@ -16,9 +16,11 @@ import numpy as np
 from . import __version__
 from .commands.dh import dh
 from .commands.euler_zyz import euler_zyz
+from .commands.draw import draw
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
+from .commands.ik import ik
 from .commands.info import info
 from .commands.jacobian import jacobian
 from .commands.path import path
@@ -95,7 +97,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities, dh):
+                singularities, draw, ik, dh):
     main.add_command(command)
 
 

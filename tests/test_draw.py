@@ -1,0 +1,423 @@
+"""jaccli draw: the drawing's data against an independent product of the chain's pieces
+and against the SVD of J_v, and the pictures it writes.
+
+The oracle for points and axes multiplies the chain's constant transforms and joint
+motions one by one (Rodrigues' formula for a rotation about the joint's own axis), so it
+shares nothing with kinematics.forward, which turns every axis onto z at compile time.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import BUILTINS, load, random_q
+from jaccli import drawing
+
+URDFS = [("tests/data/urdf/panda.urdf", "panda_hand_tcp"), ("tests/data/urdf/ur5.urdf", "tool0")]
+
+
+def _rot(axis, theta):
+    k = np.asarray(axis, float) / np.linalg.norm(axis)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    M = np.eye(4)
+    M[:3, :3] = np.eye(3) + math.sin(theta) * K + (1 - math.cos(theta)) * K @ K
+    return M
+
+
+def naive(chain, q):
+    """(frames (m, 4, 4), axis origins (m, 3), axis directions (m, 3), T): the chain's product
+    base · ∏ pre_i M_i(θ_i) post_i · tool, one factor at a time."""
+    T = chain.base.copy()
+    frames, origins, directions = [], [], []
+    for j in chain.joints:
+        T = T @ j.pre
+        axis = np.asarray(j.axis, float) / np.linalg.norm(j.axis)
+        origins.append(T[:3, 3].copy())
+        directions.append(T[:3, :3] @ axis)
+        theta = j.multiplier * q[j.source] + j.offset
+        if j.type == "prismatic":
+            M = np.eye(4)
+            M[:3, 3] = theta * axis
+        else:
+            M = _rot(axis, theta)
+        T = T @ M @ j.post
+        frames.append(T.copy())
+    return np.array(frames), np.array(origins), np.array(directions), T @ chain.tool
+
+
+def chains():
+    out = [(name, load(name)) for name in BUILTINS]
+    out += [(f"{path}:{tip}", load(path, tip=tip)) for path, tip in URDFS]
+    return out
+
+
+CHAINS = chains()
+
+
+@pytest.mark.parametrize("name,chain", CHAINS, ids=[n for n, _ in CHAINS])
+def test_points_axes_and_frames_equal_the_chain_product(name, chain):
+    rng = np.random.default_rng(19)
+    Q = random_q(chain, rng, 8)
+    sk = drawing.skeleton(chain, Q, frames=True)
+    m = len(chain.joints)
+    assert sk.points.shape == (8, m + 2, 3) and sk.frames.shape == (8, m + 2, 4, 4)
+    for i, q in enumerate(Q):
+        F, o, z, T = naive(chain, q)
+        np.testing.assert_allclose(sk.points[i, 0], chain.base[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(sk.points[i, 1:-1], F[:, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(sk.points[i, -1], T[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(sk.axis_origin[i], o, atol=1e-12)
+        np.testing.assert_allclose(sk.axis_direction[i], z, atol=1e-12)
+        np.testing.assert_allclose(sk.frames[i, 0], chain.base, atol=1e-12)
+        np.testing.assert_allclose(sk.frames[i, 1:-1], F, atol=1e-12)
+        np.testing.assert_allclose(sk.frames[i, -1], T, atol=1e-12)
+    assert sk.frame_names[0].endswith("0") or "(" in sk.frame_names[0]
+    assert sk.frame_names[-1] == "tool" and len(sk.frame_names) == m + 2
+
+
+@pytest.mark.parametrize("name", ["planar-2r", "puma560", "stanford", "scara", "ur5"])
+def test_standard_dh_axis_i_is_z_of_dh_frame_i_minus_1(name):
+    """The lecture's Jacobian column i uses z_{i-1} at O_{i-1}: the drawing's axis of joint
+    i is the z column and origin of DH frame i-1, and is labelled z{i-1}."""
+    chain = load(name)
+    assert chain.convention == "standard"
+    q = random_q(chain, np.random.default_rng(1))
+    F, _, _, _ = naive(chain, q)
+    F = np.concatenate([chain.base[None], F])
+    sk = drawing.skeleton(chain, q, frames=True)
+    for i in range(len(chain.joints)):
+        np.testing.assert_allclose(sk.axis_origin[0, i], F[i, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(sk.axis_direction[0, i], F[i, :3, 2], atol=1e-12)
+    assert sk.axis_labels == [f"z{i}" for i in range(len(chain.joints))]
+    assert sk.frame_names[1:-1] == [f"DH frame {i}" for i in range(1, len(chain.joints) + 1)]
+
+
+def test_modified_dh_axis_i_is_z_of_frame_i():
+    chain = load("panda")
+    q = random_q(chain, np.random.default_rng(2))
+    F, _, _, _ = naive(chain, q)
+    sk = drawing.skeleton(chain, q, frames=True)
+    np.testing.assert_allclose(sk.axis_direction[0], F[:, :3, 2], atol=1e-12)
+    np.testing.assert_allclose(sk.axis_origin[0], F[:, :3, 3], atol=1e-12)
+    assert sk.axis_labels[0] == "z1" and sk.frame_names[1] == "frame 1"
+
+
+def test_urdf_frames_are_named_by_link():
+    chain = load(*URDFS[0][:1], tip=URDFS[0][1])
+    sk = drawing.skeleton(chain, np.zeros(chain.dof), frames=True)
+    assert sk.frame_names[0] == "frame 0 (panda_link0)"
+    assert sk.frame_names[1] == "frame 1 (panda_link1)"
+
+
+@pytest.mark.parametrize("name,chain", CHAINS, ids=[n for n, _ in CHAINS])
+def test_axes_give_the_jacobian_columns(name, chain):
+    """[z × (p − o); z] (revolute) or [z; 0] (prismatic) from the drawn axes is J (mimic-free
+    chains: one column per joint)."""
+    from jaccli.kinematics import jacobian
+
+    if chain.dof != len(chain.joints):
+        pytest.skip("mimic joints add into their source's column")
+    Q = random_q(chain, np.random.default_rng(3), 5)
+    sk = drawing.skeleton(chain, Q)
+    J = jacobian(chain, Q)
+    for i in range(len(Q)):
+        p = sk.points[i, -1]
+        for k, t in enumerate(sk.types):
+            z, o = sk.axis_direction[i, k], sk.axis_origin[i, k]
+            col = np.concatenate([z, np.zeros(3)]) if t == "prismatic" else np.concatenate([np.cross(z, p - o), z])
+            np.testing.assert_allclose(J[i, :, k], col, atol=1e-12)
+
+
+def _fd_jv(chain, q, rows, h=1e-6):
+    """J_v rows by central differences of the naive chain product (not kinematics.jacobian)."""
+    cols = []
+    for k in range(len(q)):
+        dq = np.zeros(len(q))
+        dq[k] = h
+        cols.append((naive(chain, q + dq)[3][:3, 3] - naive(chain, q - dq)[3][:3, 3]) / (2 * h))
+    return np.array(cols).T[rows]
+
+
+@pytest.mark.parametrize("name,chain", CHAINS, ids=[n for n, _ in CHAINS])
+@pytest.mark.parametrize("kind", drawing.KINDS)
+def test_ellipsoid_semi_axes_are_the_svd_of_jv(name, chain, kind):
+    """Σ a_i a_iᵀ over the semi-axes is J_v J_vᵀ (velocity) or its inverse (force), a test that
+    does not depend on the signs or order the SVD picks; lengths are the singular values."""
+    rng = np.random.default_rng(4)
+    Q = random_q(chain, rng, 4)
+    rows = [0, 1] if name.startswith("planar") else [0, 1, 2]
+    ell = drawing.ellipsoid(chain, Q, kind, rows)
+    for i, q in enumerate(Q):
+        Jv = _fd_jv(chain, q, rows)
+        A, lengths = ell.semi_axes(i)
+        sigma = np.linalg.svd(Jv, compute_uv=False)
+        assert ell.rank[i] == len(rows) and not ell.lost[i].size
+        assert not A[:, [r for r in range(3) if r not in rows]].any()
+        A = A[:, rows]
+        G = Jv @ Jv.T
+        np.testing.assert_allclose(A.T @ A, G if kind == "velocity" else np.linalg.inv(G),
+                                   rtol=1e-6, atol=1e-7 * max(1.0, np.abs(np.linalg.inv(G)).max()))
+        expect = sigma if kind == "velocity" else 1 / sigma[::-1]
+        np.testing.assert_allclose(lengths, expect, rtol=1e-6)
+        assert np.all(np.diff(lengths) <= 0)  # longest first
+        np.testing.assert_allclose(np.linalg.norm(A, axis=1), lengths, rtol=1e-12)
+        np.testing.assert_allclose(ell.center[i], naive(chain, q)[3][:3, 3], atol=1e-12)
+
+
+def test_stretched_two_link_velocity_ellipse_is_a_segment_along_the_normal():
+    """q = (30°, 0): J_v = [[-2s, -s], [2c, c]] (s, c of 30°) has rank 1: the tool moves only
+    along the arm's normal n = (-s, c), at σ = √5 per unit |q̇|, and cannot move along the
+    arm, (c, s) = 0.866·vx + 0.5·vy."""
+    chain = load("planar-2r")
+    s, c = math.sin(math.radians(30)), math.cos(math.radians(30))
+    ell = drawing.ellipsoid(chain, [math.radians(30), 0.0], "velocity", rows=[0, 1])
+    A, lengths = ell.semi_axes(0)
+    assert ell.rank[0] == 1 and A.shape == (1, 3)
+    np.testing.assert_allclose(lengths, [math.sqrt(5)], rtol=1e-12)
+    np.testing.assert_allclose(abs(A[0] @ [-s, c, 0]), math.sqrt(5), rtol=1e-12)
+    np.testing.assert_allclose(ell.lost[0], [[c, s, 0]], atol=1e-12)
+    assert ell.lost_names[0] == ["0.866·vx + 0.5·vy"]
+    d = ell.as_dict(0)
+    assert d["degenerate"] and d["lost_directions"][0]["name"] == "0.866·vx + 0.5·vy"
+    force = drawing.ellipsoid(chain, [math.radians(30), 0.0], "force", rows=[0, 1])
+    A, lengths = force.semi_axes(0)
+    np.testing.assert_allclose(lengths, [1 / math.sqrt(5)], rtol=1e-12)  # the finite one
+    np.testing.assert_allclose(force.lost[0], [[c, s, 0]], atol=1e-12)  # unbounded along the arm
+
+
+def test_planar_arm_with_three_rows_loses_vz():
+    ell = drawing.ellipsoid(load("planar-2r"), [0.3, 0.7], "velocity")
+    assert ell.rank[0] == 2 and ell.lost_names[0] == ["vz"]
+    np.testing.assert_allclose(ell.lost[0], [[0, 0, 1]], atol=1e-12)
+
+
+def test_ellipsoid_rejects_angular_rows():
+    with pytest.raises(ValueError):
+        drawing.ellipsoid(load("planar-2r"), [0, 1], rows=[0, 5])
+
+
+@pytest.mark.parametrize("name,planar", [("planar-2r", True), ("planar-3r", True), ("scara", False),
+                                         ("puma560", False)])
+def test_planar_arms_are_recognised(name, planar):
+    chain = load(name)
+    sk = drawing.skeleton(chain, random_q(chain, np.random.default_rng(5), 3))
+    assert drawing.is_planar(chain, sk) is planar
+
+
+# ---------------------------------------------------------------- the command
+
+
+@pytest.fixture
+def draw(run):
+    """run("draw", ...) as the user types it."""
+
+    def _draw(*args, input=None):
+        return run("draw", *args, input=input)
+
+    return _draw
+
+
+def _q_text(q):
+    return ",".join(repr(float(v)) for v in q)
+
+
+def _draw_json(draw, *args, input=None):
+    import json
+
+    res = draw(*args, "--json", input=input)
+    assert res.exit_code == 0, res.stderr
+    return [json.loads(line) for line in res.stdout.splitlines()]
+
+
+ROBOT_ARGS = [[name] for name in BUILTINS] + [[path, "--tip", tip] for path, tip in URDFS]
+
+
+@pytest.mark.parametrize("robot", ROBOT_ARGS, ids=[a[0] for a in ROBOT_ARGS])
+def test_json_equals_fk_link_frames_and_the_singular_values(draw, run, robot):
+    """The drawing's frames are fk --all's link frames, its points their origins, its last
+    point fk's tool origin; the ellipsoid's lengths are `singularities`' σ (rows vx,vy,vz;
+    vx,vy for the planar arms)."""
+    import json
+
+    from conftest import check_schema
+
+    chain = load(robot[0], tip=robot[2] if len(robot) > 2 else None)
+    rows = "vx,vy" if robot[0].startswith("planar") else "vx,vy,vz"
+    for q in random_q(chain, np.random.default_rng(7), 3):
+        qt = _q_text(q)
+        (data,) = _draw_json(draw, *robot, "-q", qt, "--frames", "--ellipsoid", "velocity", "--rows", rows)
+        check_schema("draw", data)
+        fk = json.loads(run("fk", *robot, "-q", qt, "--all", "--json").stdout)
+        frames = [f["T"] for f in data["frames"]]
+        np.testing.assert_allclose(frames[1:-1], [f["T"] for f in fk["frames"]], atol=1e-12)
+        np.testing.assert_allclose(frames[-1], fk["T"], atol=1e-12)
+        np.testing.assert_allclose(data["points"][1:-1], np.array([f["T"] for f in fk["frames"]])[:, :3, 3], atol=1e-12)
+        np.testing.assert_allclose(data["points"][-1], np.array(fk["T"])[:3, 3], atol=1e-12)
+        sing = json.loads(run("singularities", *robot, "-q", qt, "--rows", rows, "--json").stdout)
+        ell = data["ellipsoid"]
+        np.testing.assert_allclose(ell["singular_values"], sing["singular_values"], rtol=1e-12)
+        np.testing.assert_allclose(ell["lengths"], sing["singular_values"][:ell["rank"]], rtol=1e-12)
+        assert ell["rank"] == sing["rank"] and ell["degenerate"] == sing["singular"]
+
+
+def test_force_lengths_are_reciprocal_singular_values(draw, run):
+    import json
+
+    q = "0,45,-135,0,45,0"
+    (data,) = _draw_json(draw, "puma560", "-q", q, "--deg", "--ellipsoid", "force")
+    sing = json.loads(run("singularities", "puma560", "-q", q, "--deg", "--task", "position", "--json").stdout)
+    np.testing.assert_allclose(data["ellipsoid"]["lengths"], 1 / np.array(sing["singular_values"][::-1]), rtol=1e-12)
+    assert data["ellipsoid"]["kind"] == "force" and data["planar"] is False
+
+
+def test_stretched_two_link_picture_says_what_is_lost(draw, tmp_path):
+    """At q = (30°, 0) the velocity ellipse is a segment along the normal (−sin 30°, cos 30°)
+    and the drawing names the lost direction along the arm, in the JSON and the picture."""
+    (data,) = _draw_json(draw, "planar-2r", "-q", "30,0", "--deg", "--ellipsoid", "velocity")
+    ell = data["ellipsoid"]
+    assert ell["rows"] == ["vx", "vy"] and data["planar"]  # the 2-D default
+    assert ell["degenerate"] and ell["rank"] == 1 and len(ell["semi_axes"]) == 1
+    n = np.array([-0.5, math.sqrt(3) / 2, 0])
+    np.testing.assert_allclose(abs(np.dot(ell["semi_axes"][0], n)), math.sqrt(5), rtol=1e-12)
+    assert ell["lost_directions"][0]["name"] == "0.866·vx + 0.5·vy"
+    out = tmp_path / "stretched.svg"
+    res = draw("planar-2r", "-q", "30,0", "--deg", "--ellipsoid", "velocity", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    svg = out.read_text()
+    assert "lost (no motion): 0.866·vx + 0.5·vy" in svg
+    assert "semi-axes 2.24 (m/s)" in svg
+
+
+def _png_size(path):
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+@pytest.mark.parametrize("args", [
+    ["planar-2r", "-q", "30,45", "--deg"],
+    ["scara", "-q", "30,60,0.1,45", "--deg", "--ellipsoid", "velocity"],
+    ["stanford", "-q", "10,80,0.5,0,30,0", "--deg", "--frames", "--view", "front"],
+    ["tests/data/urdf/ur5.urdf", "--tip", "tool0", "-q", "0,-90,90,0,90,0", "--deg", "--frames", "--view", "30,20"],
+    ["puma560", "-q", "0,45,-135,0,45,0", "--deg", "--view", "top", "--ellipsoid", "force"],
+], ids=["2r", "scara", "stanford-front", "ur5-urdf", "puma-top"])
+def test_png_files_open(draw, tmp_path, args):
+    out = tmp_path / "arm.png"
+    res = draw(*args, "-o", out)
+    assert res.exit_code == 0, res.stderr
+    w, h = _png_size(out)
+    assert 500 <= w <= 1200 and 400 <= h <= 1200
+    assert out.stat().st_size < 250_000
+
+
+def test_svg_carries_the_labels_and_pdf_opens(draw, tmp_path):
+    svg = tmp_path / "puma.svg"
+    res = draw("puma560", "-q", "0,45,-135,0,45,0", "--deg", "--frames", "--title", "Puma at the wrist", "-o", svg)
+    assert res.exit_code == 0, res.stderr
+    text = svg.read_text()
+    assert text.lstrip().startswith("<?xml") and "</svg>" in text
+    for label in ("Puma at the wrist", "x₀", "y₀", "z₀", "z₅", "xₜ", "{1}", "{2}", "{4,5,6}, tool", "{0}",
+                  "revolute joint axis", "x (m)"):
+        assert label in text, label
+    pdf = tmp_path / "scara.pdf"
+    assert draw("scara", "-q", "0,0,0,0", "-o", pdf).exit_code == 0
+    assert pdf.read_bytes()[:5] == b"%PDF-"
+
+
+def test_prismatic_joints_are_told_apart(draw, tmp_path):
+    out = tmp_path / "scara.svg"
+    assert draw("scara", "-q", "30,60,0.1,45", "--deg", "-o", out).exit_code == 0
+    text = out.read_text()
+    assert "prismatic joint axis" in text and "revolute joint axis" in text
+    out = tmp_path / "two.svg"
+    assert draw("planar-2r", "-q", "0,0", "-o", out).exit_code == 0
+    assert "prismatic joint axis" not in out.read_text()
+
+
+def test_batch_draws_faded_arms_and_an_animation(draw, tmp_path):
+    from PIL import Image
+
+    lines = "\n".join(f"{a},{2 * a}" for a in range(0, 90, 10)) + "\n"
+    batch = tmp_path / "q.txt"
+    batch.write_text(lines)
+    png = tmp_path / "many.png"
+    res = draw("planar-2r", "--batch", batch, "--deg", "-o", png)
+    assert res.exit_code == 0, res.stderr
+    _png_size(png)
+    gif = tmp_path / "anim.gif"
+    res = draw("planar-2r", "--batch", batch, "--deg", "--ellipsoid", "velocity", "-o", gif)
+    assert res.exit_code == 0, res.stderr
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames == 9
+    data = _draw_json(draw, "planar-2r", "--batch", batch, "--deg")
+    assert len(data) == 9
+    np.testing.assert_allclose(data[3]["q"], np.radians([30, 60]), rtol=1e-12)
+
+
+def test_path_json_on_stdin(draw, run, tmp_path):
+    path = run("path", "planar-2r", "-q", "-1,2", "--deg", "--velocity", "-1,0", "--rows", "vx,vy",
+               "--duration", "1.5", "--steps", "30", "--json")
+    assert path.exit_code == 0, path.stderr
+    import json
+
+    steps = json.loads(path.stdout)["steps"]
+    data = _draw_json(draw, "planar-2r", "--path", input=path.stdout)
+    assert len(data) == len(steps) == 31
+    np.testing.assert_allclose([d["points"][-1] for d in data], [s["p"] for s in steps], atol=1e-12)
+    out = tmp_path / "path.png"
+    res = draw("planar-2r", "--path", "-o", out, input=path.stdout)
+    assert res.exit_code == 0, res.stderr
+    _png_size(out)
+    res = draw("puma560", "--path", "-o", out, input=path.stdout)
+    assert res.exit_code == 2 and "the path is for joints q1, q2" in res.stderr
+
+
+@pytest.mark.parametrize("args,message", [
+    (["planar-2r", "-q", "0,0"], "give the picture's file with -o FILE"),
+    (["planar-2r", "-q", "0,0", "-o", "arm.jpg"], "end it in .png, .svg, .pdf, .gif"),
+    (["planar-2r", "-q", "0,0", "-o", "arm.gif"], "an animation needs several configurations"),
+    (["planar-2r", "-q", "0,0", "--json", "-o", "a.png"], "-o is for pictures"),
+    (["planar-2r", "-q", "0,0", "--json", "--rows", "vx"], "add --ellipsoid"),
+    (["planar-2r", "-q", "0,0", "--json", "--ellipsoid", "velocity", "--rows", "vx,wz"], "wz is angular"),
+    (["planar-2r", "-q", "0,0", "--json", "--view", "up"], "--view 'up'"),
+    (["planar-2r", "-q", "0,0", "--batch", "-", "--json"], "not -q and --batch"),
+    (["planar-2r", "--json"], "needs 2 joint values"),
+    (["planar-2r", "--path", "--json"], "--path: standard input is not JSON"),
+])
+def test_bad_input_is_one_line_exit_2(draw, args, message):
+    res = draw(*args, input="")
+    assert res.exit_code == 2, res.stdout
+    assert message in res.stderr, res.stderr
+    assert res.stderr.startswith("Error: ") and len(res.stderr.strip().splitlines()) == 1
+
+
+def test_without_matplotlib_the_error_names_the_plot_extra(draw, tmp_path, monkeypatch):
+    import sys
+
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith("matplotlib.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # `import matplotlib` raises ImportError
+    res = draw("planar-2r", "-q", "0,0", "-o", tmp_path / "arm.png")
+    assert res.exit_code == 2
+    assert "jaccli draw needs matplotlib (the 'plot' extra): pip install 'jaccli[plot]'" in res.stderr
+    assert not (tmp_path / "arm.png").exists()
+    (data,) = _draw_json(draw, "planar-2r", "-q", "0,0")  # the data needs no matplotlib
+    assert data["points"][-1] == [2.0, 0.0, 0.0]
+
+
+def test_reference_pictures_script_matches_the_docs():
+    """examples/pictures/make.sh runs the commands docs/draw.md shows above each picture."""
+    import pathlib
+    import re
+
+    root = pathlib.Path(__file__).resolve().parents[1]
+    script = [line for line in (root / "examples/pictures/make.sh").read_text().splitlines()
+              if line.startswith("jaccli ")]
+    docs = [line for block in re.findall(r"```sh\n(.*?)```", (root / "docs/draw.md").read_text(), re.S)
+            for line in block.splitlines() if "-o examples/pictures/" in line]
+    assert script == docs and len(script) == 6
+    for line in script:
+        picture = line.rsplit("-o ", 1)[1].split()[0]
+        assert (root / picture).is_file(), picture
+        assert (root / picture).stat().st_size < 200_000, picture
