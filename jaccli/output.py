@@ -8,7 +8,8 @@ command, schemas under ``schemas/``), and ``blocks``, labelled matrices for peop
 * ``json``: one object, full double precision (non-finite numbers become null).
 * ``csv``: the bare matrices, full precision, a blank line between blocks.
 * ``latex``: one ``align*`` (amsmath), ``SYMBOL &= \\begin{bmatrix} … \\end{bmatrix}`` per
-  block or per named row, a scalar as a scalar.
+  block or per named row, a scalar as a scalar (a ``tabular`` for a table block, outside it).
+* ``yaml``: ``data`` as a YAML document (``dh --format yaml`` writes a robot file so).
 
 A block's entries are numbers, or strings (``--symbolic`` closed forms, already in the
 format's notation), which every writer writes as they are (csv quotes them).
@@ -65,13 +66,15 @@ class _Record:
 class Block(_Record):
     """A labelled matrix: ``title`` for tables, ``symbol`` for LaTeX.
 
-    ``Block(title, symbol, data, rows, cols, row_symbols=None)``. With ``row_symbols``
-    (one LaTeX name per row) LaTeX writes each row as its own equation
-    (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
+    ``Block(title, symbol, data, rows, cols, kind="matrix", row_symbols=None)``;
+    ``kind="tabular"``: a table of (LaTeX) strings, written by latex as a ``tabular`` with
+    ``cols`` as its head and ``rows`` as its first column (``symbol`` heads that column).
+    With ``row_symbols`` (one LaTeX name per row) LaTeX writes each row as its own
+    equation (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
     """
 
-    _fields = ("title", "symbol", "data", "rows", "cols", "row_symbols")
-    _factories = {"row_symbols": lambda: None}
+    _fields = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols")
+    _factories = {"kind": lambda: "matrix", "row_symbols": lambda: None}
 
 
 class Field(_Record):
@@ -122,7 +125,8 @@ class Result(_Record):
         data = dict(data)
         data.update({k: v[i] for k, v in self.fields.items()})
         data.update(self.constants)
-        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, f.row_symbols) for f in self.show]
+        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, row_symbols=f.row_symbols)
+                  for f in self.show]
         extra = list(self.lines(i)) if self.lines else []
         return Report(data, blocks, header=header, footer=extra)
 
@@ -226,10 +230,21 @@ def _latex_value(rows: list[list[str]]) -> str:
 def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
     """The blocks of ``report`` as one ``align*`` environment, one equation per block
     (or per row of a block with ``row_symbols``), each after a ``%`` comment with its
-    title; no blank line inside. ``preamble``: begin with the comment line saying what it
-    needs (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
-    equations, widest = [], 0
+    title; no blank line inside. A ``tabular`` block stands between environments, a blank
+    line either side. ``preamble``: begin with the comment line saying what it needs
+    (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
+    parts, equations, widest = [], [], 0
+
+    def close():
+        if equations:
+            parts.append("\\begin{align*}\n" + " \\\\\n".join(equations) + "\n\\end{align*}")
+            equations.clear()
+
     for block in report.blocks:
+        if block.kind == "tabular":
+            close()
+            parts.append(_tabular(block, lambda v: _latex_cell(v, precision)))
+            continue
         cells = [[_latex_cell(v, precision) for v in row] for row in np.atleast_2d(block.data)]
         widest = max([widest] + [len(row) for row in cells])
         title = " ".join(str(block.title).split())
@@ -239,17 +254,37 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
                 equations.append(f"{comment}\n{symbol} &= {_latex_value([row])}")
         else:
             equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}")
+    close()
     head = []
     if preamble:
         head.append(LATEX_NEEDS)
     if widest > LATEX_MATRIX_COLUMNS:
         head.append(f"\\setcounter{{MaxMatrixCols}}{{{widest}}}")
-    body = " \\\\\n".join(equations)
-    return "\n".join(head + ["\\begin{align*}", body, "\\end{align*}"]) + "\n"
+    return "\n".join(head) + ("\n" if head else "") + "\n\n".join(parts) + "\n"
 
 
 def write_latex(report: Report, out, precision: int, preamble: bool = True) -> None:
     out.write(latex_text(report, precision, preamble))
+
+
+def _tabular(block: Block, cell) -> str:
+    """A ``tabular`` block: a head row (``symbol`` then ``cols``), then each row's label and cells."""
+    head = " & ".join([block.symbol] + list(block.cols))
+    body = " \\\\\n".join("  " + " & ".join([label] + [cell(v) for v in row])
+                            for label, row in zip(block.rows, block.data))
+    spec = "l" + "r" * len(block.cols)
+    return (f"% {block.title}\n\\begin{{tabular}}{{{spec}}}\n  {head} \\\\\n  \\hline\n{body}\n"
+            "\\end{tabular}")
+
+
+def write_yaml(report: Report, out, precision: int) -> None:
+    """``data`` as a YAML document (full precision), each header line as a comment above it."""
+    import yaml
+
+    for line in report.header:
+        out.write(f"# {line}\n")
+    out.write(yaml.safe_dump(to_jsonable(report.data), sort_keys=False, default_flow_style=None,
+                             allow_unicode=True, width=100))
 
 
 def _broken_pipe() -> None:
@@ -459,7 +494,7 @@ def _no_matrix():
 
 write_csv, write_latex = _needs_blocks(write_csv), _needs_blocks(write_latex)
 
-WRITERS = {"table": write_table, "json": write_json, "csv": write_csv, "latex": write_latex}
+WRITERS = {"table": write_table, "json": write_json, "csv": write_csv, "latex": write_latex, "yaml": write_yaml}
 
 
 def write(report: Report, fmt: str, precision: int = 6, out=None) -> None:

@@ -9,6 +9,7 @@ raises :class:`jaccli.errors.InputError` naming the file and the place (schema,
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -36,18 +37,53 @@ def read_document(path: str, what: str) -> tuple[dict, str]:
     if not isinstance(data, dict):
         keys = "'questions' (and 'answers')" if what == "assignment" else "'answers'"
         raise InputError(f"{label}: not {_a(what)} (expected a mapping with {keys})")
-    if isinstance(data.get("answers"), dict):
-        data["answers"] = {str(k): v for k, v in data["answers"].items()}
+    answers, unreadable = data.get("answers"), {}
+    if isinstance(answers, dict):
+        # one answer's problem spoils that question only; a blank answer is a missing one
+        answers = data["answers"] = {str(k): v for k, v in answers.items() if v is not None}
+        for key, v in answers.items():
+            if _depth(v, 2) > MAX_DEPTH:
+                unreadable[key] = (f"nested more than {MAX_DEPTH} levels deep; answers are numbers, lists "
+                                   "and matrices")
+        for key in unreadable:
+            answers[key] = 0
     if _depth(data) > MAX_DEPTH:
         raise InputError(f"{label}: nested more than {MAX_DEPTH} levels deep; answers are numbers, lists and matrices")
-    problems = schema_problems(data)
+    problems = []
+    for p, m in schema_problems(data):
+        if isinstance(answers, dict) and len(p) >= 2 and p[0] == "answers" and p[1] in answers:
+            from ..robotfile import problem
+
+            unreadable.setdefault(p[1], problem(label, text, p, _number_hint(m)))
+        else:
+            problems.append((p, m))
+    for key, message in unreadable.items():
+        answers[key] = Unreadable(message)
     if problems:
         from ..robotfile import problem
 
-        shown = [problem(label, text, p, m) for p, m in problems[:5]]
+        shown = [problem(label, text, p, _number_hint(m)) for p, m in problems[:5]]
         more = f" (and {len(problems) - 5} more)" if len(problems) > 5 else ""
         raise InputError("; ".join(shown) + more)
     return data, label
+
+
+class Unreadable(str):
+    """An answer the file gives but that cannot be read: graded "invalid" with this message."""
+
+
+_YAML11_FLOAT = re.compile(r"'[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+'")
+
+
+def _number_hint(message: str) -> str:
+    """A schema message about a string such as '1e3', which YAML 1.1 reads as text."""
+    m = _YAML11_FLOAT.search(message)
+    if m and "not of type" in message:
+        text = m.group()[1:-1]
+        mantissa, _, exponent = text.lower().partition("e")
+        fixed = f"{mantissa if '.' in mantissa else mantissa + '.0'}e{exponent}"
+        return f"{message} (YAML reads {text} as text: write {fixed})"
+    return message
 
 
 def _a(noun: str) -> str:
@@ -121,8 +157,14 @@ class Assignment:
     answers: dict | None  # the file's own answers (self-check), or None
 
 
-def load_assignment(path: str, rtol: float | None = None, atol: float | None = None) -> Assignment:
-    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's."""
+def load_assignment(path: str, rtol: float | None = None, atol: float | None = None,
+                    allow_paths: bool = False) -> Assignment:
+    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's.
+
+    A question's ``robot`` is a built-in name or a path relative to the assignment's
+    folder; one that leaves that folder (``../``, an absolute path, a symbolic link out)
+    is refused unless ``allow_paths`` (``--allow-paths``): an assignment from elsewhere
+    must not make jaccli read, say, /etc/shadow."""
     data, label = read_document(path, "assignment")
     if "questions" not in data:
         raise InputError(f"{label}: no 'questions' (an assignment lists questions; answers alone are a submission)")
@@ -134,25 +176,40 @@ def load_assignment(path: str, rtol: float | None = None, atol: float | None = N
         if qid in seen:
             raise InputError(f"{where}: id {qid!r} is used twice")
         seen.add(qid)
-        questions.append(_question(raw, where, base, data, rtol, atol))
+        questions.append(_question(raw, where, base, data, rtol, atol, allow_paths))
     return Assignment(label, questions, data.get("answers"))
 
 
-def _robot_path(robot: str, base: Path) -> str:
+def _robot_path(robot: str, base: Path, allow_paths: bool, where: str) -> str:
+    """A question's robot: a built-in name, or the path ``base / robot`` (see load_assignment)."""
     import os.path
 
+    from .. import robots
+
     candidate = base / robot
-    return os.path.normpath(candidate) if candidate.exists() else robot
+    if not candidate.exists() and robots.path(robot) is not None:
+        return robot
+    if not candidate.exists() and "/" not in robot and "." not in robot:
+        raise InputError(f"{where}: robot {robot!r}: no such file or built-in robot (built-ins: "
+                         f"{', '.join(robots.names())}; files are read relative to the assignment)")
+    if robot == "-":
+        raise InputError(f"{where}: robot '-': an assignment names robot files or built-ins, not standard input")
+    folder = os.path.realpath(base)
+    real = os.path.realpath(candidate)
+    if not allow_paths and os.path.commonpath([real, folder]) != folder:
+        raise InputError(f"{where}: robot {robot!r} is outside the assignment's folder ({folder}); robot files "
+                         "are read relative to the assignment, and --allow-paths allows others")
+    return os.path.normpath(candidate)
 
 
-def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol) -> Question:
+def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_paths: bool = False) -> Question:
     quantity = raw["quantity"]
     spec = QUANTITIES[quantity]
     extra = sorted((set(raw) & OPTION_KEYS) - set(spec.options))
     if extra:
         takes = ", ".join(spec.options) or "no options"
         raise InputError(f"{where}: {quantity} does not take {', '.join(extra)} (it takes {takes})")
-    robot = _robot_path(raw["robot"], base)
+    robot = _robot_path(raw["robot"], base, allow_paths, where)
     params = {str(k): v for k, v in (raw.get("parameters") or {}).items()}
     links = {k: raw[k] for k in ("base", "tip") if k in raw}
     try:
@@ -171,10 +228,20 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol) -> Quest
                          f"{chain.dof} joints (give rows or task, e.g. rows: vx,vy for a planar 2R)")
     return Question(
         id=str(raw["id"]), robot=robot, parameters=params, links=links, q=q, unit=unit, quantity=quantity, opts=opts,
-        points=float(raw.get("points", 1)),
+        points=_points_of(raw.get("points", 1), where),
         rtol=_tolerance(where, "rtol", rtol, raw.get("rtol"), doc.get("rtol"), DEFAULT_RTOL),
         atol=_tolerance(where, "atol", atol, raw.get("atol"), doc.get("atol"), DEFAULT_ATOL),
         _chain=chain)
+
+
+def _points_of(entry, where) -> float:
+    """A question's points: a finite number >= 0 (``.nan`` passes the schema's minimum)."""
+    import math
+
+    points = float(entry)
+    if not math.isfinite(points):
+        raise InputError(f"{where}: points must be a finite number, got {entry!r}")
+    return points
 
 
 def _tolerance(where, key, *candidates) -> float:
