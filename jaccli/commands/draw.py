@@ -19,10 +19,11 @@ JSON_CHUNK = 2048  # configurations per pass when writing JSON Lines
 
 DRAW_NOTES = """\b
 What is drawn (base coordinates, the file's length unit):
-  links       segments O_0 -> O_1 -> ... -> O_n -> tool, O_i the origin of link
-              frame i (DH frame i; the child link for URDF), O_0 the base's
-  axes        joint i's axis z at the point o it turns about / slides along, the
-              z and o of the Jacobian's column [z x (p - o); z] or [z; 0]:
+  links       segments O_0 -> O_1 -> ... -> O_n -> tool, O_i the origin of
+              link frame i (DH frame i; the child link for URDF), O_0 the
+              base's
+  axes        joint i's axis z at the point o it turns about / slides along,
+              the z and o of the Jacobian's column [z x (p - o); z] or [z; 0]:
               z_{i-1} at O_{i-1} (standard DH), z_i at O_i (modified DH),
               the joint axis at the joint origin (URDF). Revolute: arrow with
               a ring; prismatic: arrow with a sleeve; in 2-D, ⊙/⊗ along ±z
@@ -81,10 +82,12 @@ def draw(chain, q_text, deg, output, all_frames, kind, rows_text, title, view, b
     Examples:
       jaccli draw planar-2r -q 30,45 --deg -o arm.png
       jaccli draw planar-2r -q 30,0 --deg --ellipsoid velocity -o stretched.svg
-      jaccli draw puma560 -q 0,45,-135,0,45,0 --deg --frames --ellipsoid velocity -o puma.png
+      jaccli draw puma560 -q 0,45,-135,0,45,0 --deg --frames \\
+          --ellipsoid velocity -o puma.png
       jaccli draw scara -q 60,-75,0.1,30 --deg --view front -o scara.pdf
       jaccli draw planar-2r -q 30,45 --deg --ellipsoid force --json
-      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy --duration 1.5 --json | jaccli draw planar-2r --path -o path.gif
+      jaccli path planar-2r -q -1,2 --deg --velocity -1,0 --rows vx,vy \\
+          --duration 1.5 --json | jaccli draw planar-2r --path -o path.gif
     """
     from .. import drawing
     from ..errors import InputError
