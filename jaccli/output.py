@@ -148,14 +148,16 @@ def escape_markup(text: str) -> str:
 
 
 class Report(_Record):
-    """What a command writes: ``Report(data, blocks=[], header=[], footer=[])``.
+    """What a command writes: ``Report(data, blocks=[], header=[], footer=[], status=0)``.
 
     ``data``: the JSON object; ``blocks``: labelled matrices; ``header``: lines above
-    the tables; ``footer``: lines, or callables returning rich renderables.
+    the tables; ``footer``: lines, or callables returning rich renderables; ``status``:
+    the exit status once it is written (1: the result is not what was asked for, such as
+    a path that stopped early; everything computed is still written).
     """
 
-    _fields = ("data", "blocks", "header", "footer")
-    _factories = {"blocks": list, "header": list, "footer": list}
+    _fields = ("data", "blocks", "header", "footer", "status")
+    _factories = {"blocks": list, "header": list, "footer": list, "status": lambda: 0}
 
 
 def to_jsonable(obj):

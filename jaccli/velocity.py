@@ -308,7 +308,7 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
                 break
             q_next = q_next + solve(Js, e, damping).qdot
         if not (err <= LINE_GIVE_UP and np.all(np.isfinite(q_next))):
-            stopped = (f"at t = {(k + 1) * duration / steps:.6g} the tool cannot stay on the line (distance {err:.3g}, "
+            stopped = (f"at t = {(k + 1) * duration / steps:.6g}: the tool cannot stay on the line (distance {err:.3g}, "
                        f"sigma_min = {sm:.3g}): a singularity or the workspace boundary")
             break
         q = q_next

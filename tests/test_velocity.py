@@ -314,14 +314,28 @@ def test_approaching_the_stretched_arm_rates_grow_and_the_path_stops(run):
     leaves the workspace at t = 2 − √3 and the path stops there, saying so."""
     res = run("path", "planar-2r", "-q", "-30,60", "--deg", "--velocity", "1,0", "--rows", "vx,vy",
               "--duration", "0.5", "--steps", "100", "--json")
-    assert res.exit_code == 0
+    assert res.exit_code == 1  # not what was asked: everything computed is still written
     data = json.loads(res.stdout)
     check_schema("path", data)
     t_end = 2 - math.sqrt(3)
     assert data["stopped"] and "cannot stay on the line" in res.stderr
+    assert data["stopped"].startswith("at t = 0.27: the tool") and "stopped early, at t = 0.27:" in res.stderr
     last = data["steps"][-1]
     assert t_end - 0.005 <= last["t"] <= t_end
     assert abs(last["qdot"][1]) > 10 and abs(data["steps"][0]["qdot"][1]) == pytest.approx(2)
+
+
+def test_a_stopped_path_exits_1_and_still_writes_its_table_and_plot(run, tmp_path):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "stopped.png"
+    res = run("path", "planar-2r", "-q", "-30,60", "--deg", "--velocity", "1,0", "--rows", "vx,vy",
+              "--duration", "0.5", "--steps", "100", "--plot", png)
+    assert res.exit_code == 1
+    assert "Stopped early, at t = 0.27: the tool cannot stay on the line" in res.stdout and "q(t)" in res.stdout
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    res = run("path", "planar-2r", "-q", "-30,60", "--deg", "--velocity", "1,0", "--rows", "vx,vy",
+              "--duration", "0.2", "--steps", "20")
+    assert res.exit_code == 0 and "Stopped" not in res.stdout  # ran to the end
 
 
 @pytest.mark.parametrize("name, q, rows, xdot", [

@@ -177,6 +177,8 @@ def output_options(f):
 
         report = f(**kw)
         write(report, chosen_format(fmt, as_json), precision)
+        if report.status:
+            sys.exit(report.status)
 
     return wrapper
 

@@ -40,6 +40,8 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     1e-10 of the line, so it does not drift. A step that cannot get within
     1e-6 ends the path with a warning (the line runs into a singularity or out
     of the workspace). Per sample: t, q, qdot, tool position p, sigma_min of J_s.
+    Exit status 1 when the path stops early: everything computed up to there is
+    still written, and the plot marks where and why.
 
     Starting on a singularity (sigma_min <= 1e-10 sigma_max) is an error; with
     --damping the path starts with damped least squares and says so (the rates
@@ -101,7 +103,7 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
             stderr(f"Warning: at t = {P.t[k]:.6g}: {found[0]}")
             break
     if P.stopped:
-        stderr(f"Warning: path stopped: {P.stopped}")
+        stderr(f"Warning: path stopped early, {P.stopped}; exit status 1")
     if P.error.max() > vel.LINE_TOL:
         stderr(f"Warning: the tool is up to {P.error.max():.3g} from the line (correction tolerance {vel.LINE_TOL:g})")
 
@@ -122,31 +124,67 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
               f"max |qdot| = {np.abs(P.qdot[k_fast]).max():.6g} at t = {P.t[k_fast]:.6g}",
               f"max distance from the line = {P.error.max():.3g}"]
     if P.stopped:
-        footer.append(f"stopped {P.stopped}")
+        footer.append(f"Stopped early, {P.stopped}.")
     header = [q_line(chain, q0),
               f"xdot = ({', '.join(f'{v:g}' for v in xdot)}) on rows {','.join(names)} (base axes), "
               f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")]
     if plot_file:
         _plot_path(plot_file, chain, P, names, xdot)
-    return Report(data, blocks, header=header, footer=footer)
+    return Report(data, blocks, header=header, footer=footer, status=1 if P.stopped else 0)
 
 
 def _plot_path(filename, chain, P, names, xdot):
+    """Joint rates (one line style per joint, so curves on top of each other stay apart;
+    a symmetric log scale when the largest rate is over 50 times the typical one), the
+    y label in the joints' units, sigma_min (log scale), and the tool's path in the plane
+    it moves most in; a path that stopped early is marked where and why."""
     from ..errors import InputError
     from ..plotting import pyplot
 
     plt = pyplot()
-    fig, (ax, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6), height_ratios=[3, 1])
+    fig = plt.figure(figsize=(10, 6))
+    grid = fig.add_gridspec(2, 2, width_ratios=[2, 1], height_ratios=[3, 1])
+    ax, ax2, ax3 = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[:, 1])
+    ax2.sharex(ax)
+    styles = ["-", "--", "-.", ":"]
     for k, name in enumerate(chain.variables):
-        ax.plot(P.t, P.qdot[:, k], label=f"d{name}/dt")
-    ax.set_ylabel("joint rate (rad/s or length/s)")
-    ax.set_title(f"{chain.name}: xdot = ({', '.join(f'{v:g}' for v in xdot)}) on {','.join(names)}")
-    ax.legend()
+        ax.plot(P.t, P.qdot[:, k], styles[k % 4], lw=2.2 - 0.3 * (k % 4), label=f"d{name}/dt")
+    rates = np.abs(P.qdot[np.isfinite(P.qdot)])
+    if rates.size and rates.max() > 50 * max(np.median(rates), 1e-12):
+        typical = float(np.median(rates[rates > 0])) if (rates > 0).any() else 1.0
+        ax.set_yscale("symlog", linthresh=typical)
+        ax.set_title("joint rates (symmetric log scale: a spike would flatten the rest)", fontsize=9)
+    types = {j.type for j in chain.variable_joints}
+    unit = "rad/s" if types == {"revolute"} else "length/s" if types == {"prismatic"} else \
+        "rad/s (revolute), length/s (prismatic)"
+    ax.set_ylabel(f"joint rate ({unit})")
+    fig.suptitle(f"{chain.name}: xdot = ({', '.join(f'{v:g}' for v in xdot)}) on {','.join(names)}")
+    ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    ax2.plot(P.t, P.sigma_min, color="k")
-    ax2.set_ylabel("sigma_min of J")
+    ax2.plot(P.t, P.sigma_min, color="k", label="sigma_min of J_s")
+    if (P.sigma_min > 0).all():
+        ax2.set_yscale("log")
+    ax2.set_ylabel("sigma_min of J_s")
     ax2.set_xlabel("t (s)")
     ax2.grid(True, alpha=0.3)
+    spread = np.ptp(P.p, axis=0)
+    a, b = sorted(np.argsort(spread)[-2:])  # the two axes the tool moves most along
+    axis_names = "xyz"
+    ax3.plot(P.p[:, a], P.p[:, b], color="tab:blue", lw=2, label="tool path")
+    ax3.plot(P.p[0, a], P.p[0, b], "o", color="tab:green", label="start")
+    ax3.set_xlabel(f"p{axis_names[a]}")
+    ax3.set_ylabel(f"p{axis_names[b]}")
+    ax3.set_aspect("equal", adjustable="datalim")
+    ax3.set_title("tool position (base axes)", fontsize=9)
+    ax3.grid(True, alpha=0.3)
+    if P.stopped:
+        when, _, why = P.stopped.split(" (")[0].partition(": ")
+        for axis in (ax, ax2):
+            axis.axvline(P.t[-1], color="tab:red", ls="--", lw=1)
+        ax.annotate(f"stopped {when}:\n{why}", xy=(P.t[-1], 0.5), xycoords=("data", "axes fraction"),
+                    xytext=(-8, 0), textcoords="offset points", ha="right", color="tab:red", fontsize=8)
+        ax3.plot(P.p[-1, a], P.p[-1, b], "x", color="tab:red", ms=10, mew=2, label="stopped here")
+    ax3.legend(fontsize=8)
     fig.tight_layout()
     try:
         fig.savefig(filename, dpi=120)
