@@ -8,9 +8,11 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
 
 1. start-up: ``jaccli jacobian planar-2r -q 30,45 --deg --json`` / ``python -c "import
    numpy, yaml, click"`` (target <= 1.3).
-2. URDF start-up (when jaccli reads URDF): ``jaccli jacobian benchmarks/panda.urdf -q …
-   --json`` / ``python -c "import numpy, yaml, click, yourdfpy"`` (target <= 1.2), and the
-   same robot exported to YAML (``jaccli export``) against target 1's baseline (<= 1.3).
+2. URDF start-up: ``jaccli jacobian benchmarks/panda.urdf -q … --json`` cold (an empty
+   cache: the URDF is read and its chain cached) / ``python -c "import numpy, yaml, click,
+   yourdfpy"`` (target <= 1.2); warm (the chain in the cache, jaccli.cache) / figure 1's
+   baseline (target <= 1.3); and the same robot exported to YAML (``jaccli export``)
+   against figure 1's baseline (<= 1.3). The cache lives in a temporary directory.
 3. batch core: Jacobians per second of the 7-joint Panda (benchmarks/panda.urdf, or the
    built-in DH table of the same arm) for 10^5 random configurations,
    ``jaccli.kinematics.jacobian(chain, Q)`` / Pinocchio's ``computeFrameJacobian`` in a
@@ -51,9 +53,10 @@ def jaccli_cmd() -> list[str]:
     return [str(script)] if script.exists() else [PY, "-m", "jaccli"]
 
 
-def wall(cmd, stdin=None) -> float:
+def wall(cmd, stdin=None, env=None) -> float:
     t = time.perf_counter()
-    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=stdin, check=True)
+    subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, stdin=stdin, check=True,
+                   env=None if env is None else {**os.environ, **env})
     return time.perf_counter() - t
 
 
@@ -92,9 +95,20 @@ def startup(rounds: int, tmp: pathlib.Path) -> None:
     q = "0,-0.5,0,-2,0,1.5,0.8"
     base_u = [PY, "-c", "import numpy, yaml, click, yourdfpy"]
     cmd_u = jaccli_cmd() + ["jacobian", str(PANDA_URDF), "-q", q, "--json"]
-    t_cmd, t_base, r = side_by_side(lambda: wall(cmd_u), lambda: wall(base_u), rounds)
-    row("start-up, 7-joint URDF", f"{t_cmd * 1e3:.0f} ms", f"{t_base * 1e3:.0f} ms (numpy, yaml, click, yourdfpy)",
-        f"{r:.2f}x", "<= 1.2x", r <= 1.2)
+    cold_home, warm_home = tmp / "cache-cold", tmp / "cache-warm"
+
+    def cold():  # no cache entry: the URDF is read (lxml, yourdfpy) and its chain cached
+        shutil.rmtree(cold_home, ignore_errors=True)
+        return wall(cmd_u, env={"XDG_CACHE_HOME": str(cold_home)})
+
+    t_cmd, t_base, r = side_by_side(cold, lambda: wall(base_u), rounds)
+    row("start-up, 7-joint URDF, cold (no cache entry)", f"{t_cmd * 1e3:.0f} ms",
+        f"{t_base * 1e3:.0f} ms (numpy, yaml, click, yourdfpy)", f"{r:.2f}x", "<= 1.2x", r <= 1.2)
+    wall(cmd_u, env={"XDG_CACHE_HOME": str(warm_home)})  # writes the entry
+    t_cmd, t_base, r = side_by_side(lambda: wall(cmd_u, env={"XDG_CACHE_HOME": str(warm_home)}),
+                                    lambda: wall(base), rounds)
+    row("start-up, 7-joint URDF, warm (cached chain)", f"{t_cmd * 1e3:.0f} ms",
+        f"{t_base * 1e3:.0f} ms (numpy, yaml, click)", f"{r:.2f}x", "<= 1.3x", r <= 1.3)
     exported = tmp / "panda-chain.yaml"
     with exported.open("w") as fh:
         if subprocess.run(jaccli_cmd() + ["export", str(PANDA_URDF)], stdout=fh).returncode:

@@ -28,7 +28,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import tempfile
 from dataclasses import replace
 from pathlib import Path
 
@@ -126,6 +125,8 @@ def _read(k: str, label: str):
 
 def _write(k: str, entry: dict) -> None:
     """Store ``entry`` atomically; any failure (read-only, full, missing home) is ignored."""
+    import tempfile  # only on a cold call
+
     tmp = None
     try:
         folder = directory()

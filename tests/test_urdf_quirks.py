@@ -228,6 +228,17 @@ def test_huge_axes_are_normalised_without_overflow(scale, axis):
     chain = load_urdf(text, "t.urdf")
     assert np.allclose(chain.joints[0].axis, a / np.linalg.norm(a), atol=1e-15)
     assert np.all(np.isfinite(fk(chain, Q)))
+    # the chain form, and the export of either, which loads again
+    from jaccli.chainfile import export_yaml
+    from jaccli.robotfile import compile_document, parse_yaml
+
+    doc = {"convention": "chain", "joints": [{"name": "a", "axis": [float(v * scale) for v in a]}]}
+    yaml_chain = compile_document(doc, "t.yaml")
+    assert np.allclose(yaml_chain.joints[0].axis, a / np.linalg.norm(a), atol=1e-15)
+    for c in (chain, yaml_chain):
+        again = compile_document(parse_yaml(export_yaml(c), "export"), "export")
+        assert np.array_equal(again.joints[0].axis, c.joints[0].axis) or \
+            np.allclose(again.joints[0].axis, c.joints[0].axis, atol=1e-16)
 
 
 def test_a_wide_tree_lists_a_screenful_of_leaves():
@@ -318,3 +329,28 @@ def test_info_on_a_wide_tree_shows_a_screenful(run, tmp_path):
     assert "... and 2994 more" in res.stdout
     data = json.loads(run("info", path, "--json").stdout)
     assert len(data["tree"]["leaves"]) == n and all(r["dof"] == 1 for r in data["tree"]["leaves"])
+
+
+def test_the_off_chain_example_of_the_docs():
+    """docs/robot-files.md: two mimics of 'drive', listed under off_chain: one variable,
+    each joint at θ = m·drive, the same as the chain with every joint its own variable."""
+    import pathlib
+
+    import yaml
+
+    from jaccli.robotfile import compile_document
+
+    text = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "robot-files.md").read_text()
+    block = next(b for b in (part.split("```", 1)[0] for part in text.split("```yaml\n")[1:]) if "off_chain" in b)
+    doc = yaml.safe_load(block)
+    chain = compile_document(doc, "docs")
+    assert chain.variables == ["palm", "drive"] and chain.variable_joints[1].limits == (0.0, 0.8)
+    for row in doc["joints"]:
+        row.pop("mimic", None)
+    del doc["off_chain"]
+    free = compile_document(doc, "free")
+    for palm, drive in [(0.3, 0.5), (-1.0, 0.1)]:
+        assert np.allclose(fk(chain, [palm, drive]), fk(free, [palm, -drive, 0.5 * drive]), atol=1e-15)
+    refused_doc = dict(yaml.safe_load(block), off_chain=[{"name": "other"}])
+    with pytest.raises(InputError, match="mimics 'drive', which is not a moving joint"):
+        compile_document(refused_doc, "docs")
