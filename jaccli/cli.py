@@ -15,9 +15,11 @@ import numpy as np
 
 from . import __version__
 from .commands.euler_zyz import euler_zyz
+from .commands.draw import draw
 from .commands.export import export
 from .commands.fk import fk
 from .commands.grade import grade
+from .commands.ik import ik
 from .commands.info import info
 from .commands.jacobian import jacobian
 from .commands.path import path
@@ -62,6 +64,9 @@ class _Group(click.Group):
                 previous = np.seterrcall(lambda kind, flag: trouble.append(kind))
                 try:
                     return super().invoke(ctx)
+                except click.ClickException:
+                    trouble.clear()  # the error says what went wrong; no warning beside it
+                    raise
                 finally:
                     np.seterrcall(previous)
                     if trouble:
@@ -94,7 +99,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities):
+                singularities, draw, ik):
     main.add_command(command)
 
 

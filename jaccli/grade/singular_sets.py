@@ -75,7 +75,7 @@ class Condition:
                 P[:, e.pinned] = evaluate(e.rhs, dict(s.parameters), "rad")
             return P
         (e,) = self.parts
-        on = np.concatenate([_roots_along(lambda Q: e.at(s, Q), s.Q, k, *_joint_range(j))
+        on = np.concatenate([_roots_along(lambda Q: e.at(s, Q), s.Q, k, *_joint_range(j), touching=True)
                              for k, j in enumerate(s.chain.variable_joints) if j.name in e.names])
         return on[np.abs(e.at(s, on)) < 1e-9]
 
@@ -116,15 +116,21 @@ def parse_conditions(answer, chain, parameters) -> list[Condition]:
     return out
 
 
-def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float) -> np.ndarray:
+def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float, touching: bool = False) -> np.ndarray:
     """Points where the scalar function f (batched (M, n) -> (M,)) changes sign along joint k,
-    from the points Q0 (M, n): a grid of GRID values, then bisection. (R, n)."""
+    from the points Q0 (M, n): a grid of GRID values, then bisection. (R, n).
+
+    With ``touching``, also the local minima of |f| on the grid, refined by golden-section
+    search: the zeros of ``abs(sin(q2))`` or ``sin(q2)^2``, where f touches 0 without
+    changing sign (the caller keeps those where f is 0)."""
     M, n = Q0.shape
     grid = np.linspace(lo, hi, GRID)
     Qg = np.repeat(Q0[:, None, :], GRID, axis=1)
     Qg[:, :, k] = grid
     fg = f(Qg.reshape(-1, n)).reshape(M, GRID)
     exact = Qg[fg == 0]
+    if touching:
+        exact = np.concatenate([exact, _minima_along(f, Q0, k, grid, np.abs(fg))])
     m, g = np.nonzero(np.sign(fg[:, :-1]) * np.sign(fg[:, 1:]) < 0)
     if m.size == 0:
         return exact
@@ -139,6 +145,29 @@ def _roots_along(f, Q0: np.ndarray, k: int, lo: float, hi: float) -> np.ndarray:
         b = np.where(left, b, Q[:, k])
     Q[:, k] = 0.5 * (a + b)
     return np.concatenate([exact, Q])
+
+
+def _minima_along(f, Q0, k, grid, af) -> np.ndarray:
+    """Local minima of |f| along joint k inside the grid (|f| no larger than both
+    neighbours, not already 0), each refined by golden-section search on its two cells."""
+    inner = (af[:, 1:-1] <= af[:, :-2]) & (af[:, 1:-1] <= af[:, 2:]) & (af[:, 1:-1] > 0)
+    m, g = np.nonzero(inner)
+    if m.size == 0:
+        return np.zeros((0, Q0.shape[1]))
+    a, b = grid[g].copy(), grid[g + 2].copy()
+    Q = Q0[m].copy()
+    ratio = (np.sqrt(5.0) - 1.0) / 2.0
+
+    def at(x):
+        Q[:, k] = x
+        return np.abs(f(Q))
+
+    for _ in range(BISECTIONS):
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        left = at(c) < at(d)
+        a, b = np.where(left, a, c), np.where(left, d, b)
+    Q[:, k] = 0.5 * (a + b)
+    return Q
 
 
 def _joint_range(joint) -> tuple[float, float]:
@@ -208,8 +237,12 @@ def _distance(cond: Condition, s: Sample, P) -> np.ndarray:
         fwd[:, k], bwd[:, k] = (cond.at(s, P + dq) - r0) / h, (r0 - cond.at(s, P - dq)) / h
     g = np.linalg.norm(0.5 * (fwd + bwd), axis=1)
     smooth = np.linalg.norm(fwd - bwd, axis=1) <= 1e-3 * (g + 1.0)
+    # a kink, as |sin q2| has at its zeros: both one-sided slopes of the same size
+    gf, gb = np.linalg.norm(fwd, axis=1), np.linalg.norm(bwd, axis=1)
+    kink = np.abs(gf - gb) <= 1e-3 * (gf + gb + 1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(r0 == 0, 0.0, np.where(smooth, np.abs(r0) / g, np.inf))
+        return np.where(r0 == 0, 0.0, np.where(smooth, np.abs(r0) / g,
+                                               np.where(kink, np.abs(r0) / np.maximum(gf, gb), np.inf)))
 
 
 def grade_singularities(q: Question, answer, seed: int, check: Check) -> bool:
