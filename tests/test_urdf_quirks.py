@@ -325,7 +325,7 @@ def test_info_on_a_wide_tree_shows_a_screenful(run, tmp_path):
     path.write_text(f'<robot name="wide"><link name="root"/>{links}{joints}</robot>')
     res = run("info", path)
     assert res.exit_code == 0 and len(res.stdout.splitlines()) <= 45
-    assert f"and {n + 1 - 40} more links ({n + 1 - 40} of them leaves)" in res.stdout
+    assert f"and {n + 1 - 32} more links ({n + 1 - 32} of them leaves)" in res.stdout
     assert "... and 2994 more" in res.stdout
     data = json.loads(run("info", path, "--json").stdout)
     assert len(data["tree"]["leaves"]) == n and all(r["dof"] == 1 for r in data["tree"]["leaves"])

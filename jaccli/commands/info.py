@@ -141,33 +141,46 @@ def _chain_notes(chain) -> list[str]:
     return out
 
 
-TREE_LINES = 40  # lines of the tree shown in a table; --json has every link
+TREE_LINES = 32  # lines of the tree shown in a table; --json has every link
+WIDTH = 80
 
 
 def _tree_report(found):
     """The tree of a URDF (:func:`jaccli.urdf.tree`): each link indented under its parent
-    (two spaces a level, at most 24 levels drawn; deeper ones carry their depth), the
-    joint to it and its type, leaves marked with the DOF from the base."""
+    (two spaces a level, at most 12 levels drawn; deeper ones carry their depth), the
+    joint to it and its type, leaves marked with the DOF from the base; long lines wrap
+    under their link, and the tree stops after a screenful."""
+    import textwrap
+
     from ..output import Report, escape_markup
 
     links, leaves = found["links"], found["leaves"]
     data = {"robot": found["robot"], "source": found["source"], "convention": "urdf",
             "tree": {"base": found["base"], "links": links,
                      "leaves": [{"name": r["name"], "dof": r["dof"]} for r in links if r["leaf"]]}}
-    lines = []
-    for r in links[:TREE_LINES]:
-        indent = "  " * min(r["depth"], 24) + (f"[{r['depth']}] " if r["depth"] > 24 else "")
-        joint = "" if r["joint"] is None else f"  ({r['joint']}: {r['type']})"
-        leaf = f"  leaf, {r['dof']} DOF" if r["leaf"] else ""
-        lines.append(escape_markup(f"{indent}{r['name']}{joint}{leaf}"))
-    if len(links) > TREE_LINES:
-        rest = links[TREE_LINES:]
+    lines, shown = [], 0
+    for r in links:
+        indent = "  " * min(r["depth"], 12) + (f"[{r['depth']}] " if r["depth"] > 12 else "")
+        nb = "\u00a0"  # keeps "(joint: type)" and "leaf, n DOF" whole when a line wraps
+        joint = "" if r["joint"] is None else f"  ({r['joint']}:{nb}{r['type']})"
+        leaf = f"  leaf,{nb}{r['dof']}{nb}DOF" if r["leaf"] else ""
+        wrapped = [w.replace(nb, " ") for w in
+                   textwrap.wrap(f"{r['name']}{joint}{leaf}", width=WIDTH, initial_indent=indent,
+                                 subsequent_indent=indent + "    ", break_on_hyphens=False)]
+        if len(lines) + len(wrapped) > TREE_LINES:
+            break
+        lines += wrapped
+        shown += 1
+    if shown < len(links):
+        rest = links[shown:]
         lines.append(f"... and {len(rest)} more links ({sum(r['leaf'] for r in rest)} of them leaves); "
                      "--json lists them all")
     by_dof = sorted((r for r in links if r["leaf"]), key=lambda r: -r["dof"])
-    shown = ", ".join(f"{r['name']} ({r['dof']} DOF)" for r in by_dof[:6])
-    more = f", ... and {len(by_dof) - 6} more" if len(by_dof) > 6 else ""
+    footer = [escape_markup(line) for line in lines]
+    footer.append("Choose a chain with --tip LEAF; the leaves, most DOF first:")
+    footer += [escape_markup(f"  {r['name']}  {r['dof']} DOF") for r in by_dof[:6]]
+    if len(by_dof) > 6:
+        footer.append(f"  ... and {len(by_dof) - 6} more")
     header = [f"[bold]{escape_markup(found['robot'])}[/bold]: URDF tree below {escape_markup(found['base'])}, "
               f"{len(links)} links, {len(leaves)} leaves, from {escape_markup(found['source'])}"]
-    footer = lines + ["Choose a chain with --tip LEAF; the leaves, most DOF first:", escape_markup(f"  {shown}{more}")]
     return Report(data, header=header, footer=footer)
