@@ -312,7 +312,8 @@ class _Tree:
         for j in self.joints.values():
             if j.mimic is not None and j.mimic.joint not in self.joints:
                 raise InputError(f"{label}: joint {j.name!r}: <mimic joint=\"{_short(j.mimic.joint)}\">: "
-                                 + _nearest(j.mimic.joint, list(self.joints), "joint"))
+                                 + _nearest(j.mimic.joint, list(self.joints), "joint")
+                                 + "; correct the name in the file")
         reached = {n for r in self.links if r not in self.parent_joint for n in self.below(r)}
         if len(reached) < len(self.links):
             loop = [n for n in self.links if n not in reached]
