@@ -425,3 +425,12 @@ def test_dh_file_mimic_rows():
 
     with pytest.raises(InputError, match="not a moving joint"):
         compile_document(bad, "m")
+
+
+def test_info_shows_a_dh_files_mimic_rows(tmp_path):
+    path = tmp_path / "m.yaml"
+    path.write_text("joints:\n  - {name: q1, a: 1}\n  - {name: q2, a: 1, mimic: {joint: q1, multiplier: 2, offset: 0.1}}\n")
+    res = CliRunner().invoke(main, ["info", str(path)])
+    assert res.exit_code == 0 and "q2 mimics q1: theta = 2·q1 + 0.1" in res.stdout
+    res = CliRunner().invoke(main, ["info", str(path), "--json"])
+    check_schema("info", json.loads(res.stdout))

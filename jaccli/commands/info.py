@@ -69,8 +69,8 @@ def _chain_report(chain):
                                   f"{kind}, from {escape_markup(chain.source)}"])
     if chain.convention in ("urdf", "chain"):
         report.footer = [lambda: _chain_table(chain)] + [escape_markup(line) for line in _chain_notes(chain)]
-    else:
-        report.footer = [lambda: _info_table(chain)]
+    else:  # a DH file's notes: its mimic rows
+        report.footer = [lambda: _info_table(chain)] + [escape_markup(line) for line in _chain_notes(chain)]
     return report
 
 
