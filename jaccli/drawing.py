@@ -83,12 +83,12 @@ def frame_names(chain: Chain) -> list[tuple[str, str]]:
 
 def axis_labels(chain: Chain) -> list[str]:
     """The name of each joint's axis: ``z{i-1}`` (standard DH), ``z{i}`` (modified DH),
-    else the joint's name (URDF axes need not be a frame's z)."""
+    else ``j{i}``, the axis of joint i (a URDF axis need not be a frame's z)."""
     if chain.convention == "standard":
         return [f"z{i}" for i in range(len(chain.joints))]
     if chain.convention == "modified":
         return [f"z{i + 1}" for i in range(len(chain.joints))]
-    return [j.name for j in chain.joints]
+    return [f"j{i + 1}" for i in range(len(chain.joints))]
 
 
 def skeleton(chain: Chain, Q, frames: bool = False) -> Skeleton:

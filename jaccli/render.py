@@ -70,13 +70,13 @@ def parse_view(text: str) -> tuple[float, float] | str:
 
 
 def nice_scale(longest: float, target: float) -> float:
-    """A round factor (1, 2 or 5 times a power of ten) that makes ``longest`` about ``target``."""
+    """The round factor (1, 2 or 5 times a power of ten) nearest to ``target / longest``
+    (nearest as a ratio)."""
     if not (longest > 0 and math.isfinite(longest)):
         return 1.0
     raw = target / longest
     e = math.floor(math.log10(raw))
-    m = raw / 10 ** e
-    return (5 if m >= 5 else 2 if m >= 2 else 1) * 10.0 ** e
+    return min((m * 10.0 ** k for k in (e, e + 1) for m in (1, 2, 5)), key=lambda f: abs(math.log(f / raw)))
 
 
 def _number(x: float) -> str:
@@ -125,8 +125,9 @@ def render(path: str, scene: Scene) -> None:
             _animate(fig, scene, path)
         else:
             ax = _axes(fig, scene)
+            _setup(fig, ax, scene)
             _draw(ax, scene, scene.N - 1, ghosts=True)
-            _finish(fig, ax, scene, scene.N - 1)
+            _finish(ax, scene, scene.N - 1)
             meta = {"Date": None} if fmt in ("svg", "pdf") else {}
             fig.savefig(path, format=fmt, dpi=110, metadata=meta, bbox_inches="tight", pad_inches=0.12)
     except OSError as exc:
@@ -146,8 +147,9 @@ def _animate(fig, scene: Scene, path: str) -> None:
     with writer.saving(fig, path, dpi=80):
         for k in range(scene.N):  # one frame per configuration (the caller samples at most MAX_FRAMES)
             ax.cla()
+            limits = _setup(fig, ax, scene, limits)
             _draw(ax, scene, k, ghosts=False, upto=k)
-            limits = _finish(fig, ax, scene, k, limits)
+            _finish(ax, scene, k)
             writer.grab_frame()
 
 
@@ -182,8 +184,9 @@ def _extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
-def _finish(fig, ax, scene: Scene, i: int, limits=None):
-    """Equal axis scales, unit labels, title and legend; returns the limits used."""
+def _setup(fig, ax, scene: Scene, limits=None):
+    """Limits (equal scales), view and unit labels, before anything is drawn, so that labels
+    can be placed in screen space; returns the limits used."""
     unit = f" ({scene.unit})" if scene.unit else " (file's length unit)"
     if limits is None:
         lo, hi = _extent(scene)
@@ -214,11 +217,16 @@ def _finish(fig, ax, scene: Scene, i: int, limits=None):
         for name, axis in (("x", ax.xaxis), ("y", ax.yaxis), ("z", ax.zaxis)):
             axis.set_label_text(name + unit, fontsize=9)
         ax.tick_params(labelsize=7.5)
+    fig.canvas.draw()  # fixes the axes' place and projection (ax.M) for _label
+    return limits
+
+
+def _finish(ax, scene: Scene, i: int) -> None:
+    """Title and legend."""
     title = scene.title if scene.title is not None else _default_title(scene, i)
     ax.set_title(title, fontsize=11)
     ax.legend(handles=_legend(scene, i), loc="upper center", ncol=2, fontsize=8.5, frameon=False,
               bbox_to_anchor=(0.5, -0.1 if scene.planar else -0.01), handlelength=2.2, columnspacing=1.5)
-    return limits
 
 
 def _default_title(scene: Scene, i: int) -> str:
@@ -293,12 +301,34 @@ def _proj(scene: Scene, X: np.ndarray) -> np.ndarray:
     return X[..., :2] if scene.planar else X
 
 
-def _text(ax, scene, X, s, **kw):
+def _label(ax, scene: Scene, X, s, along=None, shift=(0.0, 0.0), gap=6.0, **kw):
+    """Text ``s`` at the point ``X`` (3-vector), moved in screen space: ``gap`` points beyond
+    ``X`` in the screen direction of ``along`` (a 3-vector), aligned away from it, or by
+    ``shift`` (points). Placing labels in points keeps the same gap at any scale or view."""
     kw.setdefault("fontsize", 9)
+    xy = _screen(ax, scene, X)
+    if along is not None:
+        d = ax.transData.transform(_screen(ax, scene, X + along)) - ax.transData.transform(xy)
+        n = float(np.hypot(*d))
+        if n > 1e-9:
+            d = d / n
+            shift = (gap * d[0], gap * d[1])
+            kw.setdefault("ha", "left" if d[0] > 0.35 else "right" if d[0] < -0.35 else "center")
+            kw.setdefault("va", "bottom" if d[1] > 0.35 else "top" if d[1] < -0.35 else "center")
+    kw.setdefault("ha", "center")
+    kw.setdefault("va", "center")
+    kw.setdefault("zorder", 7)
+    ax.annotate(s, xy=xy, xycoords="data", xytext=shift, textcoords="offset points", annotation_clip=False, **kw)
+
+
+def _screen(ax, scene: Scene, X) -> tuple[float, float]:
+    """The axes' 2-D data coordinates of the point ``X``: x, y in 2-D, the projection in 3-D."""
     if scene.planar:
-        ax.text(X[0], X[1], s, **kw)
-    else:
-        ax.text(X[0], X[1], X[2], s, **kw)
+        return float(X[0]), float(X[1])
+    from mpl_toolkits.mplot3d import proj3d
+
+    x, y, _ = proj3d.proj_transform(X[0], X[1], X[2], ax.get_proj())
+    return float(x), float(y)
 
 
 def _arrow(ax, scene: Scene, o, v, color, lw=2.0, head=0.25, ls="-", big=True):
@@ -343,10 +373,12 @@ def _joint_axes(ax, scene: Scene, i: int) -> None:
         elif kind == PRISMATIC:
             seg = np.array([o - 0.5 * length * z, o + 0.5 * length * z])
             ax.plot(*_proj(scene, seg).T, color=color, lw=7, alpha=0.3, solid_capstyle="butt")
-        tip = o + (1.12 * length * z if drawn else 0.0)
-        offset = 0.0 if drawn else 0.03 * scene.L
-        _text(ax, scene, tip + offset, label.translate(SUB) if label.startswith("z") else label,
-              color=color, fontsize=9, fontweight="bold", ha="left", va="bottom")
+        text = label.translate(SUB) if label.startswith("z") else label
+        if drawn:
+            _label(ax, scene, o + length * z, text, along=z, color=color, fontsize=9.5, fontweight="bold")
+        else:
+            _label(ax, scene, o, text, shift=(9, 7), color=color, fontsize=9.5, fontweight="bold", ha="left",
+                   va="bottom")
 
 
 def _frames(ax, scene: Scene, i: int) -> None:
@@ -372,16 +404,15 @@ def _frames(ax, scene: Scene, i: int) -> None:
                 drawn = _arrow(ax, scene, o, v, RGB[a], lw=2.2 if main else 1.3, head=0.2, big=False)
                 if main and drawn:
                     sub = "₀" if k == 0 else "ₜ"
-                    _text(ax, scene, o + 1.12 * v, "xyz"[a] + sub, color=RGB[a], fontsize=9, ha="center",
-                          va="center", bbox=dict(boxstyle="round,pad=0.05", fc="white", ec="none", alpha=0.7))
+                    _label(ax, scene, o + v, "xyz"[a] + sub, along=v, gap=3, color=RGB[a], fontsize=9,
+                           bbox=dict(boxstyle="round,pad=0.05", fc="white", ec="none", alpha=0.7))
         labels = [sk.frame_labels[k] for k in g]
         names = [lab for lab in labels if lab != "tool"]
         text = ("{" + ",".join(names) + "}") if names else ""
         if "tool" in labels:
             text = (text + ", " if text else "") + "tool"
-        offset = -0.05 * scene.L * np.array([1.0, 1.0, 0.6])
-        _text(ax, scene, F[g[0], :3, 3] + offset, text, color="black", fontsize=8.5, ha="right", va="top",
-              bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
+        _label(ax, scene, F[g[0], :3, 3], text, shift=(-7, -7), color="black", fontsize=8.5, ha="right", va="top",
+               bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.6))
 
 
 def _ellipsoid(ax, scene: Scene, i: int) -> None:
@@ -398,7 +429,8 @@ def _ellipsoid(ax, scene: Scene, i: int) -> None:
         ring = c[:2] + (np.cos(t)[:, None] * s[0] * U[:, 0] + np.sin(t)[:, None] * s[1] * U[:, 1])
         if s[1] > 1e-9 * scene.L:
             ax.fill(*ring.T, color=ELLIPSE, alpha=0.18, zorder=2)
-        ax.plot(*ring.T, color=ELLIPSE, lw=1.8 if s[1] > 1e-9 * scene.L else 3, zorder=2)
+        flat = s[1] <= 1e-9 * scene.L
+        ax.plot(*ring.T, color=ELLIPSE, lw=3.5 if flat else 1.8, alpha=0.75 if flat else 1.0, zorder=4.5 if flat else 2)
         for k in range(2):
             seg = np.array([c[:2] - s[k] * U[:, k], c[:2] + s[k] * U[:, k]])
             ax.plot(*seg.T, color=ELLIPSE, lw=1.0, zorder=2)
@@ -427,5 +459,5 @@ def _ellipsoid(ax, scene: Scene, i: int) -> None:
             ax.plot(*seg.T, color=LOST, lw=1.6, ls="--")
         _arrow(ax, scene, c, w, LOST, lw=1.8, ls="--")
         _arrow(ax, scene, c, -w, LOST, lw=1.8, ls="--")
-        _text(ax, scene, c + 1.1 * w, "lost" if ell.kind == "velocity" else "unbounded", color=LOST,
-              fontsize=8.5, ha="center", va="bottom")
+        _label(ax, scene, c + w, "lost" if ell.kind == "velocity" else "unbounded", along=w, color=LOST,
+               fontsize=8.5)

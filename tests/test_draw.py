@@ -421,3 +421,55 @@ def test_reference_pictures_script_matches_the_docs():
         picture = line.rsplit("-o ", 1)[1].split()[0]
         assert (root / picture).is_file(), picture
         assert (root / picture).stat().st_size < 200_000, picture
+
+
+def _random_json(rng, depth=0):
+    """A random JSON value, biased towards the shapes of `path --json` (steps, q, joints)."""
+    kind = rng.integers(0, 7 if depth < 4 else 4)
+    if kind == 0:
+        return [None, True, False][rng.integers(0, 3)]
+    if kind == 1:
+        return float(rng.choice([0.0, -1.5, 1e308, 3.0, 2**60]))
+    if kind == 2:
+        return str(rng.choice(["q1", "q2", "", "steps", "nan"]))
+    if kind == 3:
+        return int(rng.integers(-3, 4))
+    if kind == 4:
+        return [_random_json(rng, depth + 1) for _ in range(rng.integers(0, 4))]
+    keys = ["steps", "q", "joints", "robot", "t"]
+    return {str(rng.choice(keys)): _random_json(rng, depth + 1) for _ in range(rng.integers(0, 4))}
+
+
+def test_path_input_of_any_shape_is_refused_in_one_line(draw):
+    """Generated JSON documents (and broken text) on stdin for --path: exit 0 with one line per
+    step, or exit 2 with one `Error:` line; never a traceback."""
+    import json
+
+    rng = np.random.default_rng(1919)
+    docs = [json.dumps(_random_json(rng)) for _ in range(150)]
+    docs += ['{"steps": [{"q": [0, 1]}, {"q": [0, "1"]}]}', '{"steps": [{"q": [0, 1e999]}]}', "[" * 100000,
+             '{"steps": [{"q": [0, 1]}], "joints": ["a", "b"]}', "\xff\xfe", '{"steps": [{"q": [0.1, 0.2]}]}']
+    ok = 0
+    for doc in docs:
+        res = draw("planar-2r", "--path", "--json", input=doc)
+        assert res.exit_code in (0, 2), (doc, res.stderr)
+        if res.exit_code == 2:
+            assert res.stderr.startswith("Error: --path") and len(res.stderr.strip().splitlines()) == 1, res.stderr
+        else:
+            ok += 1
+            assert len(res.stdout.splitlines()) == len(json.loads(doc)["steps"])
+    assert ok >= 1  # the well-formed one at the end
+
+
+def test_force_picture_names_the_unbounded_direction(draw, tmp_path):
+    out = tmp_path / "force.svg"
+    res = draw("planar-2r", "-q", "30,0", "--deg", "--ellipsoid", "force", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    assert "unbounded (held at no torque): 0.866·vx + 0.5·vy" in out.read_text()
+
+
+def test_batch_bad_line_is_named(draw, tmp_path):
+    batch = tmp_path / "q.txt"
+    batch.write_text("0,0\n1,x\n")
+    res = draw("planar-2r", "--batch", batch, "--json")
+    assert res.exit_code == 2 and "line 2" in res.stderr and res.stderr.startswith("Error: --batch")
