@@ -235,10 +235,12 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
     title; no blank line inside. A ``tabular`` block stands between environments, a blank
     line either side. ``preamble``: begin with the comment line saying what it needs
     (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
-    parts, equations, widest = [], [], 0
+    parts, equations, widest, aligned = [], [], 0, False
 
     def close():
+        nonlocal aligned
         if equations:
+            aligned = True
             parts.append("\\begin{align*}\n" + " \\\\\n".join(equations) + "\n\\end{align*}")
             equations.clear()
 
@@ -258,7 +260,7 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
             equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}")
     close()
     head = []
-    if preamble:
+    if preamble and aligned:  # a tabular alone needs no amsmath
         head.append(LATEX_NEEDS)
     if widest > LATEX_MATRIX_COLUMNS:
         head.append(f"\\setcounter{{MaxMatrixCols}}{{{widest}}}")
