@@ -165,9 +165,14 @@ def analytic_jacobian(J, R, tol: float = TOL) -> np.ndarray:
             "B(phi, theta) is singular, so [phi_dot theta_dot psi_dot] is not determined by w. "
             "This is a singularity of the Euler angles, not of the robot")
     first = solutions[..., 0, :]
-    Binv = rate_matrix_inverse(first[..., 0], first[..., 1])
-    Ja = J.copy()
-    Ja[..., 3:, :] = Binv @ J[..., 3:, :]
+    return with_rate_rows(J, rate_matrix_inverse(first[..., 0], first[..., 1]))
+
+
+def with_rate_rows(J, inverse) -> np.ndarray:
+    """blkdiag(I₃, ``inverse``) · J: the angular rows of ``J`` (..., 6, n) mapped by the
+    inverse rate matrix (..., 3, 3) of an angle representation (B⁻¹, E⁻¹)."""
+    Ja = np.array(J, dtype=float)
+    Ja[..., 3:, :] = inverse @ Ja[..., 3:, :]
     return Ja
 
 

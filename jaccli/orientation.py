@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .euler import TOL, wrap
+from .euler import TOL, with_rate_rows, wrap
 
 
 def matrix_to_rpy(R, tol: float = TOL) -> tuple[np.ndarray, np.ndarray]:
@@ -123,16 +123,13 @@ def analytic_jacobian_rpy(J, R, tol: float = TOL) -> np.ndarray:
     the tool rotation; J_a maps q̇ to [ṗ; ṙ ṗ ẏ] (position rates, then roll, pitch and
     yaw rates). Raises :class:`GimbalLock` where |cos pitch| ≤ ``tol``.
     """
-    J = np.asarray(J, dtype=float)
     rpy, singular = matrix_to_rpy(R, tol)
     if np.any(singular):
         raise GimbalLock(
             "the tool orientation is at the roll-pitch-yaw representation singularity (pitch = +-90 deg, "
             "gimbal lock): E(roll, pitch, yaw) is singular, so the roll and yaw rates are not determined by w. "
             "This is a singularity of the angles, not of the robot")
-    Ja = J.copy()
-    Ja[..., 3:, :] = rpy_rate_matrix_inverse(rpy) @ J[..., 3:, :]
-    return Ja
+    return with_rate_rows(J, rpy_rate_matrix_inverse(rpy))
 
 
 def rpy_rate_matrix_inverse(rpy) -> np.ndarray:

@@ -76,27 +76,25 @@ def _add_orientation(result, orientation, R):
 
     deg = None
     csv = list(result.show)
-    if orientation == "rpy":
-        from ..orientation import matrix_to_rpy
+    if orientation in ("rpy", "zyz"):
+        if orientation == "rpy":
+            from ..orientation import matrix_to_rpy
 
-        values, singular = matrix_to_rpy(R)
-        result.fields.update({"rpy": values, "rpy_singular": singular})
-        shown = [Field("rpy", "Tool orientation: roll-pitch-yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll)",
-                       r"(r, p, y)", [""], ["roll", "pitch", "yaw"])]
-        csv += shown + [Field("rpy_singular", "", "", [""], [""])]
-        deg, names, flag = values, ("roll", "pitch", "yaw"), singular
-        note = "gimbal lock (pitch = ±90°): only yaw ∓ roll is determined, shown with roll = 0"
-    elif orientation == "zyz":
-        from ..euler import matrix_to_zyz
+            values, singular = matrix_to_rpy(R)
+            names, symbol = ("roll", "pitch", "yaw"), r"(r, p, y)"
+            form = "roll-pitch-yaw (rad), R = Rz(yaw) Ry(pitch) Rx(roll)"
+            note = "gimbal lock (pitch = ±90°): only yaw ∓ roll is determined, shown with roll = 0"
+        else:
+            from ..euler import matrix_to_zyz
 
-        solutions, singular = matrix_to_zyz(R)
-        values = solutions[:, 0]
-        result.fields.update({"zyz": values, "zyz_singular": singular})
-        shown = [Field("zyz", "Tool orientation: Z-Y-Z angles (rad), R = Rz(phi) Ry(theta) Rz(psi), first solution",
-                       r"(\phi, \theta, \psi)", [""], ["phi", "theta", "psi"])]
-        csv += shown + [Field("zyz_singular", "", "", [""], [""])]
-        deg, names, flag = values, ("phi", "theta", "psi"), singular
-        note = "representation singularity (theta = 0 or 180°): only phi ± psi is determined, shown with phi = 0"
+            solutions, singular = matrix_to_zyz(R)
+            values, names, symbol = solutions[:, 0], ("phi", "theta", "psi"), r"(\phi, \theta, \psi)"
+            form = "Z-Y-Z angles (rad), R = Rz(phi) Ry(theta) Rz(psi), first solution"
+            note = "representation singularity (theta = 0 or 180°): only phi ± psi is determined, shown with phi = 0"
+        result.fields.update({orientation: values, f"{orientation}_singular": singular})
+        shown = [Field(orientation, f"Tool orientation: {form}", symbol, [""], list(names))]
+        csv += shown + [Field(f"{orientation}_singular", "", "", [""], [""])]
+        deg, flag = values, singular
     elif orientation == "quat":
         from ..orientation import matrix_to_quaternion
 

@@ -7,8 +7,6 @@ angles) and the fields its table shows. Numbers from :mod:`jaccli.kinematics` an
 
 from __future__ import annotations
 
-import math
-
 import click
 import numpy as np
 
@@ -58,73 +56,50 @@ def jacobian(chain, Q, frame, analytic):
 
     pose = forward(chain, Q)
     J = jacobian_from_pose(chain, pose, frame)
-    if analytic == "rpy":
-        return _analytic_rpy_result(chain, pose, J, frame)
     if analytic:
-        return _analytic_result(chain, pose, J, frame)
+        return _analytic_result(chain, pose, J, frame, analytic)
     title = f"J ({frame} frame, rows [v; w] of the tool origin)"
     return Result({"J": J}, constants={"frame": frame}, show=[Field("J", title, "J", TWIST_ROWS, chain.variables)])
 
 
-def _analytic_result(chain, pose, J, frame):
-    """jacobian --analytic zyz: J_a = blkdiag(I3, B^-1) J with the tool's first ZYZ solution."""
+def _analytic_result(chain, pose, J, frame, form):
+    """jacobian --analytic zyz|rpy: J_a = blkdiag(I3, B^-1) J with the tool's first Z-Y-Z
+    solution, or blkdiag(I3, E^-1) J with its roll-pitch-yaw."""
     from ..errors import InputError
     from ..euler import TOL, RepresentationSingular, analytic_jacobian, matrix_to_zyz
+    from ..orientation import GimbalLock, analytic_jacobian_rpy, matrix_to_rpy
     from ..output import TWIST_ROWS, Field, Result
 
     if frame != "base":
-        raise InputError("--analytic zyz uses the base-frame Jacobian (it maps qdot to the rates of the "
+        raise InputError(f"--analytic {form} uses the base-frame Jacobian (it maps qdot to the rates of the "
                          "base-frame pose): drop --frame tool")
     R = pose.T[:, :3, :3]
-    solutions, singular = matrix_to_zyz(R, TOL)
+    if form == "zyz":
+        solutions, singular = matrix_to_zyz(R, TOL)
+        angles, compute, other = solutions[:, 0], analytic_jacobian, ""
+        what, names, title = "Z-Y-Z angles", ("phi", "theta", "psi"), "Z-Y-Z"
+        near = np.abs(np.sin(angles[:, 1])) < 1e-6
+        note = "near the representation singularity (theta = 0 or 180): the rate rows grow as 1/sin theta"
+    else:
+        angles, singular = matrix_to_rpy(R, TOL)
+        compute, other = analytic_jacobian_rpy, ", or --analytic zyz"
+        what, names, title = "Roll-pitch-yaw", ("roll", "pitch", "yaw"), "roll-pitch-yaw"
+        near = np.abs(np.cos(angles[:, 1])) < 1e-6
+        note = "near gimbal lock (pitch = ±90°): the rate rows grow as 1/cos pitch"
     try:
-        Ja = analytic_jacobian(J, R, TOL)
-    except RepresentationSingular as exc:
+        Ja = compute(J, R, TOL)
+    except (RepresentationSingular, GimbalLock) as exc:
         at = f" (configuration {int(np.argmax(singular)) + 1} of {len(R)})" if len(R) > 1 else ""
-        raise InputError(f"--analytic zyz{at}: {exc}; use the geometric Jacobian here (omit --analytic)") from None
-    angles = solutions[:, 0]
+        raise InputError(f"--analytic {form}{at}: {exc}; use the geometric Jacobian here (omit --analytic)"
+                         f"{other}") from None
     deg = np.degrees(angles)
 
     def lines(i):
-        out = [f"Z-Y-Z angles of the tool: phi = {deg[i, 0]:.6g}°, theta = {deg[i, 1]:.6g}°, psi = {deg[i, 2]:.6g}°"]
-        if abs(math.sin(angles[i, 1])) < 1e-6:
-            out.append("Note: near the representation singularity (theta = 0 or 180): the rate rows grow as "
-                       "1/sin theta")
-        return out
+        angles_text = ", ".join(f"{n} = {v:.6g}°" for n, v in zip(names, deg[i]))
+        return [f"{what} of the tool: {angles_text}"] + ([f"Note: {note}"] if near[i] else [])
 
-    rows = TWIST_ROWS[:3] + ["phi_dot", "theta_dot", "psi_dot"]
-    title = "J_a (analytic, Z-Y-Z: rows [p_dot; phi_dot theta_dot psi_dot] of the tool)"
-    return Result({"J": J, "J_a": Ja, "angles": angles}, constants={"frame": frame, "analytic": "zyz"},
-                  show=[Field("J_a", title, "J_a", rows, chain.variables)], lines=lines)
-
-
-def _analytic_rpy_result(chain, pose, J, frame):
-    """jacobian --analytic rpy: J_a = blkdiag(I3, E^-1) J with the tool's roll-pitch-yaw."""
-    from ..errors import InputError
-    from ..orientation import TOL, GimbalLock, analytic_jacobian_rpy, matrix_to_rpy
-    from ..output import TWIST_ROWS, Field, Result
-
-    if frame != "base":
-        raise InputError("--analytic rpy uses the base-frame Jacobian (it maps qdot to the rates of the "
-                         "base-frame pose): drop --frame tool")
-    R = pose.T[:, :3, :3]
-    angles, singular = matrix_to_rpy(R, TOL)
-    try:
-        Ja = analytic_jacobian_rpy(J, R, TOL)
-    except GimbalLock as exc:
-        at = f" (configuration {int(np.argmax(singular)) + 1} of {len(R)})" if len(R) > 1 else ""
-        raise InputError(f"--analytic rpy{at}: {exc}; use the geometric Jacobian here (omit --analytic), "
-                         "or --analytic zyz") from None
-    deg = np.degrees(angles)
-
-    def lines(i):
-        out = [f"Roll-pitch-yaw of the tool: roll = {deg[i, 0]:.6g}°, pitch = {deg[i, 1]:.6g}°, "
-               f"yaw = {deg[i, 2]:.6g}°"]
-        if abs(math.cos(angles[i, 1])) < 1e-6:
-            out.append("Note: near gimbal lock (pitch = ±90°): the rate rows grow as 1/cos pitch")
-        return out
-
-    rows = TWIST_ROWS[:3] + ["roll_dot", "pitch_dot", "yaw_dot"]
-    title = "J_a (analytic, roll-pitch-yaw: rows [p_dot; roll_dot pitch_dot yaw_dot] of the tool)"
-    return Result({"J": J, "J_a": Ja, "angles": angles}, constants={"frame": frame, "analytic": "rpy"},
+    rates = [f"{n}_dot" for n in names]
+    rows = TWIST_ROWS[:3] + rates
+    title = f"J_a (analytic, {title}: rows [p_dot; {' '.join(rates)}] of the tool)"
+    return Result({"J": J, "J_a": Ja, "angles": angles}, constants={"frame": frame, "analytic": form},
                   show=[Field("J_a", title, "J_a", rows, chain.variables)], lines=lines)
