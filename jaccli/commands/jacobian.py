@@ -62,7 +62,7 @@ def jacobian(chain, Q, frame, analytic):
     return Result({"J": J}, constants={"frame": frame}, show=[Field("J", title, "J", TWIST_ROWS, chain.variables)])
 
 
-def _analytic_result(chain, pose, J, frame, form):
+def _analytic_result(chain, pose, J, frame, form="zyz"):
     """jacobian --analytic zyz|rpy: J_a = blkdiag(I3, B^-1) J with the tool's first Z-Y-Z
     solution, or blkdiag(I3, E^-1) J with its roll-pitch-yaw."""
     from ..errors import InputError
