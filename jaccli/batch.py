@@ -317,7 +317,7 @@ def _size(stream) -> int | None:
 
 
 def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, keep_going: bool = False,
-        out=None, err=None, size: int = CHUNK_BYTES, progress=None) -> int:
+        out=None, err=None, size: int = CHUNK_BYTES, progress=None, header: bool = True) -> int:
     """Compute ``compute(Q)`` (a :class:`jaccli.output.Result`) for every configuration
     of ``source`` (a path, ``-`` for stdin) and write it in ``fmt`` as it goes.
 
@@ -329,13 +329,14 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     were skipped or a result failed (a warning marked failed, such as an unreachable twist).
 
     ``progress``: a :class:`jaccli.progress.Progress` (default: one on stderr, shown when
-    stderr is a terminal, stdout is not, and the run takes more than 2 s).
+    stderr is a terminal, stdout is not, and the run takes more than 2 s). ``header``:
+    False leaves out the csv header line (rows only, for joining parallel runs).
     """
     from .output import batch_writer
 
     err = err or (lambda message: print(message, file=sys.stderr))
     out = out or sys.stdout
-    writer = batch_writer(fmt, chain, out, precision)
+    writer = batch_writer(fmt, chain, out, precision, header)
     stream, close = _open(source)
     if progress is None:
         from .progress import Progress

@@ -630,6 +630,7 @@ class CsvBatchWriter(BatchWriter):
     def __init__(self, chain, out, precision: int):
         super().__init__(chain, out, precision)
         self.header = None
+        self.write_header = True  # False: rows only (--no-header)
 
     def _start(self, result: Result) -> str:
         if not (result.csv or result.show):
@@ -638,7 +639,7 @@ class CsvBatchWriter(BatchWriter):
         for f in result.csv or result.show:
             labels += csv_labels(f, np.atleast_2d(result.matrix(f.name, 0)).shape)
         self.header = ",".join(labels)
-        return self.header + "\n"
+        return self.header + "\n" if self.write_header else ""
 
     def text(self, result: Result, Q: np.ndarray, lines) -> str:
         head = "" if self.header is not None else self._start(result)
@@ -738,12 +739,14 @@ class ReportsWriter(BatchWriter):
         self.out.flush()
 
 
-def batch_writer(fmt: str, chain, out=None, precision: int = 6) -> BatchWriter:
-    """The :class:`BatchWriter` for ``fmt`` (json: JSON Lines; csv: a header and rows;
-    table/latex: one report per configuration)."""
+def batch_writer(fmt: str, chain, out=None, precision: int = 6, header: bool = True) -> BatchWriter:
+    """The :class:`BatchWriter` for ``fmt`` (json: JSON Lines; csv: a header, unless not
+    ``header``, and rows; table/latex: one report per configuration)."""
     out = out or sys.stdout
     if fmt == "json":
         return JsonLinesWriter(chain, out, precision)
     if fmt == "csv":
-        return CsvBatchWriter(chain, out, precision)
+        writer = CsvBatchWriter(chain, out, precision)
+        writer.write_header = header
+        return writer
     return ReportsWriter(chain, out, precision, fmt)

@@ -8,8 +8,10 @@ a command added later is covered without touching this file.
 import io
 import json
 import math
+import pathlib
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 import threading
@@ -533,3 +535,33 @@ def _jacobian_compute(chain):
     from jaccli.output import TWIST_ROWS, Field, Result
 
     return lambda Q: Result({"J": jacobian(chain, Q, "base")}, show=[Field("J", "J", "J", TWIST_ROWS, chain.variables)])
+
+
+def test_no_header_writes_rows_only(run):
+    text = "0.1,0.2\n0.3,0.4\n"
+    full = run("jacobian", "planar-2r", "--batch", "-", "--format", "csv", input=text).stdout
+    rows = run("jacobian", "planar-2r", "--batch", "-", "--format", "csv", "--no-header", input=text).stdout
+    assert rows == full.split("\n", 1)[1] and rows.count("\n") == 2
+    res = run("jacobian", "planar-2r", "--batch", "-", "--no-header", input=text)  # JSON Lines: no header to drop
+    assert res.exit_code == 2 and "--no-header goes with --batch FILE --format csv" in res.stderr
+
+
+@pytest.mark.skipif(shutil.which("parallel") is None, reason="GNU parallel is not installed (Debian: parallel)")
+def test_gnu_parallel_gives_a_single_runs_output_byte_for_byte(tmp_path):
+    """The documented many-core path: split stdin into blocks of lines, one jaccli per
+    block, outputs in input order; with --no-header and one header in front it is the
+    single run's csv, byte for byte."""
+    chain = load("puma560")
+    Q = random_q(chain, np.random.default_rng(11), 4500)
+    text = "".join(",".join(repr(float(v)) for v in q) + "\n" for q in Q)
+    root = pathlib.Path(__file__).resolve().parents[1]
+    jaccli = [sys.executable, "-m", "jaccli"]
+    single = subprocess.run(jaccli + ["jacobian", "puma560", "--batch", "-", "--format", "csv"], input=text,
+                            capture_output=True, text=True, check=True, cwd=root).stdout
+    header = subprocess.run(jaccli + ["jacobian", "puma560", "--batch", "-", "--format", "csv"], input="",
+                            capture_output=True, text=True, check=True, cwd=root).stdout
+    cmd = ["parallel", "--will-cite", "--pipe", "--keep-order", "-N", "1000", *jaccli, "jacobian", "puma560",
+           "--batch", "-", "--format", "csv", "--no-header"]
+    rows = subprocess.run(cmd, input=text, capture_output=True, text=True, check=True, cwd=root, timeout=600).stdout
+    assert header + rows == single
+    assert rows.count("\n") == 4500

@@ -76,3 +76,27 @@ def test_batch_csv_headers_are_ascii_like_the_json_names(run, args):
         assert "measures_sigma_min" in names and "measures_condition_number" in names
         assert "measures_manipulability" in names and "measures_det" in names  # both square
         assert "singular_values_sigma1" in names
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--plot", "map.png"], "Error: --plot belongs to --grid"),
+    (["--steps", "5"], "Error: --steps belongs to --grid"),
+    (["--steps", "5", "--plot", "map.png"], "Error: --steps and --plot belong to --grid"),
+    (["--seed", "3"], "Error: --seed belongs to --search")])
+def test_misplaced_options_are_named_as_given(run, args, message):
+    res = run("singularities", "planar-2r", "-q", "0,0", *args)
+    assert res.exit_code == 2 and res.stderr.startswith(message)
+
+
+def test_euler_zyz_batch_csv_is_numeric(run):
+    """phi1..psi2 and singular 0/1; the second solution nan where there is only one."""
+    res = run("euler-zyz", "puma560", "--batch", "-", "--format", "csv", input="0,0.1,0.2,0,0.3,0\n0,0,0,0,0,0\n")
+    assert res.exit_code == 0, res.stderr
+    header, *rows = res.stdout.splitlines()
+    assert header.split(",")[6:] == ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2", "singular"]
+    values = np.array([[float(v) for v in row.split(",")] for row in rows])
+    data = [json.loads(line) for line in run("euler-zyz", "puma560", "--batch", "-",
+                                              input="0,0.1,0.2,0,0.3,0\n0,0,0,0,0,0\n").stdout.splitlines()]
+    assert np.array_equal(values[0, 6:12], np.ravel(data[0]["solutions"])) and values[0, 12] == 0
+    assert np.array_equal(values[1, 6:9], data[1]["solutions"][0]) and np.isnan(values[1, 9:12]).all()
+    assert values[1, 12] == 1 and data[1]["singular"]

@@ -218,8 +218,13 @@ def _euler_inverse(R, tol, out_deg):
         return []
 
     title = f"Z-Y-Z Euler angles ({unit}), R = Rz(phi) Ry(theta) Rz(psi)"
+    # --batch csv: numbers only, phi1 theta1 psi1 phi2 theta2 psi2 singular (0/1); the second
+    # solution is nan where there is only one (the singular case)
+    second = np.where(singular[:, None], np.nan, shown[:, 1])
+    numeric = np.concatenate([shown[:, 0], second, singular[:, None]], axis=1)[:, None, :]
+    csv = [Field("", "", "", [""], ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2", "singular"])]
     return Result({"solutions": listed, "singular": singular, "determined": determined, "R": R},
-                  constants={"unit": unit, "tol": tol},
+                  constants={"unit": unit, "tol": tol}, matrices={"": numeric}, csv=csv,
                   show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
                         Field("solutions", title, r"(\phi, \theta, \psi)", ["solution 1", "solution 2"],
                               ["phi", "theta", "psi"],

@@ -196,7 +196,8 @@ Batch (--batch FILE, '-' for stdin): one configuration per line, as
   blank line between.
   A bad line stops with 'Error: line N: ...' (exit 2) after the lines
   before it; --keep-going reports and skips bad lines, exit 1 at the end
-  if any. Warnings name the input line ('Warning: line N: ...'). With
+  if any. --no-header leaves out the csv header (see docs/batch.md for
+  GNU parallel). Warnings name the input line ('Warning: line N: ...'). With
   stderr on a terminal and stdout not, a run longer than 2 s shows a
   progress line (lines done, rate) on stderr.
 """
@@ -219,12 +220,17 @@ def per_configuration(f):
     @click.option("--batch", "batch", metavar="FILE",
                   help="Many configurations, one per line ('-' for stdin); see Batch below.")
     @click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    @click.option("--no-header", is_flag=True,
+                  help="With --batch --format csv: rows only, no header line (to join the outputs of "
+                       "parallel runs).")
     @format_options
     @functools.wraps(f)
-    def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, **kw):
+    def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, no_header=False, **kw):
         from ..errors import InputError
 
         fmt = chosen_format(fmt, as_json, batch is not None)
+        if no_header and (batch is None or fmt != "csv"):
+            raise InputError("--no-header goes with --batch FILE --format csv")
         if batch is None:
             from ..inputs import limit_warnings, parse_q
             from ..output import write
@@ -246,7 +252,7 @@ def per_configuration(f):
         from ..batch import run
 
         status = run(chain, batch, deg, lambda Q: finite(f(chain=chain, Q=Q, **kw)), fmt, precision,
-                     keep_going, err=stderr)
+                     keep_going, err=stderr, header=not no_header)
         if status:
             sys.exit(status)
 

@@ -62,9 +62,12 @@ def _singularity_modes(f):
         if search and grid_text:
             raise InputError("give --search or --grid, not both")
         if not search and (samples is not None or seed is not None):
-            raise InputError("--samples and --seed belong to --search")
+            given = " and ".join(name for name, v in (("--samples", samples), ("--seed", seed)) if v is not None)
+            raise InputError(f"{given} {'belong' if ' and ' in given else 'belongs'} to --search")
         if not grid_text and (steps is not None or plot_path):
-            raise InputError("--steps and --plot belong to --grid, e.g. --grid q1,q2 --plot map.png")
+            given = " and ".join(name for name, v in (("--steps", steps), ("--plot", plot_path)) if v)
+            belong = "belongs" if " and " not in given else "belong"
+            raise InputError(f"{given} {belong} to --grid, e.g. --grid q1,q2 --plot map.png")
         if plot_path and not plot_path.lower().endswith(".png"):
             raise InputError(f"--plot {plot_path!r}: the map is written as PNG; give a file name ending in .png")
         if search and kw.get("q_text") is not None:
