@@ -5,7 +5,10 @@ only leaf below the base); its joints come in that order, not in the file's. Alo
 each URDF joint becomes a :class:`jaccli.chainfile.JointSpec` (``origin``, ``axis``,
 ``type``, ``limits``, ``mimic``) and :func:`jaccli.chainfile.build` folds the fixed
 joints, normalises the axes and resolves the mimic joints. A floating or planar joint on
-the chain is an error, never quietly fixed.
+the chain is an error, never quietly fixed (off the chain it is fine). Mimic joints whose
+source is off the chain follow one variable named after that source
+(:class:`jaccli.chain.Variable`); mimics of off-chain mimics are composed,
+θ = m (m' θ' + o') + o.
 
 Inertia: each moving joint carries the mass of its child link plus every link hanging
 off it through fixed joints (off the chain too: sensors, flanges), with the
@@ -15,9 +18,14 @@ the chain (fingers past the tip, other arms of a tree) are not part of it.
 
 Untrusted files: the XML is parsed here by lxml with entity resolution, DTD loading and
 network access off and the huge-tree limits on; a document type that declares entities
-or names an external DTD is refused before yourdfpy sees anything, and yourdfpy then
-parses the entity-free serialisation. yourdfpy (with trimesh) is imported only here,
-when a URDF is read; meshes are never loaded.
+or names an external DTD is refused before yourdfpy sees anything. The tree is then cut
+to what jaccli reads (:data:`_READ`: links, joints, origins, axes, limits, mimics,
+masses), so simulator and viewer content (meshes, gazebo, transmissions, other
+namespaces) is never parsed, and yourdfpy parses that entity-free serialisation.
+xacro content left in the file (xacro-namespace elements, ``${...}``/``$(...)`` in what
+jaccli reads) is refused with the command to expand it. yourdfpy (with trimesh) is
+imported only here, when a URDF is read (and not at all for a cached chain,
+:mod:`jaccli.cache`); meshes are never loaded.
 """
 
 from __future__ import annotations
