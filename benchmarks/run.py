@@ -290,6 +290,12 @@ def main() -> None:
     import jaccli
 
     compileall.compile_dir(str(pathlib.Path(jaccli.__file__).parent), quiet=1)
+    # and the jaccli the timed commands run (an installed console script imports the
+    # installed package, which need not be this tree's)
+    found = subprocess.run([PY, "-c", "import jaccli, os; print(os.path.dirname(jaccli.__file__))"],
+                           cwd="/", capture_output=True, text=True)
+    if found.returncode == 0 and found.stdout.strip():
+        compileall.compile_dir(found.stdout.strip(), quiet=1)
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
