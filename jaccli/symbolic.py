@@ -50,6 +50,27 @@ expression's length, so only these two can make exact arithmetic explode."""
 FLOAT_DIGITS = 30
 
 
+POWER_BITS = 1_000_000
+"""A power of two numbers beyond 2^±POWER_BITS (far outside any float) is refused or 0,
+without being computed: (1/2)^(99^99) would otherwise take seconds even in floating point."""
+
+
+def _log2_size(sp, base, exponent) -> float:
+    """``exponent · log2 |base|`` for two numbers, without computing the power (±inf
+    when it is beyond any float)."""
+    import math
+
+    b = abs(base)
+    lb = math.log2(int(b.p)) - math.log2(int(b.q)) if b.is_Rational else float(sp.log(b, 2))
+    if lb == 0:
+        return 0.0
+    try:
+        e = float(exponent)
+    except (OverflowError, TypeError):
+        e = math.inf if exponent > 0 else -math.inf
+    return e * lb
+
+
 def _bits(r) -> int:
     """Bits of an exact rational p/q: the size its arithmetic costs."""
     return int(r.p).bit_length() + int(r.q).bit_length()
@@ -73,6 +94,12 @@ def arithmetic() -> Arithmetic:
         return r if _bits(r) <= MAX_BITS else sp.Float(token, FLOAT_DIGITS)  # 1e-99999: no 330 000-bit rational
 
     def power(base, exponent):
+        if base.is_Number and exponent.is_Number and base != 0:
+            size = _log2_size(sp, base, exponent)  # log2 |base^exponent|
+            if size > POWER_BITS:
+                raise ExprError("a power in the expression is beyond the float range")
+            if size < -POWER_BITS:
+                return sp.Float(0)  # as in floating point; exactly it would have billions of digits
         if base.is_Number and exponent.is_Number and abs(exponent) > MAX_EXPONENT:
             return sp.Pow(sp.Float(base, FLOAT_DIGITS), exponent)  # exact would be a huge rational
         if base.is_Rational and exponent.is_Integer and _bits(base) * abs(int(exponent)) > MAX_BITS:
@@ -750,11 +777,14 @@ def parse_values(text: str, where: str, labels: list[str]) -> list:
 def exact_number(item: str, unit: str | None, where: str):
     """One value from the command line, exactly (``pi/2``, ``0.1``); ``unit`` as in
     :func:`jaccli.expr.evaluate`."""
+    from .expr import shown, value
+
     sp = sympy()
     try:
+        value(item, {}, unit)  # finite in floats first: 10^10^10 must not be tried exactly
         v = sp.sympify(evaluate(item, {}, unit, arithmetic()))
     except ExprError as exc:
-        raise InputError(f"{where} {item!r}: {exc}") from None
+        raise InputError(f"{where} {shown(item)}: {exc}") from None
     if v.free_symbols or not v.is_finite:
         raise InputError(f"{where} {item!r} is not a finite number")
     return v

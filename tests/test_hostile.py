@@ -532,3 +532,22 @@ def test_hostile_json_for_euler_and_ik_is_one_error_line(doc, how):
 def test_ik_seed_is_not_negative():
     res = invoke("ik", "planar-2r", "--xyz", "1,1,0", "--rows", "vx,vy", "--seed", "-1")
     assert res.exit_code == 2 and "'--seed'" in res.stderr
+
+
+@settings(max_examples=15, derandomize=True, deadline=None)
+@given(st.lists(st.integers(2, 99), min_size=2, max_size=6).map(lambda xs: "^".join(map(str, xs))),
+       st.sampled_from(["", "-", "1/"]))
+def test_symbolic_values_are_finite_floats_first(tower, sign):
+    """A power tower such as 10^10^10 is refused by its float value before sympy tries it
+    exactly (an integer of ten billion digits); what is finite comes back exact or as a float."""
+    pytest.importorskip("sympy")
+    from jaccli.errors import InputError
+    from jaccli.symbolic import exact_number
+
+    text = sign + tower
+    try:
+        v = exact_number(text, None, "-q: q1")
+    except InputError as exc:
+        assert "not a finite number" in exc.message or "beyond the float range" in exc.message
+    else:
+        assert np.isfinite(float(v))
