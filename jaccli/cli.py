@@ -14,6 +14,7 @@ import click
 import numpy as np
 
 from . import __version__
+from .commands.dh import dh
 from .commands.euler_zyz import euler_zyz
 from .commands.draw import draw
 from .commands.export import export
@@ -99,7 +100,7 @@ def main():
 
 
 for command in (fk, jacobian, info, robots, validate, euler_zyz, grade, velocity, path, statics, export,
-                singularities, draw, ik):
+                singularities, draw, ik, dh):
     main.add_command(command)
 
 

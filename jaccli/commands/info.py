@@ -21,7 +21,9 @@ KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF cha
 def info(robot, params, base, tip, no_cache):
     """The parsed robot: joints, types, DH values or URDF origins, limits, mimics, DOF.
 
-    Angles in the table are in degrees; JSON gives radians. For a URDF (and a chain-form
+    Also the file's named parameters with their values (after -p), and each link's mass
+    and centre of mass where given (what --gravity uses). Angles in the table are in
+    degrees; JSON gives radians. For a URDF (and a chain-form
     file) each row is a moving joint: its origin (xyz, rpy) from the previous moving
     link with the fixed joints folded in, axis, limits, and the joint it mimics
     (theta = multiplier * theta_source + offset).
@@ -61,25 +63,52 @@ def _chain_report(chain):
     rows = [dict(r) for r in chain.table]
     data = {"robot": chain.name, "joints": chain.variables, "dof": chain.dof,
             "convention": chain.convention, "source": chain.source, "table": rows,
-            "base": chain.base, "tool": chain.tool}
+            "base": chain.base, "tool": chain.tool, "parameters": dict(chain.parameters)}
     kind = KINDS.get(chain.convention, chain.convention)
     if chain.table and chain.table[0].get("parent") and chain.table[-1].get("tip"):
         kind += f" {chain.table[0]['parent']} -> {chain.table[-1]['tip']}"
     report = Report(data, header=[f"[bold]{escape_markup(chain.name)}[/bold]: {chain.dof} DOF, "
                                   f"{kind}, from {escape_markup(chain.source)}"])
+    if chain.parameters:
+        report.header.append("Parameters: " + ", ".join(f"{escape_markup(k)} = {_fmt_length(v)}"
+                                                         for k, v in chain.parameters.items()))
     if chain.convention in ("urdf", "chain"):
         report.footer = [lambda: _chain_table(chain)] + [escape_markup(line) for line in _chain_notes(chain)]
-    else:
-        report.footer = [lambda: _info_table(chain)]
+    else:  # a DH file's notes: its mimic rows
+        report.footer = [lambda: _info_table(chain)] + [escape_markup(line) for line in _chain_notes(chain)]
+    if any(j.mass is not None for j in chain.joints):
+        report.footer.append(lambda: _mass_table(chain))
     return report
 
 
+NOISE = 1e-10  # |value| below this (radians, length units) is rounding residue: shown as 0
+
+
+def _clean(v: float) -> float:
+    """``-1.185e-11`` (an angle or length left by floating-point rounding) as 0."""
+    return 0.0 if abs(v) < NOISE else v + 0.0
+
+
+def _mass_table(chain):
+    from rich.markup import escape
+    from rich.table import Table
+
+    table = Table(title="Link masses (for --gravity): the link each joint moves, centre of mass in its link frame",
+                  title_justify="left")
+    for col in ("joint", "mass", "centre of mass"):
+        table.add_column(col, justify="left" if col == "joint" else "right")
+    for j in chain.joints:
+        com = "" if j.com is None else " ".join(_fmt_length(v) for v in j.com)
+        table.add_row(escape(j.name), "" if j.mass is None else _fmt_length(j.mass), com)
+    return table
+
+
 def _fmt_angle(v):
-    return "" if v is None else f"{math.degrees(v):.5g}°"
+    return "" if v is None else f"{math.degrees(_clean(v)):.5g}°"
 
 
 def _fmt_length(v):
-    return "" if v is None else f"{v:.6g}"
+    return "" if v is None else f"{_clean(v):.6g}"
 
 
 def _fmt_limits(lim, angle: bool):
@@ -121,8 +150,8 @@ def _chain_table(chain):
         table.add_column(col, justify="left", no_wrap=col == "joint")
     for r in chain.table:
         angle = r["type"] != "prismatic"
-        table.add_row(escape(r["name"]), r["type"], " ".join(f"{v:.6g}" for v in r["xyz"]),
-                      " ".join(_fmt_angle(v) for v in r["rpy"]), " ".join(f"{v:.4g}" for v in r["axis"]),
+        table.add_row(escape(r["name"]), r["type"], " ".join(_fmt_length(v) for v in r["xyz"]),
+                      " ".join(_fmt_angle(v) for v in r["rpy"]), " ".join(f"{_clean(v):.4g}" for v in r["axis"]),
                       _fmt_limits(r.get("limits"), angle))
     return table
 
@@ -141,33 +170,46 @@ def _chain_notes(chain) -> list[str]:
     return out
 
 
-TREE_LINES = 40  # lines of the tree shown in a table; --json has every link
+TREE_LINES = 32  # lines of the tree shown in a table; --json has every link
+WIDTH = 80
 
 
 def _tree_report(found):
     """The tree of a URDF (:func:`jaccli.urdf.tree`): each link indented under its parent
-    (two spaces a level, at most 24 levels drawn; deeper ones carry their depth), the
-    joint to it and its type, leaves marked with the DOF from the base."""
+    (two spaces a level, at most 12 levels drawn; deeper ones carry their depth), the
+    joint to it and its type, leaves marked with the DOF from the base; long lines wrap
+    under their link, and the tree stops after a screenful."""
+    import textwrap
+
     from ..output import Report, escape_markup
 
     links, leaves = found["links"], found["leaves"]
     data = {"robot": found["robot"], "source": found["source"], "convention": "urdf",
             "tree": {"base": found["base"], "links": links,
                      "leaves": [{"name": r["name"], "dof": r["dof"]} for r in links if r["leaf"]]}}
-    lines = []
-    for r in links[:TREE_LINES]:
-        indent = "  " * min(r["depth"], 24) + (f"[{r['depth']}] " if r["depth"] > 24 else "")
-        joint = "" if r["joint"] is None else f"  ({r['joint']}: {r['type']})"
-        leaf = f"  leaf, {r['dof']} DOF" if r["leaf"] else ""
-        lines.append(escape_markup(f"{indent}{r['name']}{joint}{leaf}"))
-    if len(links) > TREE_LINES:
-        rest = links[TREE_LINES:]
+    lines, shown = [], 0
+    for r in links:
+        indent = "  " * min(r["depth"], 12) + (f"[{r['depth']}] " if r["depth"] > 12 else "")
+        nb = "\u00a0"  # keeps "(joint: type)" and "leaf, n DOF" whole when a line wraps
+        joint = "" if r["joint"] is None else f"  ({r['joint']}:{nb}{r['type']})"
+        leaf = f"  leaf,{nb}{r['dof']}{nb}DOF" if r["leaf"] else ""
+        wrapped = [w.replace(nb, " ") for w in
+                   textwrap.wrap(f"{r['name']}{joint}{leaf}", width=WIDTH, initial_indent=indent,
+                                 subsequent_indent=indent + "    ", break_on_hyphens=False)]
+        if len(lines) + len(wrapped) > TREE_LINES:
+            break
+        lines += wrapped
+        shown += 1
+    if shown < len(links):
+        rest = links[shown:]
         lines.append(f"... and {len(rest)} more links ({sum(r['leaf'] for r in rest)} of them leaves); "
                      "--json lists them all")
     by_dof = sorted((r for r in links if r["leaf"]), key=lambda r: -r["dof"])
-    shown = ", ".join(f"{r['name']} ({r['dof']} DOF)" for r in by_dof[:6])
-    more = f", ... and {len(by_dof) - 6} more" if len(by_dof) > 6 else ""
+    footer = [escape_markup(line) for line in lines]
+    footer.append("Choose a chain with --tip LEAF; the leaves, most DOF first:")
+    footer += [escape_markup(f"  {r['name']}  {r['dof']} DOF") for r in by_dof[:6]]
+    if len(by_dof) > 6:
+        footer.append(f"  ... and {len(by_dof) - 6} more")
     header = [f"[bold]{escape_markup(found['robot'])}[/bold]: URDF tree below {escape_markup(found['base'])}, "
               f"{len(links)} links, {len(leaves)} leaves, from {escape_markup(found['source'])}"]
-    footer = lines + ["Choose a chain with --tip LEAF; the leaves, most DOF first:", escape_markup(f"  {shown}{more}")]
     return Report(data, header=header, footer=footer)

@@ -10,25 +10,29 @@ from __future__ import annotations
 
 import functools
 import math
-import sys
 
 import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, SEED, Number, robot_options, output_options, per_configuration, symbolic_options
+from .options import (CONVENTIONS, SEED, Number, chosen_format, robot_options, output_options, per_configuration,
+                      symbolic_options)
 
 
 SINGULARITY_NOTES = """\b
 Singularity conventions:
-  J_s         the rows of J chosen with --rows/--task (default: all six), r x n
-  rank        number of singular values s_i > tol * s_1 (--tol, relative)
-  singular    rank < min(r, n); condition_number is then null in JSON (inf in tables)
-  w           Yoshikawa manipulability sqrt(det(J_s J_s^T)) = s_1 ... s_r (|det J_s|
-              when square; 0 when r > n, so arms with n < 6 need a row selection)
-  wrist       two revolute axes among the last three joints on one line (z3 || z5)
-  --search    families of singular configurations inside the joint limits
-              (+-180 deg for a revolute joint without limits)
+  J_s       the rows of J chosen with --rows/--task (default: all six),
+            r x n
+  rank      number of singular values s_i > tol * s_1 (--tol, relative)
+  singular  rank < min(r, n); condition_number is then null in JSON
+            (inf in tables)
+  w         Yoshikawa manipulability sqrt(det(J_s J_s^T)) = s_1 ... s_r
+            (|det J_s| when square; 0 when r > n, so arms with n < 6
+            need a row selection)
+  wrist     two revolute axes among the last three joints on one line
+            (z3 || z5)
+  --search  families of singular configurations inside the joint limits
+            (+-180 deg for a revolute joint without limits)
 """
 
 
@@ -70,7 +74,7 @@ def _singularity_modes(f):
         if kw.pop("symbolic") or kw.pop("short"):
             raise InputError("--symbolic and --short give det J and its factors for every configuration; "
                              "drop --search/--grid")
-        table = kw["fmt"] == "table" and not kw["as_json"]
+        table = chosen_format(kw["fmt"], kw["as_json"]) == "table"
         return _WHOLE_ROBOT(**kw, table=table, search=search, samples=samples or 2000,
                             seed=0 if seed is None else seed, grid_text=grid_text, steps=steps or 181,
                             plot_path=plot_path)
@@ -100,7 +104,8 @@ def singularities(chain, Q, rows, frame, tol):
       jaccli singularities planar-2r -q 30,0 --deg --rows vx,vy
       jaccli singularities puma560 -q 0,45,-45,0,0,0 --deg --json
       jaccli singularities puma560 --search --seed 1
-      jaccli singularities planar-2r --rows vx,vy --search --json | jq .singularities
+      jaccli singularities planar-2r --rows vx,vy --search --json \\
+          | jq .singularities
       jaccli singularities planar-2r --rows vx,vy --grid q1,q2 --plot map.png
       jaccli singularities puma560 --symbolic --short
     """
@@ -112,7 +117,9 @@ def singularities(chain, Q, rows, frame, tol):
     square = m.det is not None
     shown = ([m.det] if square else []) + [m.manipulability, np.where(m.singular, np.inf, m.condition_number),
                                            m.sigma_min]
-    labels = (["det J"] if square else []) + ["manipulability w", "condition number", "σ_min"]
+    labels = (["det J"] if square else []) + ["manipulability w", "condition number κ", "σ_min"]
+    keys = (["det"] if square else []) + ["manipulability", "condition_number", "sigma_min"]
+    symbols = ([r"\det J_s"] if square else []) + ["w", r"\kappa", r"\sigma_{\min}"]
     fields = {"singular_values": m.sigma, "rank": m.rank, "tolerance": m.tolerance,
               "det": [None] * N if m.det is None else m.det, "manipulability": m.manipulability,
               "condition_number": m.condition_number, "sigma_min": m.sigma_min, "singular": m.singular,
@@ -120,7 +127,7 @@ def singularities(chain, Q, rows, frame, tol):
               "wrist": [[list(p) for p in pairs] for pairs in m.wrist]}
     show = [Field("singular_values", f"Singular values of J (rows {', '.join(m.rows)}, {frame} frame)", "\\sigma",
                   ["σ"], [f"σ{i + 1}" for i in range(k)]),
-            Field("measures", "Measures", "m", labels, ["value"])]
+            Field("measures", "Measures", "m", labels, ["value"], row_symbols=symbols, keys=keys)]
     return Result(fields, constants={"rows": m.rows, "frame": frame, "relative_tolerance": tol}, show=show,
                   matrices={"measures": np.stack(shown, axis=1)[:, :, None]},
                   lines=lambda i: _singularity_lines(chain, m, i))
@@ -178,14 +185,18 @@ def _search_report(chain, rows, frame, tol, samples, seed, table):
     from ..output import Block, Report, escape_markup
     from ..singular import SearchTooLarge, search
 
-    progress = _progress_bar() if sys.stderr.isatty() else None
-    try:
-        found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol, progress=progress)
-    except SearchTooLarge as exc:
-        raise InputError(f"--search: {exc}; check configurations with -q or --batch instead") from None
-    finally:
-        if progress:
-            progress.stop()
+    from ..progress import Progress
+
+    with Progress("searching", delay=0.5, count=False) as bar:
+        def start(total):
+            bar.total = total
+            return lambda: bar.update(advance=1)
+
+        try:
+            found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol,
+                           progress=start if bar.enabled else None)
+        except SearchTooLarge as exc:
+            raise InputError(f"--search: {exc}; check configurations with -q or --batch instead") from None
     data = {"robot": chain.name, "joints": chain.variables, "rows": found.rows, "frame": frame,
             "relative_tolerance": tol, "samples": found.samples, "seed": found.seed,
             "generic_rank": found.generic_rank,
@@ -234,22 +245,6 @@ def _short_q(chain, q):
     """``-94.93``, ``0.1``: revolute values in degrees, 4 significant digits."""
     return [f"{round(math.degrees(v), 6) + 0.0:.4g}" if j.type == "revolute" else f"{round(v, 9) + 0.0:.4g}"
             for j, v in zip(chain.variable_joints, q)]
-
-
-def _progress_bar():
-    """A rich progress bar on stderr; ``bar(total)`` returns the step callable."""
-    from rich.console import Console
-    from rich.progress import Progress
-
-    bar = Progress(console=Console(stderr=True), transient=True)
-
-    def start(total):
-        bar.start()
-        task = bar.add_task("searching", total=total)
-        return lambda: bar.advance(task)
-
-    start.stop = bar.stop
-    return start
 
 
 def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_path, table):
