@@ -138,17 +138,21 @@ def _json_constant(name: str):
     raise _Refused(f"{name} is not a finite number (and not JSON)")
 
 
-def parse_json(text: str, where: str):
-    """Untrusted JSON text: numbers (integers too) become floats, and a number beyond the
-    float range, ``NaN``/``Infinity``, or nesting deeper than the decoder recurses are
-    :class:`InputError` naming ``where``, never an exception from the decoder.
+def parse_json(text, where: str, hint: str = ""):
+    """Untrusted JSON text (or UTF-8 bytes): numbers (integers too) become floats, and a
+    number beyond the float range, ``NaN``/``Infinity``, or nesting deeper than the
+    decoder recurses are :class:`InputError` naming ``where`` (then ``hint``), never an
+    exception from the decoder.
     """
+    tail = f"; {hint}" if hint else ""
     try:
         return json.loads(text, parse_int=_json_number, parse_float=_json_number,
                           parse_constant=_json_constant)
     except json.JSONDecodeError as exc:
-        raise InputError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+        raise InputError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno}){tail}") from None
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{where}: not UTF-8 text (byte {exc.start + 1}){tail}") from None
     except _Refused as exc:
-        raise InputError(f"{where}: {exc}") from None
+        raise InputError(f"{where}: {exc}{tail}") from None
     except RecursionError:
-        raise InputError(f"{where}: JSON nested too deeply") from None
+        raise InputError(f"{where}: JSON nested too deeply{tail}") from None

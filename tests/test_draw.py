@@ -383,7 +383,7 @@ def test_path_json_on_stdin(draw, run, tmp_path):
     (["planar-2r", "-q", "0,0", "--json", "--view", "up"], "--view 'up'"),
     (["planar-2r", "-q", "0,0", "--batch", "-", "--json"], "not -q and --batch"),
     (["planar-2r", "--json"], "needs 2 joint values"),
-    (["planar-2r", "--path", "--json"], "--path: standard input is not JSON"),
+    (["planar-2r", "--path", "--json"], "--path: standard input: not valid JSON"),
 ])
 def test_bad_input_is_one_line_exit_2(draw, args, message):
     res = draw(*args, input="")

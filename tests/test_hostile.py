@@ -551,3 +551,10 @@ def test_symbolic_values_are_finite_floats_first(tower, sign):
         assert "not a finite number" in exc.message or "beyond the float range" in exc.message
     else:
         assert np.isfinite(float(v))
+
+
+@FEW
+@given(st.one_of(st.integers(1000, 6000).map(lambda k: "[" * k + "]" * k),
+                 st.integers(309, 6000).map(lambda n: '{"joints": ["q1", "q2"], "steps": [{"q": [0, ' + "9" * n + "]}]}")))
+def test_hostile_json_for_draw_path_is_one_error_line(doc):
+    assert_one_error_line(invoke("draw", "planar-2r", "--path", "--json", input=doc), "--path: standard input")

@@ -202,19 +202,15 @@ def _batch_configurations(chain, source: str, deg: bool) -> np.ndarray:
 
 def _path_configurations(chain) -> np.ndarray:
     """The ``steps[].q`` of ``jaccli path … --json`` read from stdin: (N, n)."""
-    import json
-
     from ..errors import InputError
+    from ..inputs import parse_json
     from ..robotfile import stdin_binary
 
     raw = stdin_binary().read(MAX_PATH_BYTES + 1)
     if len(raw) > MAX_PATH_BYTES:
         raise InputError(f"--path: standard input is larger than {MAX_PATH_BYTES // 2**20} MiB")
     where = "--path: standard input"
-    try:
-        doc = json.loads(raw)
-    except (ValueError, RecursionError) as exc:
-        raise InputError(f"{where} is not JSON ({exc}); pipe in `jaccli path ... --json`") from None
+    doc = parse_json(raw, where, "pipe in `jaccli path ... --json`")
     steps = doc.get("steps") if isinstance(doc, dict) else None
     if not isinstance(steps, list) or not steps:
         raise InputError(f"{where}: expected the JSON of `jaccli path ... --json`, an object with a list 'steps'")
