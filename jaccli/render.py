@@ -175,7 +175,7 @@ def _extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         for i in range(scene.N):
             A, _ = scene.ell.semi_axes(i)
             c = scene.ell.center[i]
-            r = np.sqrt((scene.scale * A) ** 2).sum(axis=0) if len(A) else np.zeros(3)
+            r = np.sqrt(((scene.scale * A) ** 2).sum(axis=0)) if len(A) else np.zeros(3)  # half-widths
             P += [c - r, c + r]
             for v in scene.ell.lost[i]:
                 P.append(c + 0.3 * scene.L * v)
