@@ -472,12 +472,15 @@ def compile_document(data, label: str, text: str | None = None,
     tool = ctx.transform(data["tool"], ["tool"]) if "tool" in data else np.eye(4)
     robot_name = data.get("name", Path(label).stem)
     if convention == "chain":
+        from dataclasses import replace
+
         from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
-        return build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
-                     robot_name, base=base, tool=tool, source=label, convention="chain",
-                     off_chain=off_chain_from_document(data, ctx))
+        chain = build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
+                      robot_name, base=base, tool=tool, source=label, convention="chain",
+                      off_chain=off_chain_from_document(data, ctx))
+        return replace(chain, parameters=dict(names)) if names else chain
     from .chainfile import off_chain_from_document, resolve_mimics
 
     off_chain = off_chain_from_document(data, ctx)  # joints off the chain that mimic rows follow
@@ -538,7 +541,7 @@ def compile_document(data, label: str, text: str | None = None,
             j["variable"] = off_chain[root]
     joints = [Joint(**j) for j in joints]
     return Chain(name=robot_name, joints=tuple(joints), base=base,
-                 tool=tool, source=label, convention=convention, table=tuple(table))
+                 tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
 def problems(spec: str) -> list[str]:

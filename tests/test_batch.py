@@ -8,6 +8,7 @@ a command added later is covered without touching this file.
 import io
 import json
 import math
+import re
 import shlex
 import subprocess
 import sys
@@ -31,7 +32,7 @@ def per_configuration_commands() -> list[str]:
 def example_args(command: str) -> list[str]:
     """ROBOT and options of the command's first ``--help`` example with ``-q``, without
     -q, --deg and the output options."""
-    for line in main.commands[command].help.splitlines():
+    for line in re.sub(r" \\\n\s+", " ", main.commands[command].help).splitlines():
         line = line.strip()
         if not line.startswith(f"jaccli {command} ") or " -q " not in line:
             continue
@@ -114,7 +115,7 @@ def test_csv_labels_of_scalars_and_vectors():
     f = output.Field("F", "wrench", "F", output.TWIST_ROWS, [""])
     assert output.csv_labels(f, (6, 1)) == ["F_vx", "F_vy", "F_vz", "F_wx", "F_wy", "F_wz"]
     f = output.Field("sv", "singular values", "s", ["σ"], ["σ1", "σ2"])
-    assert output.csv_labels(f, (1, 2)) == ["sv_σ1", "sv_σ2"]
+    assert output.csv_labels(f, (1, 2)) == ["sv_sigma1", "sv_sigma2"]  # ASCII, Greek spelt out
     f = output.Field("m", "measures", "m", ["det J", "condition number", ""], ["value"])
     assert output.csv_labels(f, (3, 1)) == ["m_det", "m_condition", "m_3"]
 
@@ -131,6 +132,8 @@ def test_table_and_latex_are_each_single_output(run, fmt):
     Q = configurations("puma560", 3)
     singles = [run("jacobian", "puma560", "-q", q_text(q), "--format", fmt).stdout for q in Q]
     res = run("jacobian", "puma560", "--batch", "-", "--format", fmt, input="".join(q_text(q) + "\n" for q in Q))
+    if fmt == "latex":  # the amsmath comment once, at the top
+        singles = singles[:1] + [s.split("\n", 1)[1] for s in singles[1:]]
     assert res.exit_code == 0 and res.stdout == "\n".join(singles)
 
 
@@ -480,3 +483,53 @@ def test_a_configuration_the_command_refuses_is_a_bad_line(run):
     second = run("jacobian", "puma560", "-q", good[1], "--deg", "--analytic", "zyz", "--json").stdout
     assert res.exit_code == 1 and res.stdout == first + second
     assert "Error: line 2: --analytic zyz" in res.stderr and "(skipped)" in res.stderr
+
+
+def test_batch_default_is_json_lines_and_table_only_when_asked(run):
+    text = "0.1,0.2\n0.3,0.4\n"
+    res = run("jacobian", "planar-2r", "--batch", "-", input=text)
+    assert res.exit_code == 0
+    lines = [json.loads(line) for line in res.stdout.splitlines()]
+    assert [d["q"] for d in lines] == [[0.1, 0.2], [0.3, 0.4]]
+    table = run("jacobian", "planar-2r", "--batch", "-", "--format", "table", input=text).stdout
+    assert table.count("┏") == 2 and "q1 = 0.1 rad" in table
+    assert run("jacobian", "planar-2r", "-q", "0.1,0.2").stdout.count("┏") == 1  # -q: still a table
+    euler = run("euler-zyz", "puma560", "--batch", "-", input="0,0.1,0.2,0,0.3,0\n")
+    assert euler.exit_code == 0 and "solutions" in json.loads(euler.stdout)
+    help_text = " ".join(run("jacobian", "--help").stdout.split())
+    assert "[default: table; with --batch: json, JSON Lines]" in help_text
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_line_shows_lines_and_rate_only_when_asked_for(tmp_path):
+    from jaccli.batch import run as run_batch
+    from jaccli.progress import Progress
+
+    chain = load("planar-2r")
+    path_text = "".join(f"{k / 1000},{k / 2000}\n" for k in range(3000))
+    compute = _jacobian_compute(chain)
+    screen, out = _Terminal(), io.StringIO()
+    bar = Progress("configurations", unit="lines", delay=0, stream=screen)
+    assert bar.enabled  # a terminal
+    source = tmp_path / "configs.csv"
+    source.write_text(path_text)
+    status = run_batch(chain, str(source), False, compute, "json", out=out, err=lambda m: None, size=4096,
+                       progress=bar)
+    assert status == 0 and len(out.getvalue().splitlines()) == 3000
+    shown = screen.getvalue()
+    assert "configurations" in shown and "lines/s" in shown and "3,000 lines" in shown and "100%" in shown
+    quiet = Progress("configurations", unit="lines", delay=3600, stream=_Terminal())
+    quiet.update(done=10)
+    assert quiet.stream.getvalue() == ""  # a run shorter than the delay shows nothing
+    assert not Progress("x", stream=io.StringIO()).enabled  # not a terminal: never
+
+
+def _jacobian_compute(chain):
+    from jaccli.kinematics import jacobian
+    from jaccli.output import TWIST_ROWS, Field, Result
+
+    return lambda Q: Result({"J": jacobian(chain, Q, "base")}, show=[Field("J", "J", "J", TWIST_ROWS, chain.variables)])

@@ -11,23 +11,27 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import Number, stderr, format_options, per_configuration
+from .options import Number, chosen_format, stderr, format_options, per_configuration
 
 
 EULER_CONVENTIONS = """\b
 Z-Y-Z Euler angles:
-  R = Rz(phi) * Ry(theta) * Rz(psi)   (about z, then the new y', then the new z'')
-  regular     two solutions, angles in (-180, 180]: the first with theta in (0, 180),
-              theta = atan2(+sqrt(r31^2 + r32^2), r33), phi = atan2(r23, r13),
-              psi = atan2(r32, -r31) (computed as the equal atan2 of Ry(theta)^T Rz(phi)^T R,
-              which stays accurate near theta = 0 or 180); the second (phi + 180, -theta,
-              psi + 180), which gives the same R
-  singular    |sin theta| <= --tol (theta = 0 or 180): only phi + psi (theta = 0) or
-              phi - psi (theta = 180) is determined; one solution with the lecture's
-              convention phi = 0: theta = 0, psi = atan2(-r12, r11);
-              theta = 180, psi = atan2(r12, -r11)  (RTB tr2eul also sets phi = 0;
-              scipy and KDL set psi = 0 instead)
-  rotation    input must satisfy |R^T R - I| <= 1e-6 (Frobenius) and |det R - 1| <= 1e-6
+  R = Rz(phi) * Ry(theta) * Rz(psi)
+              (about z, then the new y', then the new z'')
+  regular     two solutions, angles in (-180, 180]: the first with
+              theta in (0, 180), theta = atan2(+sqrt(r31^2 + r32^2), r33),
+              phi = atan2(r23, r13), psi = atan2(r32, -r31) (computed as
+              the equal atan2 of Ry(theta)^T Rz(phi)^T R, which stays
+              accurate near theta = 0 or 180); the second
+              (phi + 180, -theta, psi + 180), which gives the same R
+  singular    |sin theta| <= --tol (theta = 0 or 180): only phi + psi
+              (theta = 0) or phi - psi (theta = 180) is determined; one
+              solution with the lecture's convention phi = 0:
+              theta = 0, psi = atan2(-r12, r11);
+              theta = 180, psi = atan2(r12, -r11)
+              (RTB tr2eul also sets phi = 0; scipy and KDL set psi = 0)
+  rotation    input must satisfy |R^T R - I| <= 1e-6 (Frobenius) and
+              |det R - 1| <= 1e-6
   exit        0 success, 2 bad input or usage
 """
 
@@ -83,7 +87,7 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
                          "--matrix R11,...,R33, '-' (JSON on stdin), ROBOT -q VALUES, or --angles PHI,THETA,PSI")
     from ..output import write
 
-    fmt = "json" if as_json else fmt
+    fmt = chosen_format(fmt, as_json, batch is not None)
     robot = source not in (None, "-")
     if not robot and (q_text is not None or params or base or tip or batch or keep_going):
         raise InputError("-q, -p, --base, --tip and --batch go with a ROBOT argument: "
@@ -194,9 +198,12 @@ def _euler_inverse(R, tol, out_deg):
     unit = "deg" if out_deg else "rad"
     shown = np.degrees(solutions) if out_deg else solutions
     listed = [sol[:1] if sing else sol for sol, sing in zip(shown, singular)]
+    half = 180.0 if out_deg else np.pi
+    # with phi = 0: phi + psi = psi, already in (-half, half]; phi - psi = -psi, put back into it
     determined = [None if not sing else
                   {"expression": "phi+psi", "value": sol[0, 2] + 0.0} if sol[0, 1] == 0 else
-                  {"expression": "phi-psi", "value": 0.0 - sol[0, 2]} for sol, sing in zip(shown, singular)]
+                  {"expression": "phi-psi", "value": half if -sol[0, 2] <= -half else 0.0 - sol[0, 2]}
+                  for sol, sing in zip(shown, singular)]
 
     def lines(i):
         if singular[i]:
@@ -215,7 +222,8 @@ def _euler_inverse(R, tol, out_deg):
                   constants={"unit": unit, "tol": tol},
                   show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
                         Field("solutions", title, r"(\phi, \theta, \psi)", ["solution 1", "solution 2"],
-                              ["phi", "theta", "psi"])],
+                              ["phi", "theta", "psi"],
+                              row_symbols=[r"(\phi_1, \theta_1, \psi_1)", r"(\phi_2, \theta_2, \psi_2)"])],
                   lines=lines)
 
 
