@@ -100,3 +100,17 @@ def test_euler_zyz_batch_csv_is_numeric(run):
     assert np.array_equal(values[0, 6:12], np.ravel(data[0]["solutions"])) and values[0, 12] == 0
     assert np.array_equal(values[1, 6:9], data[1]["solutions"][0]) and np.isnan(values[1, 9:12]).all()
     assert values[1, 12] == 1 and data[1]["singular"]
+
+
+def test_yes_unquoted_is_true_and_quoted_is_invalid_as_the_docs_say(run, tmp_path):
+    (tmp_path / "a.yaml").write_text("questions:\n  - {id: stretched, robot: planar-2r, q: [30, 0], unit: deg,"
+                                     " quantity: singular, rows: [vx, vy]}\n")
+    (tmp_path / "plain.yaml").write_text("answers:\n  stretched: yes\n")
+    (tmp_path / "quoted.yaml").write_text('answers:\n  stretched: "yes"\n')
+    res = run("grade", tmp_path / "a.yaml", tmp_path / "plain.yaml", tmp_path / "quoted.yaml", "--json")
+    verdicts = [[q["verdict"] for q in s["questions"]] for s in json.loads(res.stdout)["submissions"]]
+    assert verdicts == [["correct"], ["invalid"]]
+    import pathlib
+
+    doc = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "grade.md").read_text(encoding="utf-8")
+    assert "`stretched: yes` is graded as true" in doc and '`stretched: "yes"` is a string and invalid' in doc
