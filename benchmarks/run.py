@@ -20,6 +20,11 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    over the same configurations (loop only, import excluded) (target >= 10x, and >= 50 000
    configurations/s); JSON Lines for information.
 5. memory: 10^6 lines through a pipe, peak RSS against 10^4 lines.
+6, 7. symbolic closed forms and the singularity search: whole-command times.
+8. inverse kinematics: ``jaccli ik`` against RTB's ``ik_LM`` (C++) and ``ikine_LM``
+   (Python) on the same 1 000 random reachable targets of the Puma 560 and the Panda:
+   success verified by fk (1e-10) within the limits (target >= 99.5% and >= RTB's), median
+   time per solve, ``--batch`` throughput against ik_LM in a loop (target > 1x).
 
 jaccli is byte-compiled first (``compileall``), as ``pip install`` does: a run that
 compiles its sources on every start measures the compiler, not jaccli.
@@ -245,6 +250,108 @@ def search(rounds: int) -> None:
     row("singularities puma560 --search (2000 samples)", f"{t:.1f} s", "-", "-", "<= 10 s", t <= 10)
 
 
+# ---------------------------------------------------------------- 8: inverse kinematics
+
+
+def _rtb_robot(chain):
+    """The same DH table as an RTB DHRobot (limits, tool and base included), so both
+    solvers work on the very same arm."""
+    import roboticstoolbox as rtb
+    from spatialmath import SE3
+
+    cls = rtb.RevoluteMDH if chain.convention == "modified" else rtb.RevoluteDH
+    links = [cls(d=r["d"], a=r["a"], alpha=r["alpha"], offset=r["offset"] or 0.0, qlim=r["limits"])
+             for r in chain.table]
+    return rtb.DHRobot(links, name=chain.name, tool=SE3(chain.tool), base=SE3(chain.base))
+
+
+def _verified(chain, Q, T, claimed):
+    """Claimed successes that fk confirms within 1e-10 (position, m; rotation, rad) with
+    every joint inside its limits."""
+    from jaccli.ik import Bounds, residual, within
+    from jaccli.kinematics import fk
+
+    Q = np.asarray(Q, dtype=float)
+    ok = np.asarray(claimed, dtype=bool) & np.isfinite(Q).all(axis=1)
+    Qs = np.where(ok[:, None], Q, 0.0)
+    ok &= within(residual(fk(chain, Qs), T, range(6)), (1e-10, 1e-10)) & Bounds(chain).inside(Qs)
+    return ok
+
+
+def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = None) -> None:
+    """jaccli ik against RTB's ik_LM (C++) and ikine_LM (Python) on the same N random
+    reachable targets (fk of configurations uniform within the limits, seed 8) for the
+    Puma 560 and the Panda: success (verified by fk within 1e-10 and the limits), median
+    CPU time of one solve (jaccli: ``jaccli.ik.solve`` on one target at a time), and
+    throughput (jaccli: ``jaccli ik ROBOT --batch FILE --format csv``, wall time,
+    start-up included; RTB: ik_LM in a Python loop). RTB runs with joint_limits=True and
+    tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
+    from jaccli import ik
+    from jaccli.kinematics import fk
+    from jaccli.robotfile import load
+
+    try:
+        import roboticstoolbox as rtb
+    except ImportError:
+        rtb = None
+        print("  ik: roboticstoolbox-python is not installed; jaccli's figures only")
+    for name in ("puma560", "panda"):
+        chain = load(name, {})
+        bounds = ik.Bounds(chain)
+        Q0 = bounds.random(N, np.random.default_rng(8))
+        T = fk(chain, Q0)
+        t = time.perf_counter()
+        ours = ik.solve(chain, T)
+        t_batch_core = time.perf_counter() - t
+        ok = _verified(chain, ours.q, T, ours.success)
+        single = []
+        for k in range(min(N, 200)):
+            t = time.process_time()
+            ik.solve(chain, T[k])
+            single.append(time.process_time() - t)
+        path = tmp / f"{name}-targets.txt"
+        path.write_text("".join(" ".join(map(repr, Tk.ravel().tolist())) + "\n" for Tk in T))
+        cmd = jaccli_cmd() + ["ik", name, "--batch", str(path), "--format", "csv"]
+        t = time.perf_counter()
+        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        t_cli = time.perf_counter() - t
+        print(f"  ik {name}: jaccli {ok.mean():.1%} verified ({ours.success.mean():.1%} claimed), "
+              f"median {statistics.median(single) * 1e3:.2f} ms per solve, core batch {N / t_batch_core:.0f}/s, "
+              f"CLI batch {N / t_cli:.0f}/s", flush=True)
+        row(f"ik {name}: success with limits, {N} targets", f"{ok.mean():.1%}", "-", "-", ">= 99.5%",
+            ok.mean() >= 0.995)
+        if rtb is None:
+            continue
+        robot = _rtb_robot(chain)
+        assert np.abs(robot.fkine(Q0[0]).A - T[0]).max() < 1e-12  # the same arm
+        ets = robot.ets()
+        results = {}
+        for method, count in (("ik_LM", N), ("ikine_LM", python_N or N)):
+            solve = getattr(ets, method)
+            Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
+            t_loop = time.perf_counter()
+            for k in range(count):
+                t = time.process_time()
+                sol = solve(T[k], tol=5e-21, joint_limits=True)
+                times.append(time.process_time() - t)
+                Qr[k], claimed[k] = sol.q, sol.success
+            t_loop = time.perf_counter() - t_loop
+            good = _verified(chain, Qr, T[:count], claimed)
+            results[method] = (good.mean(), claimed.mean(), statistics.median(times), count / t_loop)
+            print(f"  ik {name}: RTB {method}: {good.mean():.1%} verified ({claimed.mean():.1%} claimed) on {count}, "
+                  f"median {statistics.median(times) * 1e3:.2f} ms per solve, loop {count / t_loop:.0f}/s", flush=True)
+        best_rtb = max(r[0] for r in results.values())
+        row(f"ik {name}: success vs RTB (best of ik_LM, ikine_LM)", f"{ok.mean():.1%}", f"{best_rtb:.1%}",
+            f"{ok.mean() - best_rtb:+.1%}", ">= RTB", ok.mean() >= best_rtb)
+        med = statistics.median(single)
+        row(f"ik {name}: median time per solve", f"{med * 1e3:.2f} ms",
+            f"{results['ik_LM'][2] * 1e3:.2f} ms (ik_LM), {results['ikine_LM'][2] * 1e3:.2f} ms (ikine_LM)",
+            f"{results['ik_LM'][2] / med:.1f}x", "-", True)
+        row(f"ik {name}: --batch throughput", f"{N / t_cli:.0f}/s (CLI), {N / t_batch_core:.0f}/s (core)",
+            f"{results['ik_LM'][3]:.0f}/s (ik_LM loop)", f"{N / t_cli / results['ik_LM'][3]:.1f}x", "> 1x",
+            N / t_cli > results["ik_LM"][3])
+
+
 # ---------------------------------------------------------------- the report
 
 
@@ -270,7 +377,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer rounds; RTB timed on 10^4 configurations")
     ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--only", choices=["startup", "core", "end-to-end", "memory", "symbolic", "search"], action="append")
+    ap.add_argument("--only", choices=["startup", "core", "end-to-end", "memory", "symbolic", "search", "ik"],
+                    action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
     import jaccli
@@ -279,7 +387,7 @@ def main() -> None:
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
-        only = set(args.only or ["startup", "core", "end-to-end", "memory", "symbolic", "search"])
+        only = set(args.only or ["startup", "core", "end-to-end", "memory", "symbolic", "search", "ik"])
         if "startup" in only:
             startup(rounds * 2, tmp)
         if "core" in only:
@@ -292,6 +400,8 @@ def main() -> None:
             symbolic(max(3, rounds // 7))
         if "search" in only:
             search(max(3, rounds // 7))
+        if "ik" in only:
+            inverse_kinematics(tmp, python_N=100 if args.quick else None)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("\n| figure | jaccli | baseline | ratio | target | met |\n|---|---|---|---|---|---|")

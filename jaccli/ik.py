@@ -72,10 +72,19 @@ DISTINCT_TOL = 1e-6
 """Two solutions are the same when no joint differs by more than this (rad or length)."""
 
 MU_START, MU_DOWN, MU_UP, MU_MIN, MU_MAX = 1e-3, 10.0, 10.0, 1e-12, 1e6
-STALL_WINDOW = 10
-STALL_FACTOR = 0.5
-SLOTS = 2048
+STALL_WINDOW = 4
+STALL_FACTOR = 0.25
+SLOTS = 512
 """Attempts in flight at once, over all targets (at least one per target)."""
+
+PARALLEL = 64
+"""At most this many attempts of one target in flight at once."""
+
+SCREEN = 16
+"""Without a guess, the first this many starts are tried nearest-first (:func:`_order`)."""
+
+SMALL_BATCH = 128
+"""Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
 
 FREE_STARTS = 64
 """Starts of the search without limits for targets the limited search does not solve."""
@@ -91,7 +100,7 @@ class Bounds:
     """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none),
     ``revolute`` (n,) bool, ``continuous`` (n,) bool (revolute without limits)."""
 
-    __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "arc", "scale")
+    __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "scale")
 
     def __init__(self, chain: Chain, limits: bool = True):
         joints = chain.variable_joints
@@ -101,7 +110,6 @@ class Bounds:
         self.hi = np.array([j.limits[1] if h else np.inf for j, h in zip(joints, has)])
         self.continuous = self.revolute & ~has
         self.circle = self.revolute & has  # revolute with limits: an arc of the circle
-        self.arc = (np.where(self.circle, self.lo, 0.0), np.where(self.circle, self.hi, 2 * np.pi))
         self.scale = length_scale(chain)
 
     def project(self, Q: np.ndarray) -> np.ndarray:
@@ -113,10 +121,12 @@ class Bounds:
         values are clamped; continuous joints are wrapped into (−π, π]."""
         Q = np.array(Q, dtype=float)
         if self.circle.any():
-            lo, hi = self.arc  # lo, hi of the circle joints (0, 2π elsewhere: finite)
-            a = lo + np.mod(Q - lo, 2 * np.pi)  # the angle, in [lo, lo + 2π)
-            a = np.where(a > hi, np.where(lo + 2 * np.pi - a < a - hi, lo, hi), a)  # in the gap: nearer end
-            Q = np.where(self.circle & ((Q < self.lo) | (Q > self.hi)), a, Q)
+            k = np.flatnonzero(((Q < self.lo) | (Q > self.hi)) & self.circle)  # the few values outside
+            if len(k):
+                j = k % Q.shape[1]
+                lo, hi = self.lo[j], self.hi[j]
+                a = lo + np.mod(Q.flat[k] - lo, 2 * np.pi)  # the angle, in [lo, lo + 2π)
+                Q.flat[k] = np.where(a > hi, np.where(lo + 2 * np.pi - a < a - hi, lo, hi), a)  # gap: nearer end
         Q = np.clip(Q, self.lo, self.hi)
         if self.continuous.any():
             Q[:, self.continuous] = wrap(Q[:, self.continuous])
@@ -210,26 +220,46 @@ def damped_step(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
     """``Δq = (Jᵀ J + λ I)⁻¹ Jᵀ e = Jᵀ (J Jᵀ + λ I)⁻¹ e``, the smaller system solved.
 
     Configuration-last: ``J`` (m, n, M), ``e`` (m, M), ``lam`` (M,) > 0; returns (n, M)."""
-    m, n, _ = J.shape
+    m, n, M = J.shape
+    solve = _cholesky_solve if M >= SMALL_BATCH else _lapack_solve
     if m <= n:
         A = np.einsum("ikM,jkM->ijM", J, J)
         A[np.arange(m), np.arange(m)] += lam
-        return (J * _cholesky_solve(A, e)[:, None]).sum(axis=0)
-    A = np.array([(J[:, i] * J.transpose(1, 0, 2)).sum(axis=1) for i in range(n)])  # Σ_k J_ki J_kj
+        return (J * solve(A, e)[:, None]).sum(axis=0)
+    A = np.einsum("kiM,kjM->ijM", J, J)
     A[np.arange(n), np.arange(n)] += lam
-    return _cholesky_solve(A, (J * e[:, None]).sum(axis=0))
+    return solve(A, (J * e[:, None]).sum(axis=0))
+
+
+def _lapack_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A x = b`` as :func:`_cholesky_solve`, by LAPACK one system at a time (faster for a
+    few systems, where the whole-array operations are all overhead)."""
+    with np.errstate(all="ignore"):
+        try:
+            return np.linalg.solve(A.transpose(2, 0, 1), b.T[..., None])[..., 0].T
+        except np.linalg.LinAlgError:  # a non-finite or singular system: that step is rejected
+            return np.full(b.shape, np.nan)
 
 
 def _log_soa(Re: np.ndarray) -> np.ndarray:
-    """:func:`jaccli.velocity.rotation_vector` of rotations stored (3, 3, M): (3, M)."""
+    """:func:`jaccli.velocity.rotation_vector` of rotations stored (3, 3, M): (3, M), the
+    same formulas written out over the batch (both branches computed, then chosen)."""
     a = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
     sin = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
     cos = 0.5 * (Re[0, 0] + Re[1, 1] + Re[2, 2] - 1.0)
     theta = np.arctan2(sin, cos)
     out = a * np.divide(theta, sin, out=np.ones_like(theta), where=sin > 1e-12)
-    near_pi = (cos < 0) & (sin < 0.5)
-    if near_pi.any():
-        out[:, near_pi] = rotation_vector(Re[:, :, near_pi].transpose(2, 0, 1)).T
+    near_pi = np.flatnonzero((cos < 0) & (sin < 0.5))
+    if len(near_pi):
+        # (R + Rᵀ)/2 − cos θ I = (1 − cos θ) k kᵀ: the column j of the largest diagonal entry
+        R, c, an = Re[:, :, near_pi], cos[near_pi], a[:, near_pi]
+        B = [[R[i, i] - c if i == j else 0.5 * (R[i, j] + R[j, i]) for j in range(3)] for i in range(3)]
+        j = np.argmax(np.array([B[0][0], B[1][1], B[2][2]]), axis=0)
+        col = np.array([np.choose(j, [B[i][0], B[i][1], B[i][2]]) for i in range(3)])
+        Bjj = np.choose(j, [B[0][0], B[1][1], B[2][2]])
+        k = col / np.sqrt(np.maximum((1.0 - c) * Bjj, 1e-300))
+        k *= np.where((k * an).sum(axis=0) < 0, -1.0, 1.0)
+        out[:, near_pi] = k * theta[near_pi]
     return out
 
 
@@ -272,12 +302,14 @@ class Search:
 
 
 def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray, tol=TOL,
-           max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS) -> Search:
+           max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS, order=None) -> Search:
     """Levenberg–Marquardt (module docstring) for targets ``Td`` (N, 4, 4): attempt k of
-    every target starts from ``starts[k]`` ((A, n), projected onto ``bounds``).
+    target t starts from ``starts[order[t, k]]`` (``starts`` (A, n), projected onto
+    ``bounds``; ``order`` (N, A), by default every target in the order given).
 
     All attempts in flight form one working set, configuration-last, stepped together:
-    up to P = ⌈slots / (targets not finished)⌉ attempts per target at a time, the next
+    P = ⌊slots / (targets not finished)⌋ attempts per target at a time (at least 1, at
+    most :data:`PARALLEL`; with all_solutions at least PARALLEL), the next
     attempts taking the places of those that end, so the arrays stay long and the
     per-step overhead is shared. With ``first_only`` a target stops launching attempts after one that
     converged (attempts before it still finish: the answer is the *lowest* converged
@@ -290,16 +322,20 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     N, A, n = len(Td), len(starts), chain.dof
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
-    P = int(min(A, max(1, -(-slots // max(N, 1)))))
+    def parallel(unfinished: int) -> int:
+        P = min(PARALLEL, max(1, slots // max(unfinished, 1)))
+        return PARALLEL if not first_only else P
+
+    P = min(A, parallel(N))
     its_of = np.zeros((N, A), dtype=int)
     first = np.full(N, A)
     launched = np.zeros(N, dtype=int)
     best_score, best_k = np.full(N, np.inf), np.full(N, A)
-    best_q = np.tile(starts[0], (N, 1))
+    best_q = np.tile(starts[0], (N, 1)) if order is None else starts[order[:, 0]]
     found_t, found_k, found_q = [], [], []
 
     def launch(t, k):
-        Q = starts[k]
+        Q = starts[k] if order is None else starts[order[t, k]]
         ev = _Evaluation(chain, Q, Tdc[..., t], rows)
         return dict(t=t, k=k, Q=Q, J=ev.J, e=ev.e, E=ev.E, mu=np.full(len(t), MU_START),
                     checkpoint=ev.E.copy(), its=np.zeros(len(t), dtype=int))
@@ -327,14 +363,14 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
                 np.minimum.at(first, t[ok], k[ok])
             e = S["e"][:, fin]
             score = np.sqrt((e[lin] ** 2).sum(axis=0)) + np.sqrt((e[ang] ** 2).sum(axis=0))
-            order = np.lexsort((k, score))
-            t_o, k_o, s_o = t[order], k[order], score[order]
+            ranked = np.lexsort((k, score))
+            t_o, k_o, s_o = t[ranked], k[ranked], score[ranked]
             _, head = np.unique(t_o, return_index=True)
             better = (s_o[head] < best_score[t_o[head]]) | (
                 (s_o[head] == best_score[t_o[head]]) & (k_o[head] < best_k[t_o[head]]))
             w = head[better]
             best_score[t_o[w]], best_k[t_o[w]] = s_o[w], k_o[w]
-            best_q[t_o[w]] = S["Q"][fin][order][w]
+            best_q[t_o[w]] = S["Q"][fin][ranked][w]
             keep = ~done
             if first_only:
                 keep &= S["k"] < first[S["t"]]
@@ -342,7 +378,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
             cap = first if first_only else np.full(N, A)
             inflight = np.bincount(S["t"], minlength=N)
             waiting = np.maximum(cap - launched, 0)
-            P = max(1, -(-slots // max(1, int(((inflight > 0) | (waiting > 0)).sum()))))
+            P = parallel(int(((inflight > 0) | (waiting > 0)).sum()))
             count = np.minimum(np.maximum(P - inflight, 0), waiting)
             targets = np.flatnonzero(count > 0)
             if len(targets):
@@ -453,7 +489,8 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     bounds = Bounds(chain)
     reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
     starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
-    found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
+    order = None if guess is not None or all_solutions else _order(chain, Td, rows, bounds, starts)
+    found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions, order=order)
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
@@ -501,6 +538,21 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
                      attempts=found.attempts, reason=reason, distance=distance, redundant=n > len(rows),
                      rows=rows, tol=tuple(tol))
+
+
+def _order(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray) -> np.ndarray:
+    """Per target, the first :data:`SCREEN` starts sorted by E = ½ eᵀe there (nearest
+    first), then the rest in turn: (N, A). One fk of N × SCREEN configurations; the
+    start nearest the target in task space usually lies in the basin of a solution
+    within the limits, so the first attempt succeeds more often."""
+    N, A = len(Td), len(starts)
+    K = min(A, SCREEN)
+    Q = bounds.project(starts[:K])
+    T = forward(chain, np.repeat(Q, N, axis=0)).T.reshape(K, N, 4, 4)
+    e = pose_error(T, Td[None], rows)
+    E = (e * e).sum(axis=-1)  # (K, N)
+    first = np.argsort(E, axis=0, kind="stable").T  # (N, K)
+    return np.concatenate([first, np.broadcast_to(np.arange(K, A), (N, A - K))], axis=1)
 
 
 def _starts(bounds: Bounds, first: np.ndarray, restarts: int, seed: int) -> np.ndarray:

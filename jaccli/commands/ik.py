@@ -17,6 +17,7 @@ from ..rows import row_options
 from .options import CONVENTIONS, format_options, robot_options, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
+BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
 
 IK_NOTES = """\b
 Method: Levenberg-Marquardt on the geometric Jacobian J_s (the selected rows):
@@ -355,7 +356,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                            + chain.variables) + "\n")
     line = 0
     try:
-        for block in read_blocks(stream):
+        for block in read_blocks(stream, BATCH_BYTES):
             lines, Td = [], []
             for raw in block.split(b"\n")[:-1]:
                 line += 1
