@@ -326,7 +326,8 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
     else:
         footer.append(f"No solution: {escape_markup(result.reason[i])}.")
         footer.append(f"Best attempt: residual {res}.")
-    footer.append(f"Work: {result.iterations[i]} iterations over {result.attempts[i]} starts.")
+    starts = int(result.attempts[i])
+    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''}.")
     if result.redundant:
         footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
                       "(self-motion); " + ("these are the distinct ones found." if all_solutions
