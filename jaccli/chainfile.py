@@ -156,56 +156,12 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     if not _finite([tool_T]):
         fail(None, "joints", "the transform after the last joint overflows to infinity (numbers too large)")
 
-    # mimic joints: resolve θ = m θ_src + o down to an independent variable: a joint of
-    # the chain without a mimic, or a joint off the chain (``off_chain``)
+    # mimic joints: resolve θ = m θ_src + o down to an independent variable
+    roots, var_of, first = resolve_mimics(
+        [link.spec.name for link in links], [link.spec.mimic for link in links],
+        [link.spec.offset for link in links], lambda i, msg: fail(links[i].k, "mimic", msg),
+        {s.name for s in specs if s.type == FIXED}, off_chain or {})
     off_chain = off_chain or {}
-    index = {link.spec.name: i for i, link in enumerate(links)}
-    fixed_names = {s.name for s in specs if s.type == FIXED}
-
-    resolved: dict[int, tuple[object, float, float]] = {}
-
-    def resolve(i: int) -> tuple[object, float, float]:
-        """(root, multiplier, offset) with θ_i = multiplier · q[root] + offset, following
-        θ_cur = m θ_src + o down to a joint with a variable (θ = q + offset; root its
-        index) or an off-chain joint (θ = q; root its name)."""
-        path, on, cur = [], set(), i
-        root = None
-        while cur not in resolved and links[cur].spec.mimic is not None:
-            src, k = links[cur].spec.mimic[0], links[cur].k
-            path.append(cur)
-            on.add(cur)
-            if src in index:
-                cur = index[src]
-            elif src in off_chain:
-                root = (src, 1.0, 0.0)
-                break
-            elif src in fixed_names:
-                fail(k, "mimic", f"mimics {src!r}, a fixed joint")
-            else:
-                fail(k, "mimic", f"mimics {src!r}, which is not a moving joint of this chain "
-                     f"(joints: {', '.join(link.spec.name for link in links)})")
-            if cur in on:
-                loop = path[path.index(cur):] + [cur]
-                fail(k, "mimic", "mimic joints follow each other in a cycle: "
-                     + " -> ".join(links[t].spec.name for t in loop))
-        if root is None:
-            if cur not in resolved:
-                resolved[cur] = (cur, 1.0, links[cur].spec.offset)
-            root = resolved[cur]
-        v, mult, off = root
-        for p in reversed(path):
-            _, m, o = links[p].spec.mimic
-            mult, off = m * mult, m * off + o
-            resolved[p] = (v, mult, off)
-        return resolved[i] if i in resolved else root
-
-    roots = [resolve(i) for i in range(len(links))]
-    # variables in chain order: a joint's own at its place, an off-chain joint's at the
-    # place of the first joint that follows it
-    first: dict[object, int] = {}
-    for i, (root, _, _) in enumerate(roots):
-        first.setdefault(root, root if isinstance(root, int) else i)
-    var_of = {root: v for v, root in enumerate(sorted(first, key=first.get))}
 
     joints, table = [], []
     for i, link in enumerate(links):
@@ -235,6 +191,60 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     return Chain(name=name, joints=tuple(joints), base=np.eye(4) if base is None else base,
                  tool=tool_T, source=source, convention=convention, table=tuple(table),
                  warnings=tuple(warnings))
+
+
+def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail, fixed: set[str],
+                   off_chain: dict) -> tuple[list, dict, dict]:
+    """Resolve θ_i = m θ_src + o of the moving joints ``names`` down to independent
+    variables: a joint of the chain without a mimic, or a joint off the chain.
+
+    ``mimics[i]``: None (θ = q + ``offsets[i]``) or ``(source name, m, o)``. Returns
+    ``roots``: per joint (root, multiplier, offset) with θ_i = multiplier · q[root] + offset
+    (root: a joint's index, or an off-chain joint's name); ``var_of``: root → variable
+    index, in chain order (an off-chain joint's variable at the place of the first joint
+    that follows it); ``first``: root → that place. ``fail(i, message)`` raises the
+    caller's error for joint i (a fixed, unknown or cyclic source); it must not return.
+    """
+    index = {name: i for i, name in enumerate(names)}
+    resolved: dict[int, tuple[object, float, float]] = {}
+
+    def resolve(i: int) -> tuple[object, float, float]:
+        path, on, cur = [], set(), i
+        root = None
+        while cur not in resolved and mimics[cur] is not None:
+            src, k = mimics[cur][0], cur
+            path.append(cur)
+            on.add(cur)
+            if src in index:
+                cur = index[src]
+            elif src in off_chain:
+                root = (src, 1.0, 0.0)
+                break
+            elif src in fixed:
+                fail(k, f"mimics {src!r}, a fixed joint")
+            else:
+                fail(k, f"mimics {src!r}, which is not a moving joint of this chain "
+                     f"(joints: {', '.join(names)})")
+            if cur in on:
+                loop = path[path.index(cur):] + [cur]
+                fail(k, "mimic joints follow each other in a cycle: " + " -> ".join(names[t] for t in loop))
+        if root is None:
+            if cur not in resolved:
+                resolved[cur] = (cur, 1.0, offsets[cur])
+            root = resolved[cur]
+        v, mult, off = root
+        for p in reversed(path):
+            _, m, o = mimics[p]
+            mult, off = m * mult, m * off + o
+            resolved[p] = (v, mult, off)
+        return resolved[i] if i in resolved else root
+
+    roots = [resolve(i) for i in range(len(names))]
+    first: dict[object, int] = {}
+    for i, (root, _, _) in enumerate(roots):
+        first.setdefault(root, root if isinstance(root, int) else i)
+    var_of = {root: v for v, root in enumerate(sorted(first, key=first.get))}
+    return roots, var_of, first
 
 
 def specs_from_document(data: dict, ctx) -> list[JointSpec]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import stderr, format_options, per_configuration
+from .options import Number, stderr, format_options, per_configuration
 
 
 EULER_CONVENTIONS = """\b
@@ -44,7 +44,7 @@ Z-Y-Z Euler angles:
               help="With ROBOT: override a parameter of the robot file (repeatable).")
 @click.option("--deg", is_flag=True,
               help="Angles in degrees: the output angles, --angles, and revolute -q values.")
-@click.option("--tol", type=click.FloatRange(0, 1, max_open=True), default=1e-12, show_default=True,
+@click.option("--tol", type=Number(0, 1, max_open=True), default=1e-12, show_default=True,
               help="Singular when |sin theta| <= TOL; below it the reported angles reproduce R "
                    "to within |sin theta|, above it to rounding.")
 @click.option("--orthonormalize", is_flag=True,
@@ -130,17 +130,15 @@ def _matrix_option(text):
 
 def _matrix_from_stdin():
     """A 3x3 from JSON on stdin: an object with T (fk --json) or R (euler-zyz --json), or a nested list."""
-    import json
-
     from ..errors import InputError
+    from ..inputs import parse_json
     from ..robotfile import read_text
 
     text, _ = read_text("-", "rotation (JSON)")
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"stdin: not valid JSON ({exc}); expected the output of `jaccli fk ... --json`, "
-                         "or a 3x3 or 4x4 nested list") from None
+    if not text.strip():
+        raise InputError("stdin: not valid JSON (no input); expected the output of `jaccli fk ... --json`, "
+                         "or a 3x3 or 4x4 nested list")
+    doc = parse_json(text, "stdin")
     if isinstance(doc, dict):
         key = next((k for k in ("T", "R") if k in doc), None)
         if key is None:

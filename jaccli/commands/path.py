@@ -11,7 +11,7 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, stderr, robot_options, output_options, DAMPING
+from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING
 
 
 @click.command(epilog=CONVENTIONS)
@@ -21,7 +21,7 @@ from .options import CONVENTIONS, stderr, robot_options, output_options, DAMPING
 @click.option("--velocity", "velocity_text", required=True, metavar="XDOT",
               help="Constant task velocity in base axes, one value per selected row (--rows/--task).")
 @row_options
-@click.option("--duration", type=click.FloatRange(0, min_open=True), required=True, metavar="T",
+@click.option("--duration", type=Number(0, min_open=True), required=True, metavar="T",
               help="Length of the motion in seconds.")
 @click.option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True,
               help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")
@@ -71,6 +71,11 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     q0 = parse_q(q_text, chain, deg)
     names = row_names(rows)
     xdot = parse_vector(velocity_text, "--velocity", len(names), names)
+    with np.errstate(over="ignore"):
+        travel = np.abs(xdot) * duration
+    if not np.isfinite(travel).all():  # 1e10 m/s for 1e300 s: no line to follow in floats
+        raise InputError(f"--velocity x --duration: the motion's length ({xdot.tolist()} for {duration:g} s) "
+                         "is beyond the float range; give values of a sensible size")
     try:
         P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
     except vel.StartSingular as exc:
