@@ -499,3 +499,45 @@ def test_projection_treats_revolute_joints_as_angles():
     Q[:, 1] = np.radians([-100, 230, 300, -170])  # -100 = 260: in the gap, nearer 225; 300 = -60: nearer -45
     P = np.degrees(b.project(Q)[:, 1])
     assert np.allclose(P, [225, 225, -45, 190])
+
+
+# ---------------------------------------------------------------- grade: quantity ik
+
+
+def test_grade_ik_accepts_any_solution_and_checks_the_limits(run, tmp_path):
+    chain = load("puma560")
+    q = np.radians([10, 20, -30, 40, 50, 60])
+    others = ik.solve(chain, fk(chain, q), all_solutions=True).solutions[0]
+    other = next(s for s in others if np.abs(s - q).max() > 0.1)  # another branch
+    outside = np.degrees(q).tolist()
+    outside[4] = 150.0  # q5 beyond its 100 deg limit (and no longer the pose either)
+    planar = load("planar-3r")
+    q3r = np.radians([30, 40, 50])
+    elbow = next(s for s in ik.solve(planar, fk(planar, q3r), rows=[0, 1, 5], all_solutions=True).solutions[0]
+                 if np.abs(s - q3r).max() > 0.1)
+    lines = [
+        "atol: 1.0e-6",
+        "questions:",
+        "  - {id: same, robot: puma560, q: [10, 20, -30, 40, 50, 60], unit: deg, quantity: ik}",
+        "  - {id: other, robot: puma560, q: [10, 20, -30, 40, 50, 60], unit: deg, quantity: ik}",
+        "  - {id: miss, robot: puma560, q: [10, 20, -30, 40, 50, 60], unit: deg, quantity: ik}",
+        "  - {id: limits, robot: puma560, q: [10, 20, -30, 40, 50, 60], unit: deg, quantity: ik}",
+        "  - {id: planar, robot: planar-3r, q: [30, 40, 50], unit: deg, quantity: ik, task: planar}",
+        "  - {id: names, robot: planar-3r, q: [30, 40, 50], unit: deg, quantity: ik, task: planar}",
+        "answers:",
+        "  same: [10, 20, -30, 40, 50, 60]",
+        f"  other: {np.degrees(other).tolist()}",
+        "  miss: [10, 20, -30, 40, 50, 60.01]",
+        f"  limits: {outside}",
+        f"  planar: {np.degrees(elbow).tolist()}",  # the other elbow
+        "  names: [q1, 0, 0]",
+    ]
+    f = tmp_path / "ik.yaml"
+    f.write_text("\n".join(lines) + "\n")
+    res = run("grade", str(f), "--json")
+    assert res.exit_code == 1, res.stderr
+    data = json.loads(res.stdout)
+    check_schema("grade", data)
+    verdict = {c["id"]: c["verdict"] for c in data["submissions"][0]["questions"]}
+    assert verdict == {"same": "correct", "other": "correct", "miss": "wrong", "limits": "wrong",
+                       "planar": "correct", "names": "invalid"}

@@ -20,34 +20,36 @@ MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not importe
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
 
 IK_NOTES = """\b
-Method: Levenberg-Marquardt on the geometric Jacobian J_s (the selected rows):
+Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
   (J_s^T J_s + lambda I) dq = J_s^T e,  lambda = E(q) + mu,  E = 1/2 e^T e,
-  e = [p_d - p; log(R_d R^T)] (base axes); mu adapts (/10 after a step that lowers
-  E, x10 after one that does not). The step is projected onto the joint limits
-  (revolute joints as angles on a circle; continuous joints wrapped into
-  (-pi, pi]). Sugihara, IEEE T-RO 27(5) 2011; Chan & Lawrence, ICRA 1988;
-  Wampler, IEEE T-SMC 16(1) 1986. An attempt ends when within --tol, after
-  --max-iter iterations, or when it stalls; then the next start: the -q guess
-  (or the middle of the joint ranges), then --restarts seeded random ones.
+  e = [p_d - p; log(R_d R^T)] in base axes. mu adapts: /10 after a step that
+  lowers E, x10 after one that does not (not taken). Each step is projected
+  onto the joint limits (revolute joints as angles on a circle; continuous
+  joints wrapped into (-pi, pi]). Sugihara, IEEE T-RO 27(5) 2011; Chan &
+  Lawrence, ICRA 1988; Wampler, IEEE T-SMC 16(1) 1986. An attempt ends
+  within --tol, after --max-iter iterations, or when it stalls. Starts: -q,
+  or the middle of the ranges and 16 random ones nearest the target first;
+  then --restarts seeded random ones (--seed) while unsolved.
 \b
 A solution is reported only when fk of it, recomputed, matches the target
-within --tol on the selected rows (position in the file's length unit, rotation
-in rad) and every joint is within its limits. Otherwise exit 1 with the best
-attempt, its residual and a reason (out of reach, with the distance of the
-position from the workspace where estimated; blocked by joint limits; at a
-singular configuration). Solutions are distinct when a joint differs by more
-than 1e-6 (revolute differences wrapped); --all sorts them by distance from -q
-(or from zero). An arm with more joints than rows has families of solutions:
---all lists the distinct ones found.
+within --tol on the chosen rows (position in the file's length unit,
+rotation in rad) and every joint is within its limits. Otherwise exit 1
+with the best attempt, its residual and a reason: out of reach (with the
+distance of the position from the workspace where estimated), blocked by
+joint limits, at a singular configuration. Solutions are distinct when a
+joint differs by more than 1e-6 (revolute differences wrapped); --all sorts
+them by distance from -q (or zero). An arm with more joints than rows has
+families of solutions: --all lists the distinct ones found.
 \b
-Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T row by
-  row); x y z and roll pitch yaw (or phi theta psi with --orientation zyz); x y z
-  and a quaternion w x y z; x y z alone when no angular row is selected; or
-  fk's JSON object (with "T"), so `jaccli fk R --batch Q --json | jaccli ik R
-  --batch -` round-trips. Comma- or space-separated, expressions allowed, --deg
-  for the angles, # comments. --format json: JSON Lines, each line the --json
-  object of that target; csv: line, success, residual, iterations, then the
-  first solution (or best attempt). Exit 1 if a target has no solution.
+Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
+  row by row); x y z and roll pitch yaw (phi theta psi with --orientation
+  zyz); x y z and a quaternion w x y z; x y z alone when no angular row is
+  chosen; or fk's JSON object (with "T"): `jaccli fk R --batch Q --json |
+  jaccli ik R --batch -` round-trips. Comma- or space-separated,
+  expressions allowed, --deg for the angles, # comments. --format json:
+  JSON Lines, each line the --json object of that target; csv: line,
+  success, residuals, iterations, then the first solution (or best
+  attempt). Exit 1 if a target has no solution.
 """
 
 

@@ -100,6 +100,11 @@ def _close(given, expected, rtol, atol):
 
 def _compare(q: Question, given: np.ndarray, expected: np.ndarray):
     """(error (M, ...), bad mask (M, ...)) of given vs expected in the question's kind."""
+    if q.kind == "ik":  # joint values against the target pose: residuals and limits
+        from .quantities import ik_errors
+
+        err = ik_errors(q.chain(), given, expected, q.opts["rows"])
+        return err, ~(err <= np.array([q.atol, q.atol, 1e-9]))
     if q.kind == "rotation":
         from ..euler import zyz_to_matrix
 
@@ -111,7 +116,7 @@ def _expected_shape(q: Question):
     chain = q.chain()
     n, r = chain.dof, len(q.opts["rows"])
     return {"fk": (4, 4), "jacobian": (r, n), "det": (), "euler_zyz": (3,), "tau": (n,),
-            "qdot": (n,), "twist": (6,)}[q.quantity]
+            "qdot": (n,), "twist": (6,), "ik": (n,)}[q.quantity]
 
 
 def _needs_q(q: Question):
@@ -123,9 +128,14 @@ def _needs_q(q: Question):
 def grade_numbers(q: Question, answer, check: Check) -> bool:
     _needs_q(q)
     unit = q.unit if q.kind == "rotation" else "rad"
+    if q.kind == "ik":
+        unit = q.unit
     given = evaluate_answer(answer, {}, 1, unit)[0]
     if q.kind == "rotation" and unit == "deg":
         given = np.radians(given)
+    if q.kind == "ik" and unit == "deg" and given.shape == (q.chain().dof,):
+        revolute = np.array([j.type == "revolute" for j in q.chain().variable_joints])
+        given = np.where(revolute, np.radians(given), given)
     return _judge(q, given, q.expected_at_q(), check)
 
 
@@ -162,6 +172,12 @@ def _shown_expected(q: Question, expected):
 
 
 def _where_bad(q: Question, bad) -> str:
+    if q.kind == "ik":
+        parts = [what for what, b in zip(("misses the target position", "misses the target orientation"), bad[:2]) if b]
+        text = f"fk of the answer {' and '.join(parts)} (by more than atol = {q.atol:g})" if parts else ""
+        if bad[2]:
+            text += ("; " if text else "") + "a joint is outside its limits"
+        return text
     if q.kind == "rotation":
         return "the rotation Rz(φ) Ry(θ) Rz(ψ) differs from the tool's"
     if bad.ndim == 0:

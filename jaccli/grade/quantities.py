@@ -3,7 +3,7 @@
 In: a chain, configurations ``Q`` (N, n) (radians, lengths) and the question's options
 (rows, frame, wrench, twist, ...). Out: the expected value per configuration, e.g.
 (N, 4, 4) for fk, (N, r, n) for jacobian. :data:`QUANTITIES` maps each quantity name to
-its function, its kind (numeric, rotation, bool, set: how answers are compared) and the
+its function, its kind (numeric, rotation, bool, set, ik: how answers are compared) and the
 question keys it takes.
 """
 
@@ -73,6 +73,25 @@ def expected_qdot(chain, Q, opts):
                        opts.get("point")).qdot
 
 
+def expected_ik(chain, Q, opts):
+    """The target pose T(q) of the question's configuration (N, 4, 4); an answer (joint
+    values) is right when fk of it reproduces this pose on the selected rows and it lies
+    within the joint limits (any solution counts): :func:`ik_errors`."""
+    return forward(chain, Q).T
+
+
+def ik_errors(chain, given, target, rows):
+    """(M, 3): the position and rotation residuals of fk(given) against ``target`` on
+    ``rows`` (:func:`jaccli.ik.residual`, 0 for a part not asked) and how far the answer
+    lies outside the joint limits (0 inside; rad or length)."""
+    from ..ik import Bounds, residual
+
+    res = np.nan_to_num(residual(forward(chain, given).T, target, rows), nan=0.0)
+    b = Bounds(chain)
+    outside = np.maximum(np.maximum(b.lo - given, given - b.hi), 0.0).max(axis=1)
+    return np.column_stack([res, outside])
+
+
 @dataclass(frozen=True)
 class Quantity:
     compute: object  # expected_<name>(chain, Q, opts) -> (N, ...)
@@ -90,5 +109,6 @@ QUANTITIES = {
     "tau": Quantity(expected_tau, "numeric", ("wrench", "wrench_frame")),
     "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping")),
     "twist": Quantity(expected_twist, "numeric", ("qdot", "frame", "point")),
+    "ik": Quantity(expected_ik, "ik", ("rows", "task")),
 }
 OPTION_KEYS = set().union(*(spec.options for spec in QUANTITIES.values()))  # every question option

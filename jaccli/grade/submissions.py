@@ -36,6 +36,8 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
         else:
             used = names_in(answer)
             params = set(q.robot_parameters()[0])
+            if q.kind == "ik" and used:
+                raise Invalid("an ik answer is joint values (numbers or expressions without names)")
             if used & (set(q.chain().variables) | params):
                 ok = grade_expression(q, answer, samples(q, seed, vary=bool(used & params)), check)
             else:
