@@ -283,8 +283,9 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
     reachable targets (fk of configurations uniform within the limits, seed 8) for the
     Puma 560 and the Panda: success (verified by fk within 1e-10 and the limits), median
     CPU time of one solve (jaccli: ``jaccli.ik.solve`` on one target at a time), and
-    throughput (jaccli: ``jaccli ik ROBOT --batch FILE --format csv``, wall time,
-    start-up included; RTB: ik_LM in a Python loop). RTB runs with joint_limits=True and
+    throughput (jaccli: ``jaccli ik ROBOT --batch FILE --format csv``, start-up
+    included; RTB: ik_LM in a Python loop), in CPU time (user + system: on a shared
+    machine wall time measures the neighbours) with wall time alongside. RTB runs with joint_limits=True and
     tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
     from jaccli import ik
     from jaccli.kinematics import fk
@@ -300,9 +301,9 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         bounds = ik.Bounds(chain)
         Q0 = bounds.random(N, np.random.default_rng(8))
         T = fk(chain, Q0)
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         ours = ik.solve(chain, T)
-        t_batch_core = time.perf_counter() - t
+        t_batch_core, c_batch_core = time.perf_counter() - t, time.process_time() - c
         ok = _verified(chain, ours.q, T, ours.success)
         single = []
         for k in range(min(N, 200)):
@@ -312,12 +313,18 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         path = tmp / f"{name}-targets.txt"
         path.write_text("".join(" ".join(map(repr, Tk.ravel().tolist())) + "\n" for Tk in T))
         cmd = jaccli_cmd() + ["ik", name, "--batch", str(path), "--format", "csv"]
-        t = time.perf_counter()
+        import resource
+
+        def children_cpu():
+            r = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return r.ru_utime + r.ru_stime
+
+        t, c = time.perf_counter(), children_cpu()
         subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        t_cli = time.perf_counter() - t
+        t_cli, c_cli = time.perf_counter() - t, children_cpu() - c
         print(f"  ik {name}: jaccli {ok.mean():.1%} verified ({ours.success.mean():.1%} claimed), "
-              f"median {statistics.median(single) * 1e3:.2f} ms per solve, core batch {N / t_batch_core:.0f}/s, "
-              f"CLI batch {N / t_cli:.0f}/s", flush=True)
+              f"median {statistics.median(single) * 1e3:.2f} ms CPU per solve; batch: core {N / c_batch_core:.0f}/s "
+              f"CPU ({N / t_batch_core:.0f}/s wall), CLI {N / c_cli:.0f}/s CPU ({N / t_cli:.0f}/s wall)", flush=True)
         row(f"ik {name}: success with limits, {N} targets", f"{ok.mean():.1%}", "-", "-", ">= 99.5%",
             ok.mean() >= 0.995)
         if rtb is None:
@@ -329,27 +336,28 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         for method, count in (("ik_LM", N), ("ikine_LM", python_N or N)):
             solve = getattr(ets, method)
             Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
-            t_loop = time.perf_counter()
+            t_loop, c_loop = time.perf_counter(), time.process_time()
             for k in range(count):
                 t = time.process_time()
                 sol = solve(T[k], tol=5e-21, joint_limits=True)
                 times.append(time.process_time() - t)
                 Qr[k], claimed[k] = sol.q, sol.success
-            t_loop = time.perf_counter() - t_loop
+            t_loop, c_loop = time.perf_counter() - t_loop, time.process_time() - c_loop
             good = _verified(chain, Qr, T[:count], claimed)
-            results[method] = (good.mean(), claimed.mean(), statistics.median(times), count / t_loop)
+            results[method] = (good.mean(), claimed.mean(), statistics.median(times), count / c_loop, count / t_loop)
             print(f"  ik {name}: RTB {method}: {good.mean():.1%} verified ({claimed.mean():.1%} claimed) on {count}, "
-                  f"median {statistics.median(times) * 1e3:.2f} ms per solve, loop {count / t_loop:.0f}/s", flush=True)
+                  f"median {statistics.median(times) * 1e3:.2f} ms CPU per solve, loop {count / c_loop:.0f}/s CPU "
+                  f"({count / t_loop:.0f}/s wall)", flush=True)
         best_rtb = max(r[0] for r in results.values())
         row(f"ik {name}: success vs RTB (best of ik_LM, ikine_LM)", f"{ok.mean():.1%}", f"{best_rtb:.1%}",
             f"{ok.mean() - best_rtb:+.1%}", ">= RTB", ok.mean() >= best_rtb)
         med = statistics.median(single)
-        row(f"ik {name}: median time per solve", f"{med * 1e3:.2f} ms",
+        row(f"ik {name}: median CPU time per solve", f"{med * 1e3:.2f} ms",
             f"{results['ik_LM'][2] * 1e3:.2f} ms (ik_LM), {results['ikine_LM'][2] * 1e3:.2f} ms (ikine_LM)",
-            f"{results['ik_LM'][2] / med:.1f}x", "-", True)
-        row(f"ik {name}: --batch throughput", f"{N / t_cli:.0f}/s (CLI), {N / t_batch_core:.0f}/s (core)",
-            f"{results['ik_LM'][3]:.0f}/s (ik_LM loop)", f"{N / t_cli / results['ik_LM'][3]:.1f}x", "> 1x",
-            N / t_cli > results["ik_LM"][3])
+            f"{results['ik_LM'][2] / med:.2f}x", "-", True)
+        cli, loop = N / c_cli, results["ik_LM"][3]
+        row(f"ik {name}: --batch throughput (CPU time)", f"{cli:.0f}/s (CLI), {N / c_batch_core:.0f}/s (core)",
+            f"{loop:.0f}/s (ik_LM loop)", f"{cli / loop:.2f}x", "> 1x", cli > loop)
 
 
 # ---------------------------------------------------------------- the report

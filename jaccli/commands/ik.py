@@ -227,27 +227,39 @@ def _matrix_of_json(doc, where: str) -> np.ndarray:
 
 
 def _checked_transform(values: np.ndarray, where: str) -> np.ndarray:
-    """16 values as a rigid transform (4, 4), or an InputError naming ``where``.
+    """16 values as a rigid transform (4, 4), or an InputError naming ``where``."""
+    from ..errors import InputError
+
+    if len(values) != 16:
+        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
+    return _checked_transforms(np.asarray(values, dtype=float).reshape(1, 4, 4), [where])[0]
+
+
+def _checked_transforms(T: np.ndarray, wheres: list) -> np.ndarray:
+    """Transforms (N, 4, 4) checked to be rigid, or an InputError naming the first bad one.
 
     The rotation must be one within 1e-6 (as euler-zyz); one that is only that close is
     replaced by the nearest rotation, so that a printed matrix (6 decimals) can be used."""
     from ..errors import InputError
     from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
 
-    if len(values) != 16:
-        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
-    if not np.all(np.isfinite(values)):
-        raise InputError(f"{where}: every entry must be a finite number")
-    T = values.reshape(4, 4).copy()
-    if np.abs(T[3] - [0, 0, 0, 1]).max() > 1e-9:
-        raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got {' '.join(f'{v:g}' for v in T[3])}")
-    R = T[:3, :3]
-    if not is_rotation(R):
-        off, det = rotation_error(R)
+    T = np.array(T, dtype=float)
+    finite = np.isfinite(T).all(axis=(1, 2))
+    last = finite & (np.abs(T[:, 3] - [0, 0, 0, 1]).max(axis=1) <= 1e-9)
+    rotation = last & is_rotation(np.where(last[:, None, None], T[:, :3, :3], np.eye(3)))
+    if not rotation.all():
+        k = int(np.argmin(rotation))
+        where = wheres[k]
+        if not finite[k]:
+            raise InputError(f"{where}: every entry must be a finite number")
+        if not last[k]:
+            raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got "
+                             f"{' '.join(f'{v:g}' for v in T[k, 3])}")
+        off, det = rotation_error(T[k, :3, :3])
         raise InputError(f"{where}: the 3x3 part is not a rotation (|R^T R - I| = {off:.3g}, det R = {det:.6g}; "
                          f"each must be within {ORTHO_TOL:g})")
-    T[:3, :3] = nearest_rotation(R)
-    T[3] = [0.0, 0.0, 0.0, 1.0]
+    T[:, :3, :3] = nearest_rotation(T[:, :3, :3])
+    T[:, 3] = [0.0, 0.0, 0.0, 1.0]
     return T
 
 
@@ -354,16 +366,12 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     line = 0
     try:
         for block in read_blocks(stream, BATCH_BYTES):
-            lines, Td = [], []
-            for raw in block.split(b"\n")[:-1]:
-                line += 1
-                T = _batch_line(raw, line, deg, orientation, angular)
-                if T is not None:
-                    lines.append(line)
-                    Td.append(T)
-            if not Td:
+            lines, Td, error = _batch_block(block, line, deg, orientation, angular)
+            line += block.count(b"\n")
+            if not len(Td):
+                if error:
+                    raise error
                 continue
-            Td = np.array(Td)
             result = core.solve(chain, Td, **options)
             bad = np.flatnonzero(~result.success)
             if len(bad):
@@ -392,8 +400,8 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                     write(_report(chain, result, k, Td[k], deg, options["all_solutions"], fmt), fmt, precision)
             count += len(Td)
             out.flush()
-    except InputError:
-        raise
+            if error:  # the lines before a bad one are written first
+                raise error
     finally:
         if close:
             stream.close()
@@ -402,6 +410,41 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                f"(first: line {first_failed[0]}: {first_failed[1]})")
         return 1
     return 0
+
+
+def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool):
+    """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
+    error)``, ``error`` the InputError of the first bad line (the targets before it are
+    kept) or None. A block of plain numbers, 16 a line, is read in one pass."""
+    from ..errors import InputError
+
+    text = block.decode("utf-8", errors="replace")
+    rows = text.split("\n")[:-1]
+    if text.isascii() and not any(c in text for c in "#[{_=") and "\ufffd" not in text:
+        tokens = [r.replace(",", " ").split() for r in rows]
+        if tokens and {len(t) for t in tokens} == {16}:
+            try:
+                values = np.array([float(v) for t in tokens for v in t]).reshape(-1, 4, 4)
+            except ValueError:
+                values = None
+            if values is not None and np.isfinite(values).all():
+                numbers = np.arange(line + 1, line + 1 + len(rows))
+                try:
+                    return numbers, _checked_transforms(values, [f"line {k}" for k in numbers]), None
+                except InputError:
+                    pass  # found again, with the lines before it, line by line
+    numbers, Ts = [], []
+    error = None
+    for k, raw in enumerate(block.split(b"\n")[:-1]):
+        try:
+            T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
+        except InputError as exc:
+            error = exc
+            break
+        if T is not None:
+            numbers.append(line + k + 1)
+            Ts.append(T)
+    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), error
 
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
