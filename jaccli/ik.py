@@ -28,11 +28,15 @@ one. Far from the target E dominates (short, safe steps); near it λ → μ → 
 step becomes Gauss–Newton's, which converges quadratically to the 1e-10 tolerance.
 
 An attempt ends when the residual is within tolerance, after ``max_iter`` iterations,
-or when it stalls (μ above :data:`MU_MAX`, or E not halved in :data:`STALL_WINDOW`
-iterations: a local minimum, usually against a limit). Attempts start from the guess,
-then from seeded random configurations within the limits (the same starts for every
-target, so a target's answer does not depend on the batch it is in, up to rounding), in rounds, for
-the targets not yet solved.
+or when it stalls (μ above :data:`MU_MAX`, or E not down to :data:`STALL_FACTOR` of
+itself in :data:`STALL_WINDOW` iterations: a local minimum, usually against a limit).
+Attempts start from the guess (or, without one, from the middle of the ranges and the
+first :data:`SCREEN` random starts, nearest the target first), then from seeded random
+configurations within the limits, the same for every target, while the target is
+unsolved (:func:`search`); a target no attempt solves is searched again without the
+limits, and what that finds counts where it is within the limits modulo 2π. The answer
+is the lowest-numbered attempt that succeeds, so it does not depend on the batch the
+target is in (up to rounding).
 
 A configuration is a solution only when fk of it, recomputed, reproduces the target
 within ``tol = (position, rotation)`` on the selected rows (position in the chain's
@@ -541,16 +545,20 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
 
 
 def _order(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray) -> np.ndarray:
-    """Per target, the first :data:`SCREEN` starts sorted by E = ½ eᵀe there (nearest
-    first), then the rest in turn: (N, A). One fk of N × SCREEN configurations; the
+    """Per target, the first :data:`SCREEN` starts sorted by |p_d − p|² + θ² there (θ the
+    angle of R_d Rᵀ; the chosen parts: nearest first), then the rest in turn: (N, A). One fk of N × SCREEN configurations; the
     start nearest the target in task space usually lies in the basin of a solution
     within the limits, so the first attempt succeeds more often."""
     N, A = len(Td), len(starts)
     K = min(A, SCREEN)
     Q = bounds.project(starts[:K])
     T = forward(chain, np.repeat(Q, N, axis=0)).T.reshape(K, N, 4, 4)
-    e = pose_error(T, Td[None], rows)
-    E = (e * e).sum(axis=-1)  # (K, N)
+    lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
+    dp = (Td[None, :, :3, 3] - T[..., :3, 3])[..., lin]
+    E = (dp * dp).sum(axis=-1)  # (K, N); for ranking, the rotation angle stands for log(R_d Rᵀ)
+    if ang:
+        cos = 0.5 * ((Td[None, :, :3, :3] * T[..., :3, :3]).sum(axis=(-2, -1)) - 1.0)
+        E = E + np.arccos(np.clip(cos, -1.0, 1.0)) ** 2
     first = np.argsort(E, axis=0, kind="stable").T  # (N, K)
     return np.concatenate([first, np.broadcast_to(np.arange(K, A), (N, A - K))], axis=1)
 
