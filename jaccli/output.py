@@ -7,8 +7,8 @@ command, schemas under ``schemas/``), and ``blocks``, labelled matrices for peop
 * ``table``: rich tables, colour only on a terminal, ``NO_COLOR`` respected.
 * ``json``: one object, full double precision (non-finite numbers become null).
 * ``csv``: the bare matrices, full precision, a blank line between blocks.
-* ``latex``: ``SYMBOL = \\begin{bmatrix} … \\end{bmatrix}`` per block (a ``tabular``
-  for a table block).
+* ``latex``: one ``align*`` (amsmath), ``SYMBOL &= \\begin{bmatrix} … \\end{bmatrix}`` per
+  block or per named row, a scalar as a scalar (a ``tabular`` for a table block, outside it).
 * ``yaml``: ``data`` as a YAML document (``dh --format yaml`` writes a robot file so).
 
 A block's entries are numbers, or strings (``--symbolic`` closed forms, already in the
@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
 import sys
 import numpy as np
 
@@ -64,38 +66,48 @@ class _Record:
 class Block(_Record):
     """A labelled matrix: ``title`` for tables, ``symbol`` for LaTeX.
 
-    ``Block(title, symbol, data, rows, cols, kind="matrix")``; ``kind="tabular"``: a
-    table of (LaTeX) strings, written by latex as a ``tabular`` with ``cols`` as its head
-    and ``rows`` as its first column (``symbol`` heads that column).
+    ``Block(title, symbol, data, rows, cols, kind="matrix", row_symbols=None)``;
+    ``kind="tabular"``: a table of (LaTeX) strings, written by latex as a ``tabular`` with
+    ``cols`` as its head and ``rows`` as its first column (``symbol`` heads that column).
+    With ``row_symbols`` (one LaTeX name per row) LaTeX writes each row as its own
+    equation (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
     """
 
-    _fields = ("title", "symbol", "data", "rows", "cols", "kind")
-    _factories = {"kind": lambda: "matrix"}
+    _fields = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols")
+    _factories = {"kind": lambda: "matrix", "row_symbols": lambda: None}
 
 
 class Field(_Record):
     """How to show one per-configuration field as a labelled matrix (see :class:`Result`).
 
-    ``Field(name, title, symbol, rows, cols)``.
+    ``Field(name, title, symbol, rows, cols, row_symbols=None, keys=None)``
+    (``row_symbols``: see :class:`Block`); ``keys``: ASCII names of the rows for csv
+    headers, as JSON names them (``sigma_min``), instead of the rows' table labels.
     """
 
-    _fields = ("name", "title", "symbol", "rows", "cols")
+    _fields = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys")
+    _factories = {"row_symbols": lambda: None, "keys": lambda: None}
 
 
 class Result(_Record):
     """What a per-configuration command computes for a batch ``Q`` of N configurations.
 
-    ``Result(fields, constants={}, show=[], matrices={}, lines=None)``. ``fields``:
+    ``Result(fields, constants={}, show=[], matrices={}, lines=None, warnings=[])``. ``fields``:
     per-configuration values (arrays with leading axis N, or lists of N), written to
     JSON under their names. ``constants``: the same for every configuration
     (``frame``). ``matrices``: per-configuration arrays shown but not written to JSON
     under that name. ``show``: the fields or matrices shown as labelled matrices in
     table/latex/csv output. ``lines(i)``: optional lines for people about configuration
-    i (table output only).
+    i (table output only). ``warnings``: ``(i, message, failed)`` for configuration i, written
+    on stderr (``Warning: line N: …`` in a batch); ``failed`` marks a result that does not
+    do what was asked (an unreachable twist), which makes the command exit 1. ``csv``: the
+    fields a ``--batch`` csv row holds, when not the shown ones (numbers only: a flag as
+    0/1 where the table says it in words).
     """
 
-    _fields = ("fields", "constants", "show", "matrices", "lines")
-    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None}
+    _fields = ("fields", "constants", "show", "matrices", "lines", "warnings", "csv")
+    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None, "warnings": list,
+                  "csv": lambda: None}
 
     def values(self, name: str):
         """The shown matrix or field ``name`` for every configuration (leading axis N)."""
@@ -113,7 +125,8 @@ class Result(_Record):
         data = dict(data)
         data.update({k: v[i] for k, v in self.fields.items()})
         data.update(self.constants)
-        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols) for f in self.show]
+        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, row_symbols=f.row_symbols)
+                  for f in self.show]
         extra = list(self.lines(i)) if self.lines else []
         return Report(data, blocks, header=header, footer=extra)
 
@@ -135,14 +148,16 @@ def escape_markup(text: str) -> str:
 
 
 class Report(_Record):
-    """What a command writes: ``Report(data, blocks=[], header=[], footer=[])``.
+    """What a command writes: ``Report(data, blocks=[], header=[], footer=[], status=0)``.
 
     ``data``: the JSON object; ``blocks``: labelled matrices; ``header``: lines above
-    the tables; ``footer``: lines, or callables returning rich renderables.
+    the tables; ``footer``: lines, or callables returning rich renderables; ``status``:
+    the exit status once it is written (1: the result is not what was asked for, such as
+    a path that stopped early; everything computed is still written).
     """
 
-    _fields = ("data", "blocks", "header", "footer")
-    _factories = {"blocks": list, "header": list, "footer": list}
+    _fields = ("data", "blocks", "header", "footer", "status")
+    _factories = {"blocks": list, "header": list, "footer": list, "status": lambda: 0}
 
 
 def to_jsonable(obj):
@@ -191,27 +206,69 @@ def write_csv(report: Report, out, precision: int) -> None:
 
 
 LATEX_NON_FINITE = {"inf": r"\infty", "-inf": r"-\infty", "nan": r"\mathrm{NaN}"}
+LATEX_NEEDS = "% needs \\usepackage{amsmath} (align*, bmatrix)"
+LATEX_MATRIX_COLUMNS = 10  # amsmath's MaxMatrixCols: a wider bmatrix needs the counter raised
 
 
-def write_latex(report: Report, out, precision: int) -> None:
-    def cell(v: float) -> str:
-        if isinstance(v, str):
-            return v
-        s = fmt_number(float(v), precision)
-        if s in LATEX_NON_FINITE:
-            return LATEX_NON_FINITE[s]
-        if "." in s:
-            s = s.rstrip("0").rstrip(".")
-        return "0" if s in ("-0", "") else s
+def _latex_cell(v, precision: int) -> str:
+    if isinstance(v, str):
+        return v
+    s = fmt_number(float(v), precision)
+    if s in LATEX_NON_FINITE:
+        return LATEX_NON_FINITE[s]
+    if "." in s:
+        s = s.rstrip("0").rstrip(".")
+    return "0" if s in ("-0", "") else s
 
-    chunks = []
+
+def _latex_value(rows: list[list[str]]) -> str:
+    """A scalar as itself, anything else as a bmatrix (one row per line)."""
+    if len(rows) == 1 and len(rows[0]) == 1:
+        return rows[0][0]
+    body = " \\\\\n".join("  " + " & ".join(row) for row in rows)
+    return f"\\begin{{bmatrix}}\n{body}\n\\end{{bmatrix}}"
+
+
+def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
+    """The blocks of ``report`` as one ``align*`` environment, one equation per block
+    (or per row of a block with ``row_symbols``), each after a ``%`` comment with its
+    title; no blank line inside. A ``tabular`` block stands between environments, a blank
+    line either side. ``preamble``: begin with the comment line saying what it needs
+    (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
+    parts, equations, widest, aligned = [], [], 0, False
+
+    def close():
+        nonlocal aligned
+        if equations:
+            aligned = True
+            parts.append("\\begin{align*}\n" + " \\\\\n".join(equations) + "\n\\end{align*}")
+            equations.clear()
+
     for block in report.blocks:
         if block.kind == "tabular":
-            chunks.append(_tabular(block, cell))
+            close()
+            parts.append(_tabular(block, lambda v: _latex_cell(v, precision)))
             continue
-        rows = " \\\\\n".join("  " + " & ".join(cell(v) for v in row) for row in np.atleast_2d(block.data))
-        chunks.append(f"% {block.title}\n{block.symbol} = \\begin{{bmatrix}}\n{rows}\n\\end{{bmatrix}}")
-    out.write("\n\n".join(chunks) + "\n")
+        cells = [[_latex_cell(v, precision) for v in row] for row in np.atleast_2d(block.data)]
+        widest = max([widest] + [len(row) for row in cells])
+        title = " ".join(str(block.title).split())
+        if block.row_symbols:
+            for k, (symbol, row) in enumerate(zip(block.row_symbols, cells)):
+                comment = f"% {title}: {block.rows[k]}" if k < len(block.rows) else f"% {title}"
+                equations.append(f"{comment}\n{symbol} &= {_latex_value([row])}")
+        else:
+            equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}")
+    close()
+    head = []
+    if preamble and aligned:  # a tabular alone needs no amsmath
+        head.append(LATEX_NEEDS)
+    if widest > LATEX_MATRIX_COLUMNS:
+        head.append(f"\\setcounter{{MaxMatrixCols}}{{{widest}}}")
+    return "\n".join(head) + ("\n" if head else "") + "\n\n".join(parts) + "\n"
+
+
+def write_latex(report: Report, out, precision: int, preamble: bool = True) -> None:
+    out.write(latex_text(report, precision, preamble))
 
 
 def _tabular(block: Block, cell) -> str:
@@ -238,37 +295,197 @@ def _broken_pipe() -> None:
     raise BrokenPipeError
 
 
-def write_table(report: Report, out, precision: int) -> None:
+def table_width(out) -> int | None:
+    """The width tables are fitted to: ``COLUMNS`` when set (a terminal or not), else the
+    terminal's width (None: rich asks the terminal), else no limit (a file or pipe)."""
+    columns = os.environ.get("COLUMNS", "").strip()
+    if columns.isdigit() and int(columns) > 0:
+        return int(columns)
+    if getattr(out, "isatty", lambda: False)():
+        return None
+    return NOT_A_TERMINAL_WIDTH
+
+
+def console_for(out):
+    """A rich Console on ``out`` at :func:`table_width`: colour only on a terminal
+    (rich's rule; ``NO_COLOR`` respected), long lines never cut by rich."""
     from rich.console import Console
+
+    console = Console(file=out, highlight=False, soft_wrap=True, width=table_width(out))
+    console.on_broken_pipe = _broken_pipe  # rich would exit 1; the CLI stops quietly (exit 0)
+    return console
+
+
+def wrap_line(text: str, width: int) -> list[str]:
+    """``text`` cut into lines of at most ``width`` characters, only at spaces, so that
+    no number or word is ever split. A break after ``", "`` is preferred when it leaves the
+    line at least half full (``q1 = 0.5 rad (30°), q2 = …`` breaks between joints).
+    A word longer than ``width`` stays whole on a line of its own."""
+    from rich.cells import cell_len
+
+    lines = []
+    while cell_len(text) > width:
+        spaces = [m.start() for m in re.finditer(" ", text) if cell_len(text[:m.start()]) <= width]
+        if not spaces:  # the first word is longer than the line: keep it whole
+            cut = text.find(" ")
+            if cut < 0:
+                break
+        else:
+            commas = [k for k in spaces if text[k - 1] == "," and cell_len(text[:k]) >= width // 2]
+            cut = commas[-1] if commas else spaces[-1]
+        if not text[:cut].strip():
+            break
+        lines.append(text[:cut].rstrip())
+        text = text[cut:].lstrip(" ")
+    return lines + [text]
+
+
+def _print_line(console, line) -> None:
+    """A header or footer line, wrapped at spaces to the console width (markup kept)."""
+    from rich.text import Text
+
+    text = Text.from_markup(line)
+    pieces = wrap_line(text.plain, console.width)
+    if len(pieces) == 1:
+        console.print(text)
+        return
+    pos, offsets = 0, []
+    for piece in pieces:  # the offsets of the pieces in the plain text
+        pos = text.plain.index(piece, pos)
+        offsets.append(pos)
+        pos += len(piece)
+    offsets.append(len(text.plain))
+    for a, b in zip(offsets, offsets[1:]):
+        piece = text[a:b]
+        piece.rstrip()
+        console.print(piece)
+
+
+def wrap_expression(text: str, width: int) -> str:
+    """A closed form (``a*c1 - b*s1*s2 + …``) on lines of at most ``width``: broken before
+    a ``+`` or ``-`` between terms (outside parentheses), else at a space; a symbol or a
+    number is never split."""
+    if len(text) <= width:
+        return text
+    depth, breaks = 0, []
+    for k, ch in enumerate(text):
+        depth += (ch == "(") - (ch == ")")
+        if depth == 0 and ch == " " and text[k + 1:k + 3] in ("+ ", "- "):
+            breaks.append(k)
+    if not breaks:
+        return "\n".join(wrap_line(text, width))
+    lines, start = [], 0
+    for a, b in zip(breaks, breaks[1:] + [len(text)]):
+        if b - start > width and a > start:
+            lines.append(text[start:a])
+            start = a + 1
+    lines.append(text[start:])
+    return "\n".join(piece for line in lines for piece in (wrap_line(line, width) if len(line) > width else [line]))
+
+
+BOX = 3  # a column of a rich table (box style) takes its text width + 2 padding + 1 rule
+
+
+def column_blocks(widths: list[int], fixed: int, width: int) -> list[tuple[int, int]]:
+    """Split columns of text ``widths`` into consecutive blocks ``[(start, stop), …]``
+    that each fit ``width`` beside ``fixed`` characters (the row-label column and the
+    table's left edge), as numpy and MATLAB print a wide matrix. The fewest blocks
+    that fit, as even in size as they can be (7 columns: 4 and 3, not 6 and 1)."""
+    room = width - fixed
+    greedy, start, used = [], 0, 0
+    for c, w in enumerate(widths):
+        if c > start and used + w + BOX > room:
+            greedy.append((start, c))
+            start, used = c, 0
+        used += w + BOX
+    greedy.append((start, len(widths)))
+    k, n = len(greedy), len(widths)
+    if k == 1:
+        return greedy
+    sizes = [n // k + (b < n % k) for b in range(k)]  # even sizes, the larger first
+    bounds = [sum(sizes[:b]) for b in range(k + 1)]
+    even = list(zip(bounds, bounds[1:]))
+    if all(sum(widths[a:b]) + BOX * (b - a) <= room for a, b in even):
+        return even
+    return greedy
+
+
+def _cell_text(v, precision: int) -> str:
+    return v if isinstance(v, str) else fmt_number(float(v), precision)
+
+
+def _block_tables(block: Block, precision: int, width: int):
+    """The rich Tables of one block: one, or several column blocks labelled with the
+    columns they hold when the matrix is wider than ``width``."""
+    from rich.cells import cell_len
     from rich.markup import escape
     from rich.table import Table
 
-    # A file or pipe has no width to fit: tables keep their natural width there (at 80
-    # columns rich would cut numbers to "-0.1871…"); on a terminal a number too wide for
-    # its column folds onto a second line, never loses digits.
-    tty = getattr(out, "isatty", lambda: False)()
-    console = Console(file=out, highlight=False, soft_wrap=True, width=None if tty else NOT_A_TERMINAL_WIDTH)
-    console.on_broken_pipe = _broken_pipe  # rich would exit 1; the CLI stops quietly (exit 0)
+    cells = [[_cell_text(v, precision) for v in row] for row in np.atleast_2d(block.data)]
+    labels = [str(x) for x in block.rows]
+    label_w = max([cell_len(x) for x in labels] + [0])
+    fixed = 1 + label_w + BOX
+    ncols = len(block.cols)
+    room = max(width - fixed - BOX, 1)  # the widest one column may be
+
+    def natural(c):
+        texts = [block.cols[c]] + [line for row in cells for line in row[c].split("\n")]
+        return max(cell_len(t) for t in texts)
+
+    widths = []
+    for c in range(ncols):
+        if natural(c) > room:  # a long closed form: wrapped between its terms
+            for row in cells:
+                row[c] = wrap_expression(row[c], room)
+        widths.append(natural(c))
+    parts = column_blocks(widths, fixed, width) if ncols else [(0, 0)]
+    tables = []
+    for a, b in parts:
+        if len(parts) == 1:
+            title = block.title
+        else:
+            span = f"column {block.cols[a]}" if b - a == 1 else f"columns {block.cols[a]}–{block.cols[b - 1]}"
+            title = f"{block.title}, {span} (of {ncols})"
+        table = Table(show_lines=False)
+        table.add_column("", style="bold", justify="right", no_wrap=True)
+        for c in range(a, b):
+            table.add_column(escape(block.cols[c]), justify="right", no_wrap=True)
+        for label, row in zip(labels, cells):
+            table.add_row(escape(label), *(escape(v) for v in row[a:b]))
+        tables.append((title, table, fixed + sum(widths[a:b]) + BOX * (b - a)))
+    return tables
+
+
+def write_table(report: Report, out, precision: int) -> None:
+    """Rich tables fitted to :func:`table_width`: a matrix wider than it is printed in
+    labelled column blocks, header and footer lines wrap at spaces; a number, a joint
+    name or a symbol is never split across lines. To a file or pipe without ``COLUMNS``
+    nothing is fitted (each table keeps its natural width)."""
+    from rich.markup import escape
+
+    console = console_for(out)
     for line in report.header:
-        console.print(line)
+        _print_line(console, line)
     for block in report.blocks:
-        table = Table(title=escape(block.title), title_justify="left", show_lines=False)
-        table.add_column("", style="bold", justify="right")
-        for col in block.cols:
-            table.add_column(escape(col), justify="right", overflow="fold")
-        for label, row in zip(block.rows, np.atleast_2d(block.data)):
-            table.add_row(label, *(escape(v) if isinstance(v, str) else fmt_number(float(v), precision)
-                                   for v in row))
-        console.print(table)
+        for title, table, natural in _block_tables(block, precision, console.width):
+            _print_line(console, f"[italic]{escape(title)}[/italic]" if title else "")
+            width = console.width
+            if natural > width:  # one column wider than the screen: let the terminal wrap it
+                console.width = natural
+            console.print(table)
+            console.width = width
     for line in report.footer:
-        console.print(line() if callable(line) else line)
+        if callable(line):
+            console.print(line())
+        else:
+            _print_line(console, line)
 
 
 def _needs_blocks(writer):
-    def checked(report: Report, out, precision: int) -> None:
+    def checked(report: Report, out, precision: int, **options) -> None:
         if not report.blocks:
             raise _no_matrix()
-        writer(report, out, precision)
+        writer(report, out, precision, **options)
 
     return checked
 
@@ -415,10 +632,10 @@ class CsvBatchWriter(BatchWriter):
         self.header = None
 
     def _start(self, result: Result) -> str:
-        if not result.show:
+        if not (result.csv or result.show):
             raise _no_matrix()
         labels = list(self.chain.variables)
-        for f in result.show:
+        for f in result.csv or result.show:
             labels += csv_labels(f, np.atleast_2d(result.matrix(f.name, 0)).shape)
         self.header = ",".join(labels)
         return self.header + "\n"
@@ -427,7 +644,7 @@ class CsvBatchWriter(BatchWriter):
         head = "" if self.header is not None else self._start(result)
         k = len(Q)
         try:
-            blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.show]
+            blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.csv or result.show]
         except (TypeError, ValueError):
             from .errors import InputError
 
@@ -469,22 +686,34 @@ def csv_rows(table: np.ndarray) -> str:
     return body.decode("ascii")
 
 
+GREEK = {"σ": "sigma", "τ": "tau", "ω": "w", "ξ": "xi", "φ": "phi", "θ": "theta", "ψ": "psi", "κ": "kappa",
+         "λ": "lambda", "q̇": "qdot"}
+
+
+def ascii_name(text: str) -> str:
+    """``σ_min`` → ``sigma_min``: Greek letters spelt out, anything else not ASCII dropped."""
+    for letter, name in GREEK.items():
+        text = text.replace(letter, name)
+    return text.encode("ascii", "ignore").decode("ascii")
+
+
 def csv_labels(f: Field, shape: tuple) -> list[str]:
     """Column names for a shown field of per-configuration ``shape`` (rows, cols):
-    ``NAME_ROW_COL`` from the field's labels (their first word; 1-based indices where a
-    label is empty), without the row or the column part when there is only one."""
+    ``NAME_ROW_COL`` from the field's ``keys`` or labels (their first word; 1-based
+    indices where a label is empty), without the row or the column part when there is
+    only one. Always ASCII (``measures_sigma_min``, as JSON's ``sigma_min``)."""
     rows, cols = shape[0], int(np.prod(shape[1:]))
 
     def label(names, k, count):
         if count == 1:
             return ""
         text = names[k].split()[0] if k < len(names) and names[k].split() else ""
-        return text.replace(",", "").replace('"', "") or str(k + 1)
+        return ascii_name(text).replace(",", "").replace('"', "") or str(k + 1)
 
     out = []
     for r in range(rows):
         for c in range(cols):
-            parts = [f.name, label(f.rows, r, rows), label(f.cols, c, cols)]
+            parts = [f.name, label(f.keys or f.rows, r, rows), label(f.cols, c, cols)]
             out.append("_".join(p for p in parts if p))
     return out
 
@@ -494,13 +723,17 @@ class ReportsWriter(BatchWriter):
 
     def __init__(self, chain, out, precision: int, fmt: str):
         super().__init__(chain, out, precision)
-        self.writer = WRITERS[fmt]
+        self.fmt = fmt
 
     def write(self, result: Result, Q: np.ndarray, lines) -> None:
         for i, q in enumerate(Q):
             if self.count:
                 self.out.write("\n")
-            self.writer(result.report(i, self.chain, q), self.out, self.precision)
+            report = result.report(i, self.chain, q)
+            if self.fmt == "latex":  # one align* per configuration; amsmath said once
+                write_latex(report, self.out, self.precision, preamble=not self.count)
+            else:
+                WRITERS[self.fmt](report, self.out, self.precision)
             self.count += 1
         self.out.flush()
 

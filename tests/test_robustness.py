@@ -7,6 +7,7 @@ typing slips, with robot files of any size) and says what the right behaviour is
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 
@@ -71,6 +72,7 @@ def _help_examples():
     out = []
     for name in [None, *sorted(main.commands)]:
         text = CliRunner().invoke(main, [name, "--help"] if name else ["--help"]).output
+        text = re.sub(r" \\\n\s+", " ", text)  # an example continued on the next line
         assert "Examples:" in text, f"{name or 'jaccli'} --help has no examples"
         for line in text.split("Examples:", 1)[1].splitlines()[1:]:
             if not line.strip():
@@ -139,7 +141,7 @@ def test_table_to_a_pipe_keeps_every_digit(run):
         assert cells == [f"{v:.6f}".replace("-0.000000", "0.000000") for v in row]
 
 
-def test_table_on_a_narrow_terminal_folds_numbers_instead_of_cutting_them(monkeypatch):
+def test_table_on_a_narrow_terminal_splits_columns_instead_of_cutting_numbers(monkeypatch):
     import io
 
     from jaccli.kinematics import jacobian
@@ -158,15 +160,15 @@ def test_table_on_a_narrow_terminal_folds_numbers_instead_of_cutting_them(monkey
 
     text = re.sub(r"\x1b\[[0-9;]*m", "", out.getvalue())  # bold labels on a terminal
     assert max(map(len, text.splitlines())) <= 60 and "…" not in text
-    digits = sum(ch.isdigit() for ch in text)  # every digit of every entry is there (7 from q1..q7)
-    assert digits == 7 + sum(ch.isdigit() for v in J.ravel() for ch in f"{v:.6f}")
+    cells = [c.strip() for line in text.splitlines() if line.startswith("│") for c in line.split("│")[2:-1]]
+    assert sorted(cells) == sorted(f"{v:.6f}".replace("-0.000000", "0.000000") for v in J.ravel())
 
 
 def test_latex_writes_infinity_as_latex(run):
     """The condition number at a singularity is infinite: \\infty, not the word inf."""
     res = run("singularities", "planar-2r", "-q", "30,0", "--deg", "--rows", "vx,vy", "--format", "latex")
     assert res.exit_code == 0
-    assert "  \\infty \\\\\n" in res.stdout and "inf \\\\" not in res.stdout.replace("\\infty", "")
+    assert "\\kappa &= \\infty \\\\\n" in res.stdout and "inf \\\\" not in res.stdout.replace("\\infty", "")
 
 
 @pytest.mark.parametrize("args", [["fk", "-", "-q", "0"], ["fk", "planar-2r", "--batch", "-"], ["euler-zyz", "-"],

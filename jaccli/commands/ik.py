@@ -14,7 +14,7 @@ import click
 import numpy as np
 
 from ..rows import row_options
-from .options import CONVENTIONS, SEED, format_options, robot_options, stderr
+from .options import CONVENTIONS, SEED, chosen_format, format_options, robot_options, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
@@ -104,7 +104,7 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     from ..errors import InputError
     from ..inputs import parse_q
 
-    fmt = "json" if as_json else fmt
+    fmt = chosen_format(fmt, as_json, batch is not None)
     tol = _tolerance(tol_text)
     guess = parse_q(q_text, chain, deg) if q_text is not None else None
     angular = any(r >= 3 for r in rows)

@@ -18,19 +18,21 @@ import click
 
 CONVENTIONS = """\b
 Conventions:
-  twists      [v; w]: rows vx vy vz wx wy wz; v is the velocity of the tool origin
-  --frame     base: base axes (RTB jacob0, Pinocchio LOCAL_WORLD_ALIGNED)
-              tool: tool axes (RTB jacobe, Pinocchio LOCAL)
-  transform   T = base * A_1(q_1) ... A_n(q_n) * tool
-  DH          standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
-              modified (Craig): A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
-  units       radians and the file's length unit (metres for built-ins);
-              --deg reads revolute values in degrees
-  Euler ZYZ   R = Rz(phi) Ry(theta) Rz(psi); angles in (-pi, pi], first solution
-              theta in [0, pi]; at sin(theta) = 0 only phi+-psi is fixed: phi = 0
-  wrench      F = [f; n] the tool exerts on the environment, at the tool origin;
-              tau = J^T F are the joint torques that hold it
-  exit        0 success, 1 a check failed, 2 bad input or usage
+  twists     [v; w]: rows vx vy vz wx wy wz; v: velocity of the tool origin
+  --frame    base: base axes (RTB jacob0, Pinocchio LOCAL_WORLD_ALIGNED)
+             tool: tool axes (RTB jacobe, Pinocchio LOCAL)
+  transform  T = base * A_1(q_1) ... A_n(q_n) * tool
+  DH         standard: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i)
+             modified (Craig):
+             A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i)
+  units      radians and the file's length unit (metres for built-ins);
+             --deg reads revolute values in degrees
+  Euler ZYZ  R = Rz(phi) Ry(theta) Rz(psi); angles in (-pi, pi], first
+             solution theta in [0, pi]; at sin(theta) = 0 only phi+-psi
+             is fixed: phi = 0
+  wrench     F = [f; n] the tool exerts on the environment, at the tool
+             origin; tau = J^T F are the joint torques that hold it
+  exit       0 success, 1 a check failed, 2 bad input or usage
 """
 
 
@@ -153,8 +155,16 @@ def format_options(f):
     f = click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
                      help="Decimals in table and latex output.")(f)
     f = click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")(f)
-    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]),
-                        default="table", show_default=True, help="Output format.")(f)
+    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]), default=None,
+                        help="Output format.  [default: table; with --batch: json, JSON Lines]")(f)
+
+
+def chosen_format(fmt, as_json, batch: bool = False) -> str:
+    """--json, else --format, else the default: JSON Lines for a batch, a table otherwise
+    (a table per line of a long batch is slow to make and hard to use)."""
+    if as_json:
+        return "json"
+    return fmt or ("json" if batch else "table")
 
 
 def output_options(f):
@@ -166,22 +176,29 @@ def output_options(f):
         from ..output import write
 
         report = f(**kw)
-        write(report, "json" if as_json else fmt, precision)
+        write(report, chosen_format(fmt, as_json), precision)
+        if report.status:
+            sys.exit(report.status)
 
     return wrapper
 
 
 BATCH_HELP = """\b
-Batch (--batch FILE, '-' for stdin): one configuration per line, as for -q
-  (comma-separated, or whitespace-separated when a line has no comma), or a JSON
-  array/object per line; NAME=VALUE pairs too; --deg applies; blank lines, # comments
-  and a first line of joint names are skipped. Read, computed and written in chunks.
-  --format json: JSON Lines, each line the single-configuration --json object.
-  --format csv: a header (joint names, then e.g. J_vx_q1) and one row per line;
-  joint values in radians and lengths; full double precision in both.
-  table/latex: each configuration as on its own, a blank line between.
-  A bad line stops with 'Error: line N: ...' (exit 2) after the lines before it;
-  --keep-going reports and skips bad lines, exit 1 at the end if any.
+Batch (--batch FILE, '-' for stdin): one configuration per line, as
+  for -q (comma-separated, or whitespace-separated when a line has no
+  comma), or a JSON array/object per line; NAME=VALUE pairs too; --deg
+  applies; blank lines, # comments and a first line of joint names are
+  skipped. Read, computed and written in chunks.
+  The default format is json: JSON Lines, each line the single-configuration
+  --json object. --format csv: a header (joint names, then e.g. J_vx_q1) and
+  one row per line; joint values in radians and lengths; full double
+  precision in both. table/latex: each configuration as on its own, a
+  blank line between.
+  A bad line stops with 'Error: line N: ...' (exit 2) after the lines
+  before it; --keep-going reports and skips bad lines, exit 1 at the end
+  if any. Warnings name the input line ('Warning: line N: ...'). With
+  stderr on a terminal and stdout not, a run longer than 2 s shows a
+  progress line (lines done, rate) on stderr.
 """
 
 
@@ -207,7 +224,7 @@ def per_configuration(f):
     def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, **kw):
         from ..errors import InputError
 
-        fmt = "json" if as_json else fmt
+        fmt = chosen_format(fmt, as_json, batch is not None)
         if batch is None:
             from ..inputs import limit_warnings, parse_q
             from ..output import write
@@ -217,7 +234,12 @@ def per_configuration(f):
             q = parse_q(q_text, chain, deg)
             for warning in limit_warnings(chain, q):
                 stderr(f"Warning: {warning}")
-            write(finite(f(chain=chain, Q=q[None, :], **kw)).report(0, chain, q), fmt, precision)
+            result = finite(f(chain=chain, Q=q[None, :], **kw))
+            for _, message, _ in result.warnings:
+                stderr(f"Warning: {message}")
+            write(result.report(0, chain, q), fmt, precision)
+            if any(failed for _, _, failed in result.warnings):
+                sys.exit(1)
             return
         if q_text is not None:
             raise InputError("give the configuration with -q or many with --batch FILE, not both")
@@ -304,14 +326,15 @@ def symbolic_options(builder: str):
             if q_text is not None:
                 model = sym.substitute(model, sym.parse_q(q_text, model, deg))
             as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
-            fmt = "json" if as_json else fmt
-            if sys.stderr.isatty():  # a progress line, rewritten in place, cleared at the end
-                sym.progress = lambda message: click.echo(f"\r\x1b[2Ksymbolic {message} ...", err=True, nl=False)
-            try:
-                report = _symbolic_report(sym, builder, model, fmt, short, kw)
-            finally:
-                if sym.progress is not None:
-                    click.echo("\r\x1b[2K", err=True, nl=False)
+            fmt = chosen_format(fmt, as_json)
+            from ..progress import Progress
+
+            with Progress("symbolic", delay=1.0, count=False) as bar:
+                if bar.enabled:  # a progress line on a terminal once it takes more than a second
+                    sym.progress = lambda message: bar.update(what=f"symbolic {message}")
+                try:
+                    report = _symbolic_report(sym, builder, model, fmt, short, kw)
+                finally:
                     sym.progress = None
             write(report, fmt, precision)
 
