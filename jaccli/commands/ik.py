@@ -17,38 +17,39 @@ from ..rows import row_options
 from .options import CONVENTIONS, SEED, chosen_format, format_options, robot_options, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
+BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
 
 IK_NOTES = """\b
-Method: Levenberg-Marquardt on the geometric Jacobian J_s (the selected
-  rows): (J_s^T J_s + lambda I) dq = J_s^T e,  lambda = E(q) + mu,  E = 1/2
-  e^T e, e = [p_d - p; log(R_d R^T)] (base axes); mu adapts (/10 after a
-  step that lowers E, x10 after one that does not). The step is projected
+Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
+  (J_s^T J_s + lambda I) dq = J_s^T e,  lambda = E(q) + mu,  E = 1/2 e^T e,
+  e = [p_d - p; log(R_d R^T)] in base axes. mu adapts: /10 after a step that
+  lowers E, x10 after one that does not (not taken). Each step is projected
   onto the joint limits (revolute joints as angles on a circle; continuous
   joints wrapped into (-pi, pi]). Sugihara, IEEE T-RO 27(5) 2011; Chan &
-  Lawrence, ICRA 1988; Wampler, IEEE T-SMC 16(1) 1986. An attempt ends when
-  within --tol, after --max-iter iterations, or when it stalls; then the
-  next start: the -q guess (or the middle of the joint ranges), then
-  --restarts seeded random ones.
+  Lawrence, ICRA 1988; Wampler, IEEE T-SMC 16(1) 1986. An attempt ends
+  within --tol, after --max-iter iterations, or when it stalls. Starts: -q,
+  or the middle of the ranges and 16 random ones nearest the target first;
+  then --restarts seeded random ones (--seed) while unsolved.
 \b
 A solution is reported only when fk of it, recomputed, matches the target
-within --tol on the selected rows (position in the file's length unit,
-rotation in rad) and every joint is within its limits. Otherwise exit 1 with
-the best attempt, its residual and a reason (out of reach, with the distance
-of the position from the workspace where estimated; blocked by joint limits;
-at a singular configuration). Solutions are distinct when a joint differs by
-more than 1e-6 (revolute differences wrapped); --all sorts them by distance
-from -q (or from zero). An arm with more joints than rows has families of
-solutions: --all lists the distinct ones found.
+within --tol on the chosen rows (position in the file's length unit,
+rotation in rad) and every joint is within its limits. Otherwise exit 1
+with the best attempt, its residual and a reason: out of reach (with the
+distance of the position from the workspace where estimated), blocked by
+joint limits, at a singular configuration. Solutions are distinct when a
+joint differs by more than 1e-6 (revolute differences wrapped); --all sorts
+them by distance from -q (or zero). An arm with more joints than rows has
+families of solutions: --all lists the distinct ones found.
 \b
-Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T row
-  by row); x y z and roll pitch yaw (or phi theta psi with --orientation
+Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
+  row by row); x y z and roll pitch yaw (phi theta psi with --orientation
   zyz); x y z and a quaternion w x y z; x y z alone when no angular row is
-  selected; or fk's JSON object (with "T"), so `jaccli fk R --batch Q --json
-  | jaccli ik R --batch -` round-trips. Comma- or space-separated,
-  expressions allowed, --deg for the angles, # comments. --format json: JSON
-  Lines, each line the --json object of that target; csv: line, success,
-  residual, iterations, then the first solution (or best attempt). Exit 1 if
-  a target has no solution.
+  chosen; or fk's JSON object (with "T"): `jaccli fk R --batch Q --json |
+  jaccli ik R --batch -` round-trips. Comma- or space-separated,
+  expressions allowed, --deg for the angles, # comments. --format json:
+  JSON Lines, each line the --json object of that target; csv: line,
+  success, residuals, iterations, then the first solution (or best
+  attempt). Exit 1 if a target has no solution.
 """
 
 
@@ -226,27 +227,39 @@ def _matrix_of_json(doc, where: str) -> np.ndarray:
 
 
 def _checked_transform(values: np.ndarray, where: str) -> np.ndarray:
-    """16 values as a rigid transform (4, 4), or an InputError naming ``where``.
+    """16 values as a rigid transform (4, 4), or an InputError naming ``where``."""
+    from ..errors import InputError
+
+    if len(values) != 16:
+        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
+    return _checked_transforms(np.asarray(values, dtype=float).reshape(1, 4, 4), [where])[0]
+
+
+def _checked_transforms(T: np.ndarray, wheres: list) -> np.ndarray:
+    """Transforms (N, 4, 4) checked to be rigid, or an InputError naming the first bad one.
 
     The rotation must be one within 1e-6 (as euler-zyz); one that is only that close is
     replaced by the nearest rotation, so that a printed matrix (6 decimals) can be used."""
     from ..errors import InputError
     from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
 
-    if len(values) != 16:
-        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
-    if not np.all(np.isfinite(values)):
-        raise InputError(f"{where}: every entry must be a finite number")
-    T = values.reshape(4, 4).copy()
-    if np.abs(T[3] - [0, 0, 0, 1]).max() > 1e-9:
-        raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got {' '.join(f'{v:g}' for v in T[3])}")
-    R = T[:3, :3]
-    if not is_rotation(R):
-        off, det = rotation_error(R)
+    T = np.array(T, dtype=float)
+    finite = np.isfinite(T).all(axis=(1, 2))
+    last = finite & (np.abs(T[:, 3] - [0, 0, 0, 1]).max(axis=1) <= 1e-9)
+    rotation = last & is_rotation(np.where(last[:, None, None], T[:, :3, :3], np.eye(3)))
+    if not rotation.all():
+        k = int(np.argmin(rotation))
+        where = wheres[k]
+        if not finite[k]:
+            raise InputError(f"{where}: every entry must be a finite number")
+        if not last[k]:
+            raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got "
+                             f"{' '.join(f'{v:g}' for v in T[k, 3])}")
+        off, det = rotation_error(T[k, :3, :3])
         raise InputError(f"{where}: the 3x3 part is not a rotation (|R^T R - I| = {off:.3g}, det R = {det:.6g}; "
                          f"each must be within {ORTHO_TOL:g})")
-    T[:3, :3] = nearest_rotation(R)
-    T[3] = [0.0, 0.0, 0.0, 1.0]
+    T[:, :3, :3] = nearest_rotation(T[:, :3, :3])
+    T[:, 3] = [0.0, 0.0, 0.0, 1.0]
     return T
 
 
@@ -321,7 +334,8 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
     else:
         footer.append(f"No solution: {escape_markup(result.reason[i])}.")
         footer.append(f"Best attempt: residual {res}.")
-    footer.append(f"Work: {result.iterations[i]} iterations over {result.attempts[i]} starts.")
+    starts = int(result.attempts[i])
+    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''}.")
     if result.redundant:
         footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
                       "(self-motion); " + ("these are the distinct ones found." if all_solutions
@@ -351,17 +365,13 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                            + chain.variables) + "\n")
     line = 0
     try:
-        for block in read_blocks(stream):
-            lines, Td = [], []
-            for raw in block.split(b"\n")[:-1]:
-                line += 1
-                T = _batch_line(raw, line, deg, orientation, angular)
-                if T is not None:
-                    lines.append(line)
-                    Td.append(T)
-            if not Td:
+        for block in read_blocks(stream, BATCH_BYTES):
+            lines, Td, error = _batch_block(block, line, deg, orientation, angular)
+            line += block.count(b"\n")
+            if not len(Td):
+                if error:
+                    raise error
                 continue
-            Td = np.array(Td)
             result = core.solve(chain, Td, **options)
             bad = np.flatnonzero(~result.success)
             if len(bad):
@@ -390,8 +400,8 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                     write(_report(chain, result, k, Td[k], deg, options["all_solutions"], fmt), fmt, precision)
             count += len(Td)
             out.flush()
-    except InputError:
-        raise
+            if error:  # the lines before a bad one are written first
+                raise error
     finally:
         if close:
             stream.close()
@@ -400,6 +410,41 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                f"(first: line {first_failed[0]}: {first_failed[1]})")
         return 1
     return 0
+
+
+def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool):
+    """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
+    error)``, ``error`` the InputError of the first bad line (the targets before it are
+    kept) or None. A block of plain numbers, 16 a line, is read in one pass."""
+    from ..errors import InputError
+
+    text = block.decode("utf-8", errors="replace")
+    rows = text.split("\n")[:-1]
+    if text.isascii() and not any(c in text for c in "#[{_=") and "\ufffd" not in text:
+        tokens = [r.replace(",", " ").split() for r in rows]
+        if tokens and {len(t) for t in tokens} == {16}:
+            try:
+                values = np.array([float(v) for t in tokens for v in t]).reshape(-1, 4, 4)
+            except ValueError:
+                values = None
+            if values is not None and np.isfinite(values).all():
+                numbers = np.arange(line + 1, line + 1 + len(rows))
+                try:
+                    return numbers, _checked_transforms(values, [f"line {k}" for k in numbers]), None
+                except InputError:
+                    pass  # found again, with the lines before it, line by line
+    numbers, Ts = [], []
+    error = None
+    for k, raw in enumerate(block.split(b"\n")[:-1]):
+        try:
+            T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
+        except InputError as exc:
+            error = exc
+            break
+        if T is not None:
+            numbers.append(line + k + 1)
+            Ts.append(T)
+    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), error
 
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
