@@ -9,9 +9,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from ..errors import InputError
+from ..expr import ExprError
 from .answers import Check, Invalid, grade_bool, grade_expression, grade_numbers, names_in
-from .files import Assignment, Question, load_answers
+from .files import Assignment, Question, Unreadable, load_answers
 from .points import samples
 from .singular_sets import grade_singularities
 
@@ -21,6 +24,9 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
     check = Check(q.id, q.quantity, "wrong", 0.0, q.points)
     if answer is None:
         check.verdict, check.message = "missing", "no answer"
+        return check
+    if isinstance(answer, Unreadable):
+        check.verdict, check.message = "invalid", str(answer)
         return check
     try:
         if q.kind == "set":
@@ -36,6 +42,12 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
                 ok = grade_numbers(q, answer, check)
     except Invalid as exc:
         check.verdict, check.message = "invalid", str(exc)
+        return check
+    except (InputError, ExprError, ValueError, ArithmeticError, RecursionError, TypeError,
+            np.linalg.LinAlgError) as exc:
+        # a hostile answer (too deep, too large, of a strange shape) spoils only its question
+        message = exc.message if isinstance(exc, InputError) else str(exc) or type(exc).__name__
+        check.verdict, check.message = "invalid", f"the answer cannot be evaluated: {message}"
         return check
     if ok:
         check.verdict, check.points = "correct", q.points
