@@ -499,7 +499,7 @@ def test_symbolic_refuses_a_long_chain_without_force(tmp_path):
 
 
 def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
-    from jaccli import singular
+    from jaccli.singular import families as singular
 
     path = tmp_path / "long.yaml"
     path.write_text("joints:\n" + "  - {a: 1}\n" * (singular.MAX_SEARCH_JOINTS + 1))

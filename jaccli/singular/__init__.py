@@ -21,11 +21,11 @@ Tolerance: ``σ_i`` counts towards the rank when ``σ_i > tol · σ_1`` (``tol``
 
 from __future__ import annotations
 
-from .families import Family, SearchResult, search, value_text
+from .families import MAX_SEARCH_JOINTS, Family, SearchResult, SearchTooLarge, search, value_text
 from .grid import GridMap, grid_map, plot_map, zero_lines
 from .measure import (DEFAULT_TOL, ROW_NAMES, Measures, aligned_wrist_axes, combination, joint_ranges,
                       length_scale, measures, row_indices, selected_jacobian)
 
-__all__ = ["DEFAULT_TOL", "Family", "GridMap", "Measures", "ROW_NAMES", "SearchResult", "aligned_wrist_axes",
-           "combination", "grid_map", "joint_ranges", "length_scale", "measures", "plot_map", "row_indices",
-           "search", "selected_jacobian", "value_text", "zero_lines"]
+__all__ = ["DEFAULT_TOL", "MAX_SEARCH_JOINTS", "Family", "GridMap", "Measures", "ROW_NAMES", "SearchResult",
+           "SearchTooLarge", "aligned_wrist_axes", "combination", "grid_map", "joint_ranges", "length_scale",
+           "measures", "plot_map", "row_indices", "search", "selected_jacobian", "value_text", "zero_lines"]
