@@ -27,12 +27,16 @@ rule: c1 c2 − s1 s2 → cos(q1 + q2)), step by step along the chain, so sums o
 angles appear as they do in the lecture (c12, s23), with sin² + cos² = 1 where squares
 remain; about a second for a 6-joint arm. sympy is imported only here, and only when a
 function is called.
+
+In: a DH robot file (and ``-q`` values, exactly); out: sympy matrices. Writing them as
+text and as a Report (the --symbolic output of fk, jacobian, singularities and statics)
+is the commands' part: :mod:`jaccli.commands.closed_forms` and each command's
+``*_report``.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from decimal import Decimal, localcontext
 
 from .chain import REVOLUTE
 from .errors import InputError
@@ -554,61 +558,7 @@ def symbolic_torques(robot, wrench_frame: str = "base"):
     return (J.T * F).applyfunc(lambda e: sp.collect(simplify(e), list(F))), F
 
 
-# ---------------------------------------------------------------- writing
-
-
-def _decimal(sp, r):
-    """A rational with a terminating decimal whose denominator has a factor 5 (2159/5000)
-    as the file's decimal (0.4318); halves, quarters and others stay fractions."""
-    d = int(r.q)
-    if d % 5:
-        return r
-    while d % 2 == 0:
-        d //= 2
-    while d % 5 == 0:
-        d //= 5
-    if d != 1:
-        return r
-    with localcontext() as ctx:
-        ctx.prec = 60
-        text = format((Decimal(int(r.p)) / Decimal(int(r.q))).normalize(), "f")
-    digits = len(text.lstrip("-0.").replace(".", "")) or 1
-    return sp.Float(text, digits)
-
-
-def shortened(e, model: Model, style: str = "str"):
-    """sin(q1 + q2) → s12, cos(q1) → c1, as the lecture writes them (sums of joint angles
-    only; anything else is left as it is). Indices above 9 are separated: s_{1,10}."""
-    sp = sympy()
-    index = {s: k + 1 for k, s in enumerate(model.q)}
-    repl = {}
-    for f in e.atoms(sp.sin, sp.cos):
-        terms = sp.Add.make_args(f.args[0])
-        if all(t in index for t in terms):
-            ks = sorted(index[t] for t in terms)
-            letter = "s" if f.func == sp.sin else "c"
-            if max(ks) <= 9:
-                name = letter + "".join(map(str, ks))
-            else:
-                joined = ",".join(map(str, ks))
-                name = f"{letter}_{{{joined}}}" if style == "latex" else f"{letter}{joined}"
-            repl[f] = sp.Symbol(name)
-    return e.xreplace(repl)
-
-
-def display(e, model: Model, style: str = "str", short: bool = False) -> str:
-    """One entry as text: ``str`` (sympy can parse it back) or ``latex``; ``short`` uses
-    s1, c12 (not for text meant to be parsed back). Decimals from the file show as
-    decimals (0.4318, not 2159/5000)."""
-    sp = sympy()
-    e = sp.sympify(e)
-    e = e.xreplace({r: _decimal(sp, r) for r in e.atoms(sp.Rational) if r.q != 1})
-    if short:
-        e = shortened(e, model, style)
-    if style == "latex":  # fx → f_{x}, as the lecture writes the wrench
-        names = {sym: f"{sym.name[0]}_{{{sym.name[1]}}}" for sym in e.free_symbols if sym.name in WRENCH}
-        return sp.latex(e, symbol_names=names)
-    return sp.sstr(e)
+# ---------------------------------------------------------------- exact values from the command line
 
 
 def parse_q(text: str, model: Model, deg: bool) -> dict:
@@ -637,104 +587,6 @@ def parse_q(text: str, model: Model, deg: bool) -> dict:
         v = exact_number(item, ("deg" if deg else "rad") if angle else None, f"-q: {name}")
         out[name] = v * sp.pi / 180 if angle and deg else v
     return out
-
-
-# ---------------------------------------------------------------- reports
-
-
-def report(model: Model, matrices: list, fmt: str, short: bool, data: dict | None = None):
-    """The :class:`jaccli.output.Report` of symbolic ``matrices``: a list of
-    ``(name, title, symbol, rows, cols, M)``. JSON holds each entry as sympy-parsable text
-    under ``name`` (a list of lists), with ``symbols`` (what each free symbol is) and
-    ``substituted`` (-q values); table, csv and latex show the labelled matrices."""
-    import numpy as np
-
-    from .output import Block, Report, escape_markup
-
-    style = "latex" if fmt == "latex" else "str"
-    out = {"robot": model.name, "joints": model.variables, "symbolic": True,
-           "symbols": model.symbols(),
-           "substituted": {k: display(v, model) for k, v in model.substituted.items()}}
-    blocks = []
-    for name, title, symbol, rows, cols, M in matrices:
-        M = fixed(model, M)
-        out[name] = [[display(e, model) for e in M.row(i)] for i in range(M.rows)]
-        cells = np.array([[display(e, model, style, short) for e in M.row(i)] for i in range(M.rows)],
-                         dtype=object)
-        blocks.append(Block(title, symbol, cells, rows, cols))
-    out.update(data or {})
-    free = [k for k in model.variables if k not in model.substituted]
-    head = f"symbolic in {', '.join(free) or 'no joint variable'}"
-    if model.substituted:
-        head += "; " + ", ".join(f"{k} = {v}" for k, v in out["substituted"].items())
-    if model.parameters:
-        head += "; parameters " + ", ".join(f"{k} (file: {v:g})" for k, v in model.parameters.items())
-    return Report(out, blocks, header=[f"[bold]{escape_markup(model.name)}[/bold]: {escape_markup(head)}"])
-
-
-def fk_report(model: Model, fmt: str, short: bool, all_frames: bool = False):
-    """``jaccli fk --symbolic``: T (and with ``all_frames`` every T_0^i) in closed form."""
-    from .output import T_COLS, T_ROWS
-
-    T, link_frames = symbolic_fk(model, all_frames=True)
-    shown = [("T", f"T: base -> tool ({model.name})", "T", T_ROWS, T_COLS, T)]
-    data = {}
-    if all_frames:
-        names = [f"T_0^{k + 1}" for k in range(len(link_frames))]
-        shown = [(name, f"{name}: link frame of {joint}", f"T_0^{{{k + 1}}}", T_ROWS, T_COLS, F)
-                 for k, (name, joint, F) in enumerate(zip(names, model.variables, link_frames))] + shown
-    rep = report(model, shown, fmt, short, data)
-    if all_frames:
-        rep.data["frames"] = [{"joint": joint, "T": rep.data.pop(name)}
-                              for name, joint in zip(names, model.variables)]
-    return rep
-
-
-def jacobian_report(model: Model, fmt: str, short: bool, frame: str = "base"):
-    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]."""
-    from .output import TWIST_ROWS
-
-    title = f"J ({frame} frame, rows [v; w] of the tool origin)"
-    return report(model, [("J", title, "J", TWIST_ROWS, model.variables, symbolic_jacobian(model, frame))],
-                  fmt, short, {"frame": frame})
-
-
-def det_report(model: Model, fmt: str, short: bool, rows: list[int], frame: str = "base"):
-    """``jaccli singularities --symbolic``: det of the selected rows of J, and its factors
-    (each factor = 0 is a family of singular configurations)."""
-    from .rows import names as row_names
-
-    sp = sympy()
-    D, factors = symbolic_det(model, rows, frame)
-    names = row_names(rows)
-    shown = [("det", f"det J[{','.join(names)}] ({frame} frame)", f"\\det J_{{{','.join(names)}}}",
-              [""], ["det J"], sp.Matrix([[D]]))]
-    if factors:
-        shown.append(("factors", "singular families: each factor = 0", "f", [str(k + 1) for k in range(len(factors))],
-                      ["factor"], sp.Matrix(factors)))
-    rep = report(model, shown, fmt, short, {"rows": names, "frame": frame})
-    if D == 0:
-        rep.footer.append(f"det J = 0 for every configuration: rows {', '.join(names)} are never independent")
-    elif not factors:
-        rep.footer.append("det J holds no joint variable: no singular configuration on these rows")
-    rep.data["det"] = rep.data["det"][0][0]
-    rep.data["factors"] = [f[0] for f in rep.data.get("factors", [])]
-    return rep
-
-
-def torques_report(model: Model, fmt: str, short: bool, wrench_frame: str = "base", wrench_text=None):
-    """``jaccli statics --symbolic``: τ = Jᵀ F for F = (fx, fy, fz, nx, ny, nz) in
-    ``wrench_frame`` axes; ``--wrench`` values (``wrench_text``) are put in exactly."""
-    tau, F = symbolic_torques(model, wrench_frame)
-    wrench = [str(f) for f in F]
-    if wrench_text is not None:
-        values = parse_values(wrench_text, "--wrench", list(WRENCH))
-        tau = tau.xreplace(dict(zip(F, values))).applyfunc(simplify)
-        wrench = [display(v, model) for v in values]
-    rep = report(model, [("tau", f"tau = J^T F (F in {wrench_frame} axes)", "\\tau", model.variables, ["tau"], tau)],
-                 fmt, short, {"wrench": wrench, "wrench_frame": wrench_frame})
-    rep.data["tau"] = [t[0] for t in rep.data["tau"]]
-    return rep
 
 
 def parse_values(text: str, where: str, labels: list[str]) -> list:

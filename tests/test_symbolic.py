@@ -10,6 +10,8 @@ import pytest
 from conftest import BUILTINS, check_schema, load, random_q, run_json
 
 from jaccli import symbolic as S
+from jaccli.commands.singularities import det_report
+from jaccli.commands.statics import torques_report
 from jaccli.kinematics import fk, jacobian
 
 sp = pytest.importorskip("sympy")
@@ -337,28 +339,28 @@ def report_json(report):
 
 
 def test_det_report():
-    data = report_json(S.det_report(S.load("planar-2r"), "json", False, [0, 1]))
+    data = report_json(det_report(S.load("planar-2r"), "json", False, [0, 1]))
     check_schema("symbolic", data)
     assert sp.sympify(data["det"]) == sp.sympify("L1*L2*sin(q2)") and data["factors"] == ["sin(q2)"]
     assert data["rows"] == ["vx", "vy"]
 
 
 def test_det_report_says_when_there_is_no_family(tmp_path):
-    res = S.det_report(S.load("planar-2r"), "table", False, [0, 2])  # rows vx, vz: vz ≡ 0
+    res = det_report(S.load("planar-2r"), "table", False, [0, 2])  # rows vx, vz: vz ≡ 0
     assert report_json(res)["det"] == "0" and "never independent" in res.footer[0]
     path = write(tmp_path, "joints:\n  - {type: prismatic, alpha: pi/2}\n  - {type: prismatic}\n")
-    res = S.det_report(S.load(path), "table", False, [1, 2])  # a Cartesian pair: det = ±1
+    res = det_report(S.load(path), "table", False, [1, 2])  # a Cartesian pair: det = ±1
     assert report_json(res)["factors"] == [] and "no singular configuration" in res.footer[0]
 
 
 def test_torques_report_puts_wrench_values_in():
-    data = report_json(S.torques_report(S.load("planar-2r"), "json", False, "tool", "1,2,0,0,0,0"))
+    data = report_json(torques_report(S.load("planar-2r"), "json", False, "tool", "1,2,0,0,0,0"))
     check_schema("symbolic", data)
     L1_, L2_, q2_ = sp.symbols("L1 L2 q2")
     assert sp.simplify(sp.sympify(data["tau"][0]) - (L1_ * sp.sin(q2_) + 2 * (L1_ * sp.cos(q2_) + L2_))) == 0
     assert data["wrench"] == ["1", "2", "0", "0", "0", "0"] and data["wrench_frame"] == "tool"
     with pytest.raises(S.InputError, match="expected 6 values"):
-        S.torques_report(S.load("planar-2r"), "json", False, "tool", "1,2")
+        torques_report(S.load("planar-2r"), "json", False, "tool", "1,2")
 
 
 def has_symbolic(command):

@@ -1,7 +1,7 @@
 """jaccli fk: the tool transform T (and with --all every link frame T_0^i).
 
 In: the chain and Q (N, n) from :func:`per_configuration`; out: a Result with T (N, 4, 4)
-and its table fields. Closed forms (--symbolic) come from :func:`jaccli.symbolic.fk_report`.
+and its table fields. With --symbolic: :func:`fk_report`, the closed form.
 """
 
 from __future__ import annotations
@@ -11,9 +11,29 @@ import click
 from .options import CONVENTIONS, per_configuration, symbolic_options
 
 
+def fk_report(model, fmt: str, short: bool, all_frames: bool = False):
+    """``jaccli fk --symbolic``: T (and with ``all_frames`` every T_0^i) in closed form."""
+    from ..output import T_COLS, T_ROWS
+    from ..symbolic import symbolic_fk
+    from .closed_forms import report
+
+    T, link_frames = symbolic_fk(model, all_frames=True)
+    shown = [("T", f"T: base -> tool ({model.name})", "T", T_ROWS, T_COLS, T)]
+    data = {}
+    if all_frames:
+        names = [f"T_0^{k + 1}" for k in range(len(link_frames))]
+        shown = [(name, f"{name}: link frame of {joint}", f"T_0^{{{k + 1}}}", T_ROWS, T_COLS, F)
+                 for k, (name, joint, F) in enumerate(zip(names, model.variables, link_frames))] + shown
+    rep = report(model, shown, fmt, short, data)
+    if all_frames:
+        rep.data["frames"] = [{"joint": joint, "T": rep.data.pop(name)}
+                              for name, joint in zip(names, model.variables)]
+    return rep
+
+
 @click.command(epilog=CONVENTIONS)
 @click.option("--all", "all_frames", is_flag=True, help="Also give every link frame T_0^i.")
-@symbolic_options("fk_report")
+@symbolic_options(fk_report)
 @per_configuration
 def fk(chain, Q, all_frames):
     """Forward kinematics: the 4x4 transform base -> tool.

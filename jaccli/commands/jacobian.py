@@ -15,6 +15,17 @@ import numpy as np
 from .options import CONVENTIONS, per_configuration, symbolic_options
 
 
+def jacobian_report(model, fmt: str, short: bool, frame: str = "base"):
+    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]."""
+    from ..output import TWIST_ROWS
+    from ..symbolic import symbolic_jacobian
+    from .closed_forms import report
+
+    title = f"J ({frame} frame, rows [v; w] of the tool origin)"
+    return report(model, [("J", title, "J", TWIST_ROWS, model.variables, symbolic_jacobian(model, frame))],
+                  fmt, short, {"frame": frame})
+
+
 @click.command(epilog=CONVENTIONS)
 @click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
               help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
@@ -22,7 +33,7 @@ from .options import CONVENTIONS, per_configuration, symbolic_options
               help="Also the analytic Jacobian J_a = blkdiag(I, B(phi, theta)^-1) J, rows "
                    "[vx vy vz phi_dot theta_dot psi_dot], with the Z-Y-Z angles of the tool "
                    "(first solution, theta in (0, 180); see `jaccli euler-zyz --help`). Base frame only.")
-@symbolic_options("jacobian_report")
+@symbolic_options(jacobian_report)
 @per_configuration
 def jacobian(chain, Q, frame, analytic):
     """The 6xn geometric Jacobian of the tool origin.

@@ -270,14 +270,15 @@ def finite(result):
     return result
 
 
-def symbolic_options(builder: str):
+def symbolic_options(builder):
     """``--symbolic`` and ``--short`` on a command decorated with :func:`per_configuration`.
 
     With --symbolic the command takes another path: the robot's exact model
     (:func:`jaccli.symbolic.load`), ``-q`` optional (given values are substituted
-    exactly, ``-q q2=0`` fixes some joints), and ``jaccli.symbolic.<builder>(model, fmt,
-    short, **options)`` makes the Report of closed forms. The builder takes the command's
-    options it has a closed form for (by name); any other option given is an error.
+    exactly, ``-q q2=0`` fixes some joints), and ``builder(model, fmt, short, **options)``
+    (the command module's ``*_report``, e.g. :func:`jaccli.commands.fk.fk_report`) makes
+    the Report of closed forms. The builder takes the command's options it has a closed
+    form for (by name); any other option given is an error.
     """
 
     def decorate(f):
@@ -308,7 +309,7 @@ def symbolic_options(builder: str):
             if sys.stderr.isatty():  # a progress line, rewritten in place, cleared at the end
                 sym.progress = lambda message: click.echo(f"\r\x1b[2Ksymbolic {message} ...", err=True, nl=False)
             try:
-                report = _symbolic_report(sym, builder, model, fmt, short, kw)
+                report = _symbolic_report(builder, model, fmt, short, kw)
             finally:
                 if sym.progress is not None:
                     click.echo("\r\x1b[2K", err=True, nl=False)
@@ -320,21 +321,20 @@ def symbolic_options(builder: str):
     return decorate
 
 
-def _symbolic_report(sym, builder, model, fmt, short, kw):
-    """The Report of ``jaccli.symbolic.<builder>``; options it has no closed form for are errors."""
+def _symbolic_report(builder, model, fmt, short, kw):
+    """The Report of ``builder``; options it has no closed form for are errors."""
     import inspect
 
     from ..errors import InputError
 
-    build = getattr(sym, builder)
-    accepted = inspect.signature(build).parameters
+    accepted = inspect.signature(builder).parameters
     ctx = click.get_current_context()
     flags = {p.name: p.opts[0] for p in ctx.command.params}
     for name in kw:
         source = ctx.get_parameter_source(name)
         if name not in accepted and source not in (None, click.core.ParameterSource.DEFAULT):
             raise InputError(f"{flags.get(name, name)} does not combine with --symbolic")
-    return build(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted})
+    return builder(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted})
 
 
 _NUMBER_START = re.compile(r"^-[\d.(]|^-(pi|e)\b")

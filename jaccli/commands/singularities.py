@@ -78,10 +78,35 @@ def _singularity_modes(f):
     return wrapper
 
 
+def det_report(model, fmt: str, short: bool, rows: list[int], frame: str = "base"):
+    """``jaccli singularities --symbolic``: det of the selected rows of J, and its factors
+    (each factor = 0 is a family of singular configurations)."""
+    from ..rows import names as row_names
+    from ..symbolic import symbolic_det, sympy
+    from .closed_forms import report
+
+    sp = sympy()
+    D, factors = symbolic_det(model, rows, frame)
+    names = row_names(rows)
+    shown = [("det", f"det J[{','.join(names)}] ({frame} frame)", f"\\det J_{{{','.join(names)}}}",
+              [""], ["det J"], sp.Matrix([[D]]))]
+    if factors:
+        shown.append(("factors", "singular families: each factor = 0", "f", [str(k + 1) for k in range(len(factors))],
+                      ["factor"], sp.Matrix(factors)))
+    rep = report(model, shown, fmt, short, {"rows": names, "frame": frame})
+    if D == 0:
+        rep.footer.append(f"det J = 0 for every configuration: rows {', '.join(names)} are never independent")
+    elif not factors:
+        rep.footer.append("det J holds no joint variable: no singular configuration on these rows")
+    rep.data["det"] = rep.data["det"][0][0]
+    rep.data["factors"] = [f[0] for f in rep.data.get("factors", [])]
+    return rep
+
+
 @click.command(epilog=SINGULARITY_NOTES + CONVENTIONS)
 @_singularity_modes
 @row_options
-@symbolic_options("det_report")
+@symbolic_options(det_report)
 @click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
               help="Axes of J (the singular values of all six rows do not depend on it).")
 @click.option("--tol", type=Number(0, 1, min_open=True), default=1e-8, show_default=True,

@@ -13,6 +13,24 @@ import numpy as np
 from .options import CONVENTIONS, per_configuration, symbolic_options, VectorOptionCommand
 
 
+def torques_report(model, fmt: str, short: bool, wrench_frame: str = "base", wrench_text=None):
+    """``jaccli statics --symbolic``: τ = Jᵀ F for F = (fx, fy, fz, nx, ny, nz) in
+    ``wrench_frame`` axes; ``--wrench`` values (``wrench_text``) are put in exactly."""
+    from ..symbolic import WRENCH, parse_values, simplify, symbolic_torques
+    from .closed_forms import display, report
+
+    tau, F = symbolic_torques(model, wrench_frame)
+    wrench = [str(f) for f in F]
+    if wrench_text is not None:
+        values = parse_values(wrench_text, "--wrench", list(WRENCH))
+        tau = tau.xreplace(dict(zip(F, values))).applyfunc(simplify)
+        wrench = [display(v, model) for v in values]
+    rep = report(model, [("tau", f"tau = J^T F (F in {wrench_frame} axes)", "\\tau", model.variables, ["tau"], tau)],
+                 fmt, short, {"wrench": wrench, "wrench_frame": wrench_frame})
+    rep.data["tau"] = [t[0] for t in rep.data["tau"]]
+    return rep
+
+
 @click.command(cls=VectorOptionCommand, epilog=CONVENTIONS)
 @click.option("--wrench", "wrench_text", metavar="FX,FY,FZ,NX,NY,NZ",
               help="Force and moment the tool exerts on the environment, at the tool origin.")
@@ -25,7 +43,7 @@ from .options import CONVENTIONS, per_configuration, symbolic_options, VectorOpt
               metavar="[GX,GY,GZ]",
               help="Add the torques that hold the arm against gravity (vector in base axes; "
                    "alone: 0,0,-9.81). Needs every link's mass.")
-@symbolic_options("torques_report")
+@symbolic_options(torques_report)
 @per_configuration
 def statics(chain, Q, wrench_text, wrench_frame, method, gravity_text):
     """Joint torques that hold a wrench at the tool, and gravity: tau = J^T F + tau_g.
