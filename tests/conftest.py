@@ -14,6 +14,12 @@ from jaccli.transforms import unskew
 BUILTINS = robots.names()
 
 
+@pytest.fixture(autouse=True)
+def _no_columns(monkeypatch):
+    """Tables fit COLUMNS when it is set; the tests choose it themselves (test_tables)."""
+    monkeypatch.delenv("COLUMNS", raising=False)
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _session_cache(tmp_path_factory):
     """The cache of compiled URDF chains (jaccli.cache) of this test session, in a
