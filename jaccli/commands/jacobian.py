@@ -13,6 +13,17 @@ import numpy as np
 from .options import CONVENTIONS, per_configuration, symbolic_options
 
 
+def jacobian_report(model, fmt: str, short: bool, frame: str = "base"):
+    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]."""
+    from ..output import TWIST_ROWS
+    from ..symbolic import symbolic_jacobian
+    from .closed_forms import report
+
+    title = f"J ({frame} frame, rows [v; w] of the tool origin)"
+    return report(model, [("J", title, "J", TWIST_ROWS, model.variables, symbolic_jacobian(model, frame))],
+                  fmt, short, {"frame": frame})
+
+
 @click.command(epilog=CONVENTIONS)
 @click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
               help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
@@ -21,7 +32,7 @@ from .options import CONVENTIONS, per_configuration, symbolic_options
                    "(rows vx vy vz phi_dot theta_dot psi_dot; first solution, see `jaccli euler-zyz "
                    "--help`) or its roll-pitch-yaw (rows vx vy vz roll_dot pitch_dot yaw_dot; as "
                    "fk --orientation rpy). Base frame only.")
-@symbolic_options("jacobian_report")
+@symbolic_options(jacobian_report)
 @per_configuration
 def jacobian(chain, Q, frame, analytic):
     """The 6xn geometric Jacobian of the tool origin.
