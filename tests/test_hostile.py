@@ -269,8 +269,7 @@ def test_one_hostile_answer_spoils_only_its_question(tmp_path_factory, qid, answ
     assert verdicts[1] == {"T": "correct", "s": "correct", "d": "correct"}
     others = {k: v for k, v in verdicts[0].items() if k != qid}
     assert set(others.values()) == {"correct"}
-    assert verdicts[0][qid] == ("missing" if answer is None else verdicts[0][qid])
-    assert verdicts[0][qid] in ("invalid", "wrong", "missing")
+    assert verdicts[0][qid] in (("missing",) if answer is None else ("invalid", "wrong"))
 
 
 @settings(max_examples=12, derandomize=True, deadline=None)
@@ -397,11 +396,15 @@ def test_every_float_option_is_the_shared_type():
 
 
 @FEW
-@given(st.floats(1e150, 1e300, exclude_min=True).map(lambda x: f"{x:.6g}"))
+@given(st.floats(1e100, 1e300).map(lambda x: f"{x:.6g}"))
 def test_damping_whose_square_overflows_is_refused(text):
-    res = invoke("velocity", "planar-2r", "-q", "0,1", "--twist", "1,0", "--rows", "vx,vy", "--damping", text)
+    """Up to 1e150 the rates are about sigma / lambda^2 (zero, finite); above, refused by name."""
+    res = invoke("velocity", "planar-2r", "-q", "0,1", "--twist", "1,0", "--rows", "vx,vy", "--damping", text,
+                 "--json")
     if float(text) > 1e150:
         assert res.exit_code == 2 and "'--damping'" in res.stderr
+    else:
+        assert res.exit_code == 0 and all(np.isfinite(json.loads(res.stdout)["qdot"]))
 
 
 @FEW
