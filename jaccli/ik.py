@@ -47,6 +47,11 @@ Solutions are distinct when some joint differs by more than :data:`DISTINCT_TOL`
 (revolute differences wrapped into (−π, π]).
 
 Arrays: targets ``(N, 4, 4)``, joint values ``(N, n)`` in radians and lengths.
+
+One module, although it is over 600 lines: the damped step, the batched search, the
+distinct-solution filter and the diagnosis of a failure all work on the same
+:class:`Bounds` and the same working set of attempts, and none of them is used
+anywhere else; split apart, each piece would need the others' private state.
 """
 
 from __future__ import annotations

@@ -28,6 +28,11 @@ angles appear as they do in the lecture (c12, s23), with sin² + cos² = 1 where
 remain; about a second for a 6-joint arm. sympy is imported only here, and only when a
 function is called.
 
+One module, although it is over 600 lines: reading the table exactly, the chain product
+and its simplification, the Jacobian, det J and the torques all share the one exact
+model (its symbols, rationals and bounded arithmetic), which is what keeps sympy out of
+every other module. The text of the closed forms is :mod:`jaccli.commands.closed_forms`.
+
 In: a DH robot file (and ``-q`` values, exactly); out: sympy matrices. Writing them as
 text and as a Report (the --symbolic output of fk, jacobian, singularities and statics)
 is the commands' part: :mod:`jaccli.commands.closed_forms` and each command's
