@@ -378,7 +378,7 @@ def test_table_and_latex():
     assert "\\begin{tabular}{lrrrr}" in res.stdout and "$90^\\circ$" in res.stdout
     assert "0.4318" in res.stdout and "\\end{tabular}" in res.stdout
     res = run_dh("planar-2r", "--format", "latex", "--convention", "modified")  # tool = Tx(L2)
-    assert "tool = \\begin{bmatrix}" in res.stdout  # a non-identity constant is written too
+    assert "tool &= \\begin{bmatrix}" in res.stdout  # a non-identity constant is written too
 
 
 @pytest.mark.parametrize("args,expect", [
