@@ -396,18 +396,23 @@ def check_schema(data, label: str, text: str | None) -> None:
 class _Ctx:
     """Evaluates entries of one document, turning expression errors into placed errors."""
 
-    def __init__(self, label: str, text: str | None, unit: str, names: dict):
+    def __init__(self, label: str, text: str | None, unit: str, names: dict, collect: list | None = None):
         self.label, self.text, self.unit, self.names = label, text, unit, names
+        self.collect = collect
 
     def fail(self, path, message: str):
-        raise InputError(problem(self.label, self.text, path, message))
+        """Raise the placed problem, or, when collecting (``jaccli validate``), record it and go on."""
+        if self.collect is None:
+            raise InputError(problem(self.label, self.text, path, message))
+        self.collect.append(problem(self.label, self.text, path, message))
 
     def number(self, entry, path, angle: bool) -> float:
-        """An entry as a float: an angle converted to radians, or a length."""
+        """An entry as a float: an angle converted to radians, or a length (nan when collecting a bad one)."""
         try:
             v = value(entry, self.names, self.unit if angle else None)
         except ExprError as exc:
             self.fail(path, str(exc))
+            return math.nan
         return math.radians(v) if angle and self.unit == "deg" else v
 
     def transform(self, entry, path) -> np.ndarray:
@@ -430,7 +435,7 @@ class _Ctx:
         if "limits" not in row:
             return None
         lo, hi = (self.number(v, path + ["limits", i], angle) for i, v in enumerate(row["limits"]))
-        if not lo < hi:
+        if not lo < hi and not (math.isnan(lo) or math.isnan(hi)):
             self.fail(path + ["limits"], f"lower limit must be below the upper one, got [{lo:g}, {hi:g}]")
         return lo, hi
 
@@ -447,16 +452,22 @@ class _Ctx:
 
 
 def compile_document(data, label: str, text: str | None = None,
-                     overrides: dict[str, str] | None = None) -> Chain:
-    """Validate a parsed robot document and compile it to a :class:`Chain`."""
+                     overrides: dict[str, str] | None = None, collect: list | None = None) -> Chain | None:
+    """Validate a parsed robot document and compile it to a :class:`Chain`.
+
+    With ``collect`` (a list; ``jaccli validate``), the schema is not checked here and every
+    rule problem is appended to it instead of raising the first; a failed number then counts
+    as nan, and the chain built from it is not to be used.
+    """
     if not isinstance(data, dict):
         raise InputError(f"{label}: not a robot file (expected a mapping with a 'joints' list)")
-    check_schema(data, label, text)
+    if collect is None:
+        check_schema(data, label, text)
     unit = data.get("angle_unit", "rad")
     convention = data.get("convention", "standard")
 
     names: dict[str, float] = {}
-    ctx = _Ctx(label, text, unit, names)
+    ctx = _Ctx(label, text, unit, names, collect)
     for key, entry in (data.get("parameters") or {}).items():
         names[key] = ctx.number(entry, ["parameters", key], False)
     for key, entry in (overrides or {}).items():
@@ -477,6 +488,8 @@ def compile_document(data, label: str, text: str | None = None,
         from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
+        if collect:  # a failed number (nan) would only bring follow-on problems from build
+            return None
         chain = build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
                       robot_name, base=base, tool=tool, source=label, convention="chain",
                       off_chain=off_chain_from_document(data, ctx))
@@ -557,12 +570,17 @@ def problems(spec: str) -> list[str]:
         return [exc.message]
     if not isinstance(data, dict):
         return [f"{label}: not a robot file (expected a mapping with a 'joints' list)"]
-    found = [problem(label, text, path, msg) for path, msg in schema_errors(data)]
-    if found:
-        return found
+    schema = schema_errors(data)
+    found = [problem(label, text, path, msg) for path, msg in schema]
+    places = tuple(problem(label, text, path, "") for path, _ in schema)  # said once, by the schema
+    rules: list[str] = []
     try:
-        compile_document(data, label, text)
+        compile_document(data, label, text, collect=rules)
     except InputError as exc:
-        return [exc.message]
-    return []
+        rules.append(exc.message)
+    except (TypeError, ValueError, KeyError, AttributeError, IndexError):
+        if not found:  # a schema-valid file must compile: this is a bug, not the file's fault
+            raise
+        # past the schema problems the rules could not all be checked; those found are kept
+    return found + [p for p in dict.fromkeys(rules) if not p.startswith(places)]
 

@@ -181,6 +181,30 @@ def test_validate_lists_every_problem(run, tmp_path):
     assert len(lines) == 2 and "joints[0].a" in lines[0] and ":2:" in lines[0] and "joints[1].alpha" in lines[1]
 
 
+
+def test_validate_lists_rule_and_schema_problems_in_one_run(run, tmp_path):
+    """Five rule faults (theta on a revolute joint, the unknown parameter L1, the unknown
+    name ninety, d on a prismatic joint, a name used twice) and a schema fault (an unknown
+    key): one run lists all six, each at its place."""
+    f = tmp_path / "broken.yaml"
+    f.write_text("angle_unit: deg\nparameters:\n  L2: 0.4\njoints:\n"
+                 "  - {name: j1, a: L1, alpha: 90, d: 0.3, theta: 10}\n"
+                 "  - {name: j2, a: L2, alpha: ninety}\n"
+                 "  - {name: j2, type: prismatic, d: 0.1}\n"
+                 "  - {name: j4, colour: red}\n")
+    res = run("validate", f)
+    assert res.exit_code == 1
+    lines = res.stdout.strip().splitlines()
+    expected = [(":5:", "joints[0].theta", "theta is its variable"), (":5:", "joints[0].a", "'L1'"),
+                (":6:", "joints[1].alpha", "'ninety'"), (":7:", "joints[2].d", "d is its variable"),
+                (":7:", "joints[2].name", "used twice"), (":8:", "joints[3]", "colour")]
+    assert len(lines) == len(expected), lines
+    for at, place, what in expected:
+        assert any(at in l and place in l and what in l for l in lines), (place, lines)
+    report = json.loads(run("validate", f, "--json").stdout)
+    check_schema("validate", report)
+    assert len(report["files"][0]["problems"]) == len(expected)
+
 # ---------------------------------------------------------------- bad input
 
 

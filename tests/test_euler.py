@@ -445,6 +445,51 @@ def test_pipe_from_fk_json(run):
     assert np.allclose(direct["q"], [float(v) for v in PUMA_Q.split(",")])
 
 
+def test_pipe_from_fk_batch_json_lines(run, tmp_path):
+    """`fk --batch --json | euler-zyz -`: one result per input line (JSON Lines), each the
+    same as euler-zyz of that matrix alone, and as scipy's intrinsic 'ZYZ'."""
+    configs = ["0.3,0.8,-0.6,1.0,0.7,-0.4", "1.2,-0.4,0.9,-2.0,1.1,0.5", "-2.5,0.1,0.2,0.3,-1.4,2.9",
+               "0.0,0.0,0.0,0.0,0.0,0.0"]  # the last: the representation singularity (theta = 0)
+    batch = tmp_path / "q.csv"
+    batch.write_text("\n".join(configs) + "\n")
+    fk_out = run("fk", "puma560", "--batch", batch, "--json")
+    assert fk_out.exit_code == 0 and len(fk_out.stdout.splitlines()) == len(configs)
+    res = run("euler-zyz", "-", "--deg", input=fk_out.stdout)  # JSON Lines without asking
+    assert res.exit_code == 0, res.stderr
+    out = res.stdout.splitlines()
+    assert len(out) == len(configs)
+    for fk_line, line in zip(fk_out.stdout.splitlines(), out):
+        data = json.loads(line)
+        check_schema("euler-zyz", data)
+        R = np.array(json.loads(fk_line)["T"])[:3, :3]
+        alone = run_json(run, "euler-zyz", "--matrix", ",".join(map(repr, R.ravel().tolist())), "--deg")
+        assert data["solutions"] == alone["solutions"] and data["singular"] == alone["singular"]
+        first = np.radians(data["solutions"][0])
+        assert np.abs(zyz_to_matrix(first) - R).max() < 1e-12
+        if not data["singular"]:
+            ref = Rotation.from_matrix(R).as_euler("ZYZ")
+            assert angle_diff(first, ref).max() < 1e-9
+    # --format csv: one numeric row per line under one header
+    csv_out = run("euler-zyz", "-", "--deg", "--format", "csv", input=fk_out.stdout)
+    rows = csv_out.stdout.splitlines()
+    assert csv_out.exit_code == 0 and rows[0].startswith("phi1,") and len(rows) == len(configs) + 1
+    assert np.allclose([float(v) for v in rows[1].split(",")[:3]], json.loads(out[0])["solutions"][0])
+    # a pretty-printed document on several lines is still one document
+    pretty = json.dumps(json.loads(fk_out.stdout.splitlines()[0]), indent=2)
+    assert run_json(run, "euler-zyz", "-", "--deg", input=pretty)["solutions"] == json.loads(out[0])["solutions"]
+
+
+def test_json_lines_bad_line_names_its_number(run, tmp_path):
+    lines = [json.dumps({"T": np.eye(4).tolist()})] * 2
+    res = run("euler-zyz", "-", input="\n".join(lines[:1] + ["", lines[1], '{"T": [1, 2', lines[0]]) + "\n")
+    assert res.exit_code == 2
+    assert len(res.stdout.splitlines()) == 2  # the lines before it, written
+    assert res.stderr.startswith("Error: stdin line 4: not valid JSON") and "Traceback" not in res.stderr
+    res = run("euler-zyz", "-", input=lines[0] + "\n[[1, 0], [0, 1]]\n")
+    assert res.exit_code == 2 and res.stderr.startswith("Error: stdin line 2: expected a 3x3 or 4x4 matrix")
+
+
+
 def test_robot_form_deg_applies_to_q_and_output(run):
     data = run_json(run, "euler-zyz", "puma560", "-q", "0,45,-45,0,30,0", "--deg")
     assert data["unit"] == "deg" and np.isclose(data["q"][1], np.pi / 4)

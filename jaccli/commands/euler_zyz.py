@@ -8,6 +8,8 @@ angles come from :mod:`jaccli.euler`.
 
 from __future__ import annotations
 
+import sys
+
 import click
 import numpy as np
 
@@ -87,7 +89,6 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
                          "--matrix R11,...,R33, '-' (JSON on stdin), ROBOT -q VALUES, or --angles PHI,THETA,PSI")
     from ..output import write
 
-    fmt = chosen_format(fmt, as_json, batch is not None)
     robot = source not in (None, "-")
     if not robot and (q_text is not None or params or base or tip or batch or keep_going):
         raise InputError("-q, -p, --base, --tip and --batch go with a ROBOT argument: "
@@ -97,17 +98,16 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
     if angles_text is not None:
         if orthonormalize:
             raise InputError("--orthonormalize applies to an input rotation, not to --angles")
-        return write(_euler_forward(angles_text, deg, homogeneous), fmt, precision)
+        return write(_euler_forward(angles_text, deg, homogeneous), chosen_format(fmt, as_json), precision)
     if robot:
         return _euler_of_robot(robot=source, params=params, base=base, tip=tip, q_text=q_text, deg=deg,
-                               batch=batch, keep_going=keep_going, fmt=fmt, as_json=as_json,
+                               batch=batch, keep_going=keep_going, fmt=chosen_format(fmt, as_json, batch is not None), as_json=as_json,
                                precision=precision, tol=tol, orthonormalize=orthonormalize, out_deg=deg)
-    if matrix_text is not None:
-        R, where = _matrix_option(matrix_text), "--matrix"
-    else:
-        R, where = _matrix_from_stdin(), "stdin"
-    result = _euler_inverse(_checked_rotation(R[None], orthonormalize, where), tol, deg)
-    write(result.report_with(0, {}, header=[f"R from {where}"]), fmt, precision)
+    if matrix_text is None:
+        return _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision)
+    R = _matrix_option(matrix_text)
+    result = _euler_inverse(_checked_rotation(R[None], orthonormalize, "--matrix"), tol, deg)
+    write(result.report_with(0, {}, header=["R from --matrix"]), chosen_format(fmt, as_json), precision)
 
 
 def _euler_of_chain(chain, Q, tol, orthonormalize, out_deg):
@@ -132,24 +132,86 @@ def _matrix_option(text):
     return values.reshape(3, 3) if len(values) == 9 else values.reshape(4, 4)[:3, :3]
 
 
-def _matrix_from_stdin():
-    """A 3x3 from JSON on stdin: an object with T (fk --json) or R (euler-zyz --json), or a nested list."""
+def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
+    """``-``: one JSON document on stdin (pretty-printed or not), or JSON Lines (one per line,
+    as `jaccli fk --batch --json` writes them), each answered as it is read.
+
+    JSON Lines is told apart by its first non-blank line being a whole JSON document on its
+    own; it is then read line by line (each at most MAX_LINE bytes), so a long batch
+    streams. A bad line is an error naming its line number, the lines before it written.
+    """
+    from ..batch import MAX_LINE
     from ..errors import InputError
     from ..inputs import parse_json
-    from ..robotfile import read_text
+    from ..output import write
+    from ..robotfile import MAX_BYTES, stdin_binary
 
-    text, _ = read_text("-", "rotation (JSON)")
-    if not text.strip():
+    def lines():  # (line number, bytes) of each non-blank line
+        stream, number = stdin_binary(), 0
+        while True:
+            line = stream.readline(MAX_LINE + 1)
+            number += 1
+            if not line:
+                return
+            line = line.encode() if isinstance(line, str) else line
+            if line.strip() or len(line) > MAX_LINE:  # a long line's first part is not a blank line
+                yield number, line, stream
+
+    read = lines()
+    number, head, stream = next(read, (0, b"", None))
+    if not head:
         raise InputError("stdin: not valid JSON (no input); expected the output of `jaccli fk ... --json`, "
                          "or a 3x3 or 4x4 nested list")
-    doc = parse_json(text, "stdin")
+    try:
+        first = parse_json(head, "stdin") if len(head) <= MAX_LINE else None
+    except InputError:
+        first = None
+    following = next(read, None) if first is not None else None
+    if following is None:  # one document (on one line or several): as before
+        if first is None:
+            rest = stream.read(MAX_BYTES + 1 - len(head))
+            text = head + (rest.encode() if isinstance(rest, str) else rest)
+            if len(text) > MAX_BYTES:
+                raise InputError(f"<stdin>: larger than {MAX_BYTES // 1024} KiB; not a rotation (JSON)")
+            first = parse_json(text, "stdin")
+        R = _rotation_of(first, "stdin")
+        result = _euler_inverse(_checked_rotation(R[None], orthonormalize, "stdin"), tol, deg)
+        return write(result.report_with(0, {}, header=["R from stdin"]), chosen_format(fmt, as_json), precision)
+
+    fmt = chosen_format(fmt, as_json, batch=True)
+    csv = None
+    if fmt == "csv":
+        from types import SimpleNamespace
+
+        from ..output import CsvBatchWriter
+
+        csv = CsvBatchWriter(SimpleNamespace(variables=()), sys.stdout, precision)
+    import itertools
+
+    for k, (number, line, _) in enumerate(itertools.chain([(number, head, None), following], read)):
+        where = f"stdin line {number}"
+        if len(line) > MAX_LINE:
+            raise InputError(f"{where}: longer than {MAX_LINE // 1024} KiB; one JSON document per line expected")
+        R = _rotation_of(first if k == 0 else parse_json(line, where), where)
+        result = _euler_inverse(_checked_rotation(R[None], orthonormalize, where), tol, deg)
+        if csv is not None:
+            csv.write(result, np.zeros((1, 0)), [number])
+            continue
+        if k and fmt != "json":
+            sys.stdout.write("\n")
+        write(result.report_with(0, {}, header=[f"R from {where}"]), fmt, precision)
+        sys.stdout.flush()
+
+
+def _rotation_of(doc, where):
+    """A 3x3 from a JSON document: an object with T (fk --json) or R (euler-zyz --json), or a nested list."""
+    from ..errors import InputError
+
     if isinstance(doc, dict):
         key = next((k for k in ("T", "R") if k in doc), None)
         if key is None:
-            raise InputError("stdin: the JSON object has no 'T' (as `jaccli fk --json` gives) or 'R'")
-        doc, where = doc[key], f"stdin: {key}"
-    else:
-        where = "stdin"
+            raise InputError(f"{where}: the JSON object has no 'T' (as `jaccli fk --json` gives) or 'R'")
+        doc, where = doc[key], f"{where}: {key}"
     rows = doc if isinstance(doc, list) and all(isinstance(r, list) for r in doc) else None
     shape = (len(rows), *{len(r) for r in rows}) if rows else ()
     if shape not in ((3, 3), (4, 4)):
