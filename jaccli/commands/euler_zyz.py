@@ -67,7 +67,8 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
 
     The rotation comes from one of: --matrix with 9 (or 16) numbers; '-' for a
     JSON document on stdin (the output of `jaccli fk ... --json`, its T, or a bare
-    3x3 or 4x4 nested list); or ROBOT -q VALUES for the robot's tool orientation
+    3x3 or 4x4 nested list), or JSON Lines (`fk --batch ... --json`), one result
+    per line; or ROBOT -q VALUES for the robot's tool orientation
     (ROBOT as for fk: a built-in name or a YAML file; here '-' is always the
     JSON rotation, not a robot). --angles does the forward
     map instead. JSON: solutions ([[phi, theta, psi], ...] in `unit`), unit,
@@ -77,6 +78,7 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
     Examples:
       jaccli euler-zyz --matrix "0,-1,0, 0,0,-1, 1,0,0" --deg
       jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --json | jaccli euler-zyz - --deg
+      jaccli fk puma560 --batch configs.csv --json | jaccli euler-zyz -
       jaccli euler-zyz puma560 -q 0,45,-45,0,30,0 --deg --json
       jaccli euler-zyz --angles 30,45,60 --deg --homogeneous
     """
