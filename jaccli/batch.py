@@ -332,7 +332,7 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     stderr is a terminal, stdout is not, and the run takes more than 2 s). ``header``:
     False leaves out the csv header line (rows only, for joining parallel runs).
     """
-    from .output import batch_writer
+    from .streams import batch_writer
 
     err = err or (lambda message: print(message, file=sys.stderr))
     out = out or sys.stdout

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 from conftest import load, random_q
 
-from jaccli import batch, kinematics, output
+from jaccli import batch, kinematics, output, streams
 from jaccli.errors import InputError
 from jaccli.cli import main
 
@@ -111,15 +111,15 @@ def test_csv_header_labels(run):
 
 def test_csv_labels_of_scalars_and_vectors():
     f = output.Field("det", "det J", "det", [], [])
-    assert output.csv_labels(f, (1, 1)) == ["det"]
+    assert streams.csv_labels(f, (1, 1)) == ["det"]
     f = output.Field("tau", "torques", "tau", [""], ["q1", "q2"])
-    assert output.csv_labels(f, (1, 2)) == ["tau_q1", "tau_q2"]
+    assert streams.csv_labels(f, (1, 2)) == ["tau_q1", "tau_q2"]
     f = output.Field("F", "wrench", "F", output.TWIST_ROWS, [""])
-    assert output.csv_labels(f, (6, 1)) == ["F_vx", "F_vy", "F_vz", "F_wx", "F_wy", "F_wz"]
+    assert streams.csv_labels(f, (6, 1)) == ["F_vx", "F_vy", "F_vz", "F_wx", "F_wy", "F_wz"]
     f = output.Field("sv", "singular values", "s", ["σ"], ["σ1", "σ2"])
-    assert output.csv_labels(f, (1, 2)) == ["sv_sigma1", "sv_sigma2"]  # ASCII, Greek spelt out
+    assert streams.csv_labels(f, (1, 2)) == ["sv_sigma1", "sv_sigma2"]  # ASCII, Greek spelt out
     f = output.Field("m", "measures", "m", ["det J", "condition number", ""], ["value"])
-    assert output.csv_labels(f, (3, 1)) == ["m_det", "m_condition", "m_3"]
+    assert streams.csv_labels(f, (3, 1)) == ["m_det", "m_condition", "m_3"]
 
 
 def test_empty_input_gives_the_csv_header_only(run):
@@ -281,7 +281,7 @@ def test_limits_are_summarised_once(run):
 def run_api(chain, text: bytes, fmt: str, size: int, compute) -> str:
     """The batch core through its Python API, reading ``size`` bytes at a time."""
     out = io.StringIO()
-    writer = output.batch_writer(fmt, chain, out)
+    writer = streams.batch_writer(fmt, chain, out)
     for lines, Q, bad in batch.read_configurations(io.BytesIO(text), chain, size=size):
         assert not bad
         writer.write(compute(Q), Q, lines)
@@ -335,17 +335,17 @@ def test_number_text_is_python_repr(monkeypatch):
     A = np.concatenate([bits, spread, special * 6])
     A = A[:len(A) // 6 * 6].reshape(-1, 6)
     want = "".join(",".join(map(repr, row)) + "\n" for row in A.tolist())
-    assert output.csv_rows(A) == want
-    assert output.number_texts(A.ravel()) == list(map(repr, A.ravel().tolist()))
-    monkeypatch.setattr(output, "_orjson", lambda: None)
-    assert output.csv_rows(A) == want
+    assert streams.csv_rows(A) == want
+    assert streams.number_texts(A.ravel()) == list(map(repr, A.ravel().tolist()))
+    monkeypatch.setattr(streams, "_orjson", lambda: None)
+    assert streams.csv_rows(A) == want
 
 
 def test_json_lines_without_orjson_are_the_same(run, monkeypatch):
     text = "".join(q_text(q) + "\n" for q in configurations("ur5", 20))
     fast = run("fk", "ur5", "--all", "--batch", "-", "--json", input=text).stdout
     fast_j = run("jacobian", "ur5", "--batch", "-", "--json", input=text).stdout
-    monkeypatch.setattr(output, "_orjson", lambda: None)
+    monkeypatch.setattr(streams, "_orjson", lambda: None)
     assert run("fk", "ur5", "--all", "--batch", "-", "--json", input=text).stdout == fast
     assert run("jacobian", "ur5", "--batch", "-", "--json", input=text).stdout == fast_j
 
@@ -356,12 +356,12 @@ def test_non_finite_results_are_null_in_json_and_nan_in_csv():
                            show=[output.Field("x", "x", "x", [""], ["a", "b"])])
     Q = np.zeros((2, 2))
     out = io.StringIO()
-    output.batch_writer("json", chain, out).write(result, Q, [1, 2])
+    streams.batch_writer("json", chain, out).write(result, Q, [1, 2])
     single = io.StringIO()
     output.write(result.report(0, chain, Q[0]), "json", out=single)
     assert out.getvalue().splitlines()[0] == single.getvalue().strip() and '"x": [null, 1e-05]' in single.getvalue()
     out = io.StringIO()
-    output.batch_writer("csv", chain, out).write(result, Q, [1, 2])
+    streams.batch_writer("csv", chain, out).write(result, Q, [1, 2])
     assert out.getvalue().splitlines() == ["q1,q2,x_a,x_b", "0.0,0.0,nan,1e-05", "0.0,0.0,inf,2.0"]
 
 
@@ -430,7 +430,7 @@ def test_csv_of_a_result_that_is_not_numbers():
     chain = load("planar-2r")
     result = output.Result({"J": [[["q1*s1"]]]}, show=[output.Field("J", "J", "J", ["vx"], ["q1"])])
     with pytest.raises(InputError, match="not all numbers"):
-        output.batch_writer("csv", chain, io.StringIO()).write(result, np.zeros((1, 2)), [1])
+        streams.batch_writer("csv", chain, io.StringIO()).write(result, np.zeros((1, 2)), [1])
 
 
 def test_axes_off_z_mimic_and_prismatic_against_the_plain_product(monkeypatch):

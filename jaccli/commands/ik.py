@@ -355,7 +355,8 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     from .. import ik as core
     from ..batch import _open, read_blocks
     from ..errors import InputError
-    from ..output import number_texts, to_jsonable, write
+    from ..output import to_jsonable, write
+    from ..streams import number_texts
 
     stream, close = _open(source)
     failed, first_failed, count = 0, None, 0
