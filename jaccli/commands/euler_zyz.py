@@ -185,7 +185,7 @@ def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
     if fmt == "csv":
         from types import SimpleNamespace
 
-        from ..output import CsvBatchWriter
+        from ..streams import CsvBatchWriter
 
         csv = CsvBatchWriter(SimpleNamespace(variables=()), sys.stdout, precision)
     import itertools
