@@ -78,7 +78,7 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
     Examples:
       jaccli euler-zyz --matrix "0,-1,0, 0,0,-1, 1,0,0" --deg
       jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --json | jaccli euler-zyz - --deg
-      jaccli fk puma560 --batch configs.csv --json | jaccli euler-zyz -
+      jaccli fk puma560 --batch examples/puma560-configs.txt --deg | jaccli euler-zyz -
       jaccli euler-zyz puma560 -q 0,45,-45,0,30,0 --deg --json
       jaccli euler-zyz --angles 30,45,60 --deg --homogeneous
     """
