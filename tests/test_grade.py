@@ -474,16 +474,61 @@ def test_many_submissions_csv_and_a_broken_file(run, tmp_path):
     for name in ("carol.yaml", "dave.json", "erin.json"):
         assert name in res.stdout
         assert any(line.startswith(f"Error: {tmp_path / name}") for line in res.stderr.splitlines())
+    assert "Summary: 5 submissions: 2 graded, 3 not graded" in res.stdout
     rows = list(csv.reader(out.read_text().splitlines()))
-    assert rows[0] == ["name", "det", "T", "total"]
-    assert rows[1] == [subs[0], "2", "1", "3"] and rows[2] == [subs[1], "0", "1", "1"]
-    assert rows[3] == [str(broken), "", "", ""] and len(rows) == 6
+    assert rows[0] == ["name", "file", "det", "T", "total", "status"]
+    assert rows[1] == ["Alice", subs[0], "2", "1", "3", "graded"]  # the file's student: as the name
+    assert rows[2] == [subs[1], subs[1], "0", "1", "1", "graded"]  # no student: the file
+    assert rows[3][:5] == [str(broken), str(broken), "", "", ""] and len(rows) == 6
+    for row, name in zip(rows[3:], ("carol.yaml:2", "dave.json", "erin.json")):  # not graded, with the reason
+        assert row[-1].startswith("not graded: ") and name in row[-1] and row[-2] == ""
     code, data = grade_json(run, task, *subs, broken)
     assert code == 2 and [s["status"] for s in data["submissions"]] == ["graded", "graded", "error"]
     assert "carol.yaml:2" in data["submissions"][2]["error"]
-    assert data["summary"] == {"submissions": 3, "all_correct": 1, "errors": 1, "max_points": 3}
+    assert data["summary"] == {"submissions": 3, "graded": 2, "not_graded": 1, "all_correct": 1, "errors": 1,
+                               "max_points": 3}
     assert grade_json(run, task, subs[0])[0] == 0
     assert grade_json(run, task, *subs)[0] == 1
+
+
+def test_one_unreadable_submission_keeps_its_csv_row(run, tmp_path):
+    qs = [question("det", "det", rows="vx,vy")]
+    task = write(tmp_path, "hw.json", {"questions": qs})
+    good = write(tmp_path, "ann.json", {"student": "Ann", "answers": {"det": "L1*L2*sin(q2)"}})
+    bad = tmp_path / "ben.yaml"
+    bad.write_text("student: Ben\nanswers: [\n")
+    out = tmp_path / "grades.csv"
+    res = run("grade", task, good, bad, "--csv", out)
+    assert res.exit_code == 2 and "Summary: 2 submissions: 1 graded, 1 not graded" in res.stdout
+    rows = list(csv.reader(out.read_text().splitlines()))
+    assert rows[1] == ["Ann", good, "1", "1", "graded"]
+    assert rows[2][1:4] == [str(bad), "", ""] and rows[2][4].startswith(f"not graded: {bad}")
+
+
+def test_degree_questions_show_values_and_points_in_degrees(run, tmp_path):
+    # the wrist's ZYZ angles are its joint angles (README of wrist.yaml): expected (30°, 50°, -20°)
+    qs = [question("e", "euler_zyz", robot=WRIST, q=[30, 50, -20], unit="deg"),
+          question("J", "jacobian", q=[30, 45], unit="deg", parameters={"L1": 1, "L2": 0.5})]
+    swapped = [["-L1*sin(q1) - L2*sin(q1+q2)", "-L2*sin(q1+q2)"], ["L1*cos(q1+q2) + L2*cos(q1)", "L2*cos(q1+q2)"],
+               [0, 0], [0, 0], [0, 0], [1, 1]]
+    answers = {"e": [31, 50, -20], "J": swapped}
+    code, got, data = self_check(run, tmp_path, qs, answers)
+    assert got == {"e": "wrong", "J": "wrong"}
+    e, J = data["submissions"][0]["questions"]
+    assert e["given"] == [31, 50, -20] and np.allclose(e["expected"], [30, 50, -20])
+    assert J["message"].startswith("wrong at q1 = 30°, q2 = 45° (L1 = 1, L2 = 0.5)")
+    assert np.allclose(list(J["point"]["q"].values()), np.radians([30, 45]))  # JSON points stay in radians
+    path = write(tmp_path, "hw.json", {**TIGHT, "questions": qs, "answers": answers})
+    table = run("grade", path, "--allow-paths").stdout
+    assert "expected [30, 50, -20]" in table and "given    [31, 50, -20]" in table
+    assert "q1 = 30°, q2 = 45°" in table
+    # an expression answer to a degree question: evaluated in radians, shown in degrees
+    qs = [question("e", "euler_zyz", robot=WRIST, unit="deg")]
+    _, got, data = self_check(run, tmp_path, qs, {"e": ["q1 + 0.1", "q2", "q3"]})
+    c = data["submissions"][0]["questions"][0]
+    q = np.array(list(c["point"]["q"].values()))
+    assert got == {"e": "wrong"} and np.allclose(c["given"], np.degrees(q + [0.1, 0, 0]))
+    assert "°" in c["message"]
 
 
 @pytest.mark.parametrize("change, says", [

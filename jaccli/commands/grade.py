@@ -25,7 +25,9 @@ from .options import SEED, Number, stderr
 @click.option("--seed", type=SEED, default=0, show_default=True,
               help="Seed of the random points where expression answers are checked.")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None,
-              help="Also write one row per submission (name, each question's points, total) to FILE.")
+              help="Also write one row per submission, graded or not, to FILE: name (the "
+                   "file's student, else the file), file, each question's points, total, "
+                   "status (graded, or not graded: reason).")
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON (schemas/grade.schema.json).")
 @click.option("--precision", type=click.IntRange(1, 17), default=4, show_default=True,
               help="Significant digits of expected and given values in the table.")

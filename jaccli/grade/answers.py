@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..chain import REVOLUTE
 from ..expr import CONSTANTS, FUNCTIONS, ExprError, evaluate
 from .files import Question
 from .points import Sample
@@ -130,13 +131,16 @@ def grade_numbers(q: Question, answer, check: Check) -> bool:
     unit = q.unit if q.kind == "rotation" else "rad"
     if q.kind == "ik":
         unit = q.unit
-    given = evaluate_answer(answer, {}, 1, unit)[0]
+    as_given = evaluate_answer(answer, {}, 1, unit)[0]
+    given = as_given
     if q.kind == "rotation" and unit == "deg":
         given = np.radians(given)
     if q.kind == "ik" and unit == "deg" and given.shape == (q.chain().dof,):
         revolute = np.array([j.type == "revolute" for j in q.chain().variable_joints])
         given = np.where(revolute, np.radians(given), given)
-    return _judge(q, given, q.expected_at_q(), check)
+    ok = _judge(q, given, q.expected_at_q(), check)
+    check.given = as_given  # shown in the question's unit, as the student wrote it
+    return ok
 
 
 def _shape_ok(q: Question, given, check: Check) -> bool:
@@ -209,9 +213,15 @@ def report_point(s: Sample, q) -> dict:
     return {"q": dict(zip(s.chain.variables, np.asarray(q, dtype=float).tolist())), "parameters": dict(s.parameters)}
 
 
-def point_text(point: dict, parameters: bool = True) -> str:
-    """``q1 = 0.5236, q2 = 0.7854 (L1 = 1, L2 = 0.5)``."""
-    text = ", ".join(f"{k} = {v:.4g}" for k, v in point["q"].items())
+def point_text(point: dict, parameters: bool = True, q: Question | None = None) -> str:
+    """``q1 = 0.5236, q2 = 0.7854 (L1 = 1, L2 = 0.5)``; for a question in degrees
+    (``unit: deg``) revolute joints in degrees: ``q1 = 30°, q2 = 45°``."""
+    degrees = set()
+    if q is not None and q.unit == "deg":
+        chain = q.chain()
+        degrees = {v for v, j in zip(chain.variables, chain.variable_joints) if j.type == REVOLUTE}
+    text = ", ".join(f"{k} = {np.degrees(v):.4g}°" if k in degrees else f"{k} = {v:.4g}"
+                     for k, v in point["q"].items())
     if parameters and point["parameters"]:
         text += " (" + ", ".join(f"{k} = {v:.4g}" for k, v in point["parameters"].items()) + ")"
     return text
@@ -234,9 +244,10 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
             i = int(bad_points[0])
             check.max_error = max_error
             check.point = report_point(s, s.Q[i])
-            check.given, check.expected = given[i], _shown_expected(q, s.expected[i])
+            shown = np.degrees(given[i]) if q.kind == "rotation" and q.unit == "deg" else given[i]
+            check.given, check.expected = shown, _shown_expected(q, s.expected[i])
             where = _where_bad(q, bad[i])
-            check.message = f"wrong at {point_text(check.point)}" + (f": {where}" if where else "")
+            check.message = f"wrong at {point_text(check.point, q=q)}" + (f": {where}" if where else "")
             return False
     check.max_error = max_error
     check.message = f"agrees at {n} random points"

@@ -1,8 +1,8 @@
 """The grading report (table or JSON), the CSV rows and the exit status.
 
 In: the :class:`Assignment` and the :class:`Graded` submissions. Out: a
-:class:`jaccli.output.Report` (``schemas/grade.schema.json``), CSV rows (name, each
-question's points, total), and the exit status (0 all correct, 1 otherwise, 2 a file
+:class:`jaccli.output.Report` (``schemas/grade.schema.json``), CSV rows (name, file, each
+question's points, total, status), and the exit status (0 all correct, 1 otherwise, 2 a file
 that could not be graded).
 """
 
@@ -23,6 +23,8 @@ def report(assignment: Assignment, graded: list[Graded], seed: int, precision: i
                            "rtol": q.rtol, "atol": q.atol} for q in assignment.questions],
             "submissions": [g.as_dict(assignment) for g in graded],
             "summary": {"submissions": len(graded), "all_correct": sum(g.all_correct for g in graded),
+                        "graded": sum(g.error is None for g in graded),
+                        "not_graded": sum(g.error is not None for g in graded),
                         "errors": sum(g.error is not None for g in graded),
                         "max_points": sum(q.points for q in assignment.questions)}}
     out = Report(data)
@@ -90,25 +92,37 @@ def _summary_table(assignment: Assignment, graded: list[Graded]):
     from rich.markup import escape
     from rich.table import Table
 
-    table = Table(title=f"Summary: {len(graded)} submissions", title_justify="left")
-    table.add_column("name")
+    table = Table(title=f"Summary: {summary_line(graded)}", title_justify="left")
+    table.add_column("file")
     for q in assignment.questions:
         table.add_column(escape(q.id), justify="right")
     table.add_column("total", justify="right")
-    for row in csv_rows(assignment, graded)[1:]:
-        table.add_row(*map(escape, row))
+    for g in graded:
+        table.add_row(*map(escape, [g.name] + _scores(assignment, g)))
     return table
 
 
+def summary_line(graded: list[Graded]) -> str:
+    """``5 submissions: 4 graded, 1 not graded``."""
+    bad = sum(g.error is not None for g in graded)
+    return f"{len(graded)} submissions: {len(graded) - bad} graded, {bad} not graded"
+
+
+def _scores(assignment: Assignment, g: Graded) -> list[str]:
+    """Each question's points and the total (empty cells for a submission not graded)."""
+    if g.error:
+        return [""] * (len(assignment.questions) + 1)
+    return [_points(c.points) for c in g.checks] + [_points(g.points)]
+
+
 def csv_rows(assignment: Assignment, graded: list[Graded]) -> list[list[str]]:
-    """Header and one row per submission: name, each question's points, total
-    (empty cells for a submission that could not be graded)."""
-    rows = [["name"] + [q.id for q in assignment.questions] + ["total"]]
+    """Header and one row per submission, graded or not: name (the file's ``student``,
+    else the file), file, each question's points, total, status (``graded`` or
+    ``not graded: reason``)."""
+    rows = [["name", "file"] + [q.id for q in assignment.questions] + ["total", "status"]]
     for g in graded:
-        if g.error:
-            rows.append([g.name] + [""] * len(assignment.questions) + [""])
-        else:
-            rows.append([g.name] + [_points(c.points) for c in g.checks] + [_points(g.points)])
+        status = f"not graded: {g.error}" if g.error else "graded"
+        rows.append([g.student or g.name, g.name] + _scores(assignment, g) + [status])
     return rows
 
 

@@ -276,7 +276,7 @@ def grade_singularities(q: Question, answer, seed: int, check: Check) -> bool:
             covered |= c.distance(s, P) < COVER_TOL
         if not covered.all():
             check.point = report_point(s, P[np.flatnonzero(~covered)[0]])
-            check.message = f"misses singular configurations, e.g. {point_text(check.point, vary)}"
+            check.message = f"misses singular configurations, e.g. {point_text(check.point, vary, q)}"
             return False
         for c in conds:
             on = c.points_on(s)
@@ -286,7 +286,7 @@ def grade_singularities(q: Question, answer, seed: int, check: Check) -> bool:
             regular = ~target.singular(s.chain, on, rows)
             if regular.any():
                 check.point = report_point(s, on[np.flatnonzero(regular)[0]])
-                check.message = f"{c.text!r} is not singular: J_rows has full rank at {point_text(check.point, vary)}"
+                check.message = f"{c.text!r} is not singular: J_rows has full rank at {point_text(check.point, vary, q)}"
                 return False
     check.message = f"matches the {found} singular configurations found"
     if ignored:
