@@ -78,7 +78,6 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
     Examples:
       jaccli euler-zyz --matrix "0,-1,0, 0,0,-1, 1,0,0" --deg
       jaccli fk puma560 -q 0,45,-45,0,30,0 --deg --json | jaccli euler-zyz - --deg
-      jaccli fk puma560 --batch examples/puma560-configs.txt --deg | jaccli euler-zyz -
       jaccli euler-zyz puma560 -q 0,45,-45,0,30,0 --deg --json
       jaccli euler-zyz --angles 30,45,60 --deg --homogeneous
     """
@@ -175,6 +174,10 @@ def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
             text = head + (rest.encode() if isinstance(rest, str) else rest)
             if len(text) > MAX_BYTES:
                 raise InputError(f"<stdin>: larger than {MAX_BYTES // 1024} KiB; not a rotation (JSON)")
+            try:
+                text = text.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise InputError(f"<stdin>: not a text file (byte {exc.start + 1} is not UTF-8)") from None
             first = parse_json(text, "stdin")
         R = _rotation_of(first, "stdin")
         result = _euler_inverse(_checked_rotation(R[None], orthonormalize, "stdin"), tol, deg)
