@@ -631,3 +631,52 @@ def test_robot_form_batch_equals_single(run):
         single = run("euler-zyz", "puma560", "-q", line, "--deg", "--json")
         assert _json.loads(single.stdout) == obj
     assert got[2]["singular"] and got[2]["solutions"][0][2] == 0.0
+
+
+# A base whose rotation part is within the robot file's 1e-6 (largest entry of R^T R - I)
+# but not within euler-zyz's (Frobenius norm): diag(s, s, t) with s = 1 + 4.5e-7.
+SKEWED_BASE = """\
+name: skewed base
+convention: standard
+joints:
+  - {name: q1, type: revolute, a: 1}
+  - {name: q2, type: revolute, a: 1}
+base: [[1.00000045,0,0,0],[0,1.00000045,0,0],[0,0,0.99999955,0],[0,0,0,1]]
+"""
+
+
+def test_batch_orthonormalize_notes_name_the_input_line(run, tmp_path):
+    """--orthonormalize in --batch: each projected configuration is named by its input
+    line, also past several 256 KiB chunks (a configuration on line 1, 15 000 comment
+    lines, then 24 configurations each after a blank line), the first 20 shown and the
+    rest counted. Nearest rotation of diag(s, s, t) Rz(q1 + q2) is Rz(q1 + q2) (polar
+    decomposition), so each answer is theta = 0 with phi + psi = q1 + q2, phi = 0."""
+    robot = tmp_path / "skewed.yaml"
+    robot.write_text(SKEWED_BASE)
+    rng = np.random.default_rng(16)
+    Q = rng.uniform(-1.5, 1.5, (25, 2))
+    text = [f"{Q[0, 0]:.17g},{Q[0, 1]:.17g}\n"] + ["# a comment line that fills the first chunks\n"] * 15000
+    numbers = [1]
+    for q in Q[1:]:
+        text += ["\n", f"{q[0]:.17g},{q[1]:.17g}\n"]
+        numbers.append(len(text))
+    assert numbers[1] == 15003 and len("".join(text)) > 2 * 2**18
+    configs = tmp_path / "configs.csv"
+    configs.write_text("".join(text))
+    res = run("euler-zyz", robot, "--batch", configs, "--orthonormalize", "--format", "csv")
+    assert res.exit_code == 0, res.stderr
+    warnings = res.stderr.splitlines()
+    assert warnings[:20] == [f"Warning: line {n}: skewed base tool orientation is not a rotation "
+                             f"(|R^T R - I| = 1.56e-06, det R = 1.00000045); using the nearest rotation "
+                             f"(SVD projection, |R_used - R_given| = 7.79e-07)" for n in numbers[:20]]
+    assert warnings[20:] == ["Warning: 5 more warnings not shown (25 in all)"]
+    rows = np.array([line.split(",") for line in res.stdout.splitlines()[1:]], dtype=float)
+    assert rows.shape == (25, 9) and (rows[:, 8] == 1).all()  # singular: theta = 0
+    assert np.allclose(rows[:, :2], Q) and np.allclose(rows[:, 2:4], 0)
+    assert np.allclose(angle_diff(rows[:, 4], Q.sum(axis=1)), 0, atol=1e-9)
+    # without --orthonormalize: the first configuration's line is the error
+    res = run("euler-zyz", robot, "--batch", configs)
+    assert res.exit_code == 2 and res.stderr.startswith("Error: line 1: skewed base tool orientation: not a rotation")
+    # one configuration: the same words, without a line
+    res = run("euler-zyz", robot, "-q", "0.1,0.2", "--orthonormalize", "--json")
+    assert res.exit_code == 0 and res.stderr.startswith("Warning: skewed base tool orientation is not a rotation")

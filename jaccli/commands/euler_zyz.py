@@ -107,7 +107,7 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
     if matrix_text is None:
         return _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision)
     R = _matrix_option(matrix_text)
-    result = _euler_inverse(_checked_rotation(R[None], orthonormalize, "--matrix"), tol, deg)
+    result = _euler_inverse(_one_rotation(R[None], orthonormalize, "--matrix"), tol, deg)
     write(result.report_with(0, {}, header=["R from --matrix"]), chosen_format(fmt, as_json), precision)
 
 
@@ -116,7 +116,10 @@ def _euler_of_chain(chain, Q, tol, orthonormalize, out_deg):
     from ..kinematics import forward
 
     R = forward(chain, Q).T[:, :3, :3]
-    return _euler_inverse(_checked_rotation(R, orthonormalize, f"{chain.name} tool orientation"), tol, out_deg)
+    R, notes = _checked_rotation(R, orthonormalize, f"{chain.name} tool orientation")
+    result = _euler_inverse(R, tol, out_deg)
+    result.warnings = [(i, note, False) for i, note in notes]  # --batch names each one's input line
+    return result
 
 
 #: The ROBOT -q / --batch form, through the same machinery as fk (loading, -q, --batch, writing).
@@ -180,7 +183,7 @@ def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
                 raise InputError(f"<stdin>: not a text file (byte {exc.start + 1} is not UTF-8)") from None
             first = parse_json(text, "stdin")
         R = _rotation_of(first, "stdin")
-        result = _euler_inverse(_checked_rotation(R[None], orthonormalize, "stdin"), tol, deg)
+        result = _euler_inverse(_one_rotation(R[None], orthonormalize, "stdin"), tol, deg)
         return write(result.report_with(0, {}, header=["R from stdin"]), chosen_format(fmt, as_json), precision)
 
     fmt = chosen_format(fmt, as_json, batch=True)
@@ -198,7 +201,7 @@ def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
         if len(line) > MAX_LINE:
             raise InputError(f"{where}: longer than {MAX_LINE // 1024} KiB; one JSON document per line expected")
         R = _rotation_of(first if k == 0 else parse_json(line, where), where)
-        result = _euler_inverse(_checked_rotation(R[None], orthonormalize, where), tol, deg)
+        result = _euler_inverse(_one_rotation(R[None], orthonormalize, where), tol, deg)
         if csv is not None:
             csv.write(result, np.zeros((1, 0)), [number])
             continue
@@ -230,29 +233,38 @@ def _rotation_of(doc, where):
 
 
 def _checked_rotation(R, orthonormalize, where):
-    """``R`` (N, 3, 3) if each is a rotation; else projected (--orthonormalize) or an error."""
+    """``(R, notes)``: ``R`` (N, 3, 3) if each is a rotation, else projected onto the
+    nearest rotations (--orthonormalize) or an error; ``notes`` ``(i, text)`` for each
+    projected ``R[i]``. A batch (N > 1) is refused as a whole, and :func:`jaccli.batch.run`
+    then finds the lines; the notes go out as the Result's warnings, which name the line."""
     from ..errors import InputError
     from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
 
     ok = is_rotation(R)
     if ok.all():
-        return R
+        return R, []
     off, det = rotation_error(R)
-    k = int(np.argmin(ok))
-    at = f" (configuration {k + 1})" if len(R) > 1 else ""
-    how = f"|R^T R - I| = {off[k]:.3g}, det R = {det[k]:.9g}"
+    bad = np.flatnonzero(~ok)
+    how = [f"|R^T R - I| = {off[k]:.3g}, det R = {det[k]:.9g}" for k in bad]
     if not orthonormalize:
-        raise InputError(f"{where}{at}: not a rotation matrix: {how} (each must be within {ORTHO_TOL:g}); "
+        raise InputError(f"{where}: not a rotation matrix: {how[0]} (each must be within {ORTHO_TOL:g}); "
                          "--orthonormalize projects it onto the nearest rotation")
-    s = np.linalg.svd(R[~ok], compute_uv=False)
+    s = np.linalg.svd(R[bad], compute_uv=False)
     if (s[:, -1] <= 1e-9 * s[:, 0]).any():
-        raise InputError(f"{where}{at}: the matrix is singular (rank < 3), so no rotation is nearest to it")
+        raise InputError(f"{where}: the matrix is singular (rank < 3), so no rotation is nearest to it")
     projected = R.copy()
-    projected[~ok] = nearest_rotation(R[~ok])
-    moved = np.linalg.norm(projected[k] - R[k])
-    stderr(f"Note: {where}{at} is not a rotation ({how}); using the nearest rotation "
-           f"(SVD projection, |R_used - R_given| = {moved:.3g})")
-    return projected
+    projected[bad] = nearest_rotation(R[bad])
+    moved = np.linalg.norm(projected[bad] - R[bad], axis=(1, 2))
+    return projected, [(int(k), f"{where} is not a rotation ({h}); using the nearest rotation "
+                                f"(SVD projection, |R_used - R_given| = {m:.3g})") for k, h, m in zip(bad, how, moved)]
+
+
+def _one_rotation(R, orthonormalize, where):
+    """The single rotation ``R`` (1, 3, 3) checked, its note (if projected) on stderr."""
+    R, notes = _checked_rotation(R, orthonormalize, where)
+    for _, note in notes:
+        stderr(f"Note: {note}")
+    return R
 
 
 def _euler_inverse(R, tol, out_deg):
