@@ -400,7 +400,35 @@ def test_grid_planar_2r_shows_q2_lines(run):
     zero = np.isclose(np.degrees(y), 0) | np.isclose(np.abs(np.degrees(y)), 180)
     assert zero.sum() == 3 and np.allclose(V[zero], 0) and (V[~zero] > 0.08).all()
     res = run("singularities", "planar-2r", "--rows", "vx,vy", "--grid", "q1,q2", "--steps", "37")
-    assert "Singular along the whole lines q2 = 0, q2 = ±180°." in res.stdout
+    assert "Singular on the whole lines q2 = 0 and q2 = ±180°." in res.stdout
+
+
+RRP_ARM = """\
+name: RRP spherical arm
+convention: standard
+angle_unit: deg
+joints:
+  - {name: q1, type: revolute, alpha: -90}
+  - {name: q2, type: revolute, alpha: 90}
+  - {name: d3, type: prismatic}
+"""
+
+
+def test_grid_names_the_whole_singular_lines_in_one_sentence(run, tmp_path):
+    """The spherical (RRP) arm: the tool is at d3 (c1 s2, s1 s2, c2), so |det J_v| =
+    d3² |sin q2| (the Jacobian of spherical coordinates), zero on the lines q2 = 0,
+    q2 = ±180° and d3 = 0, and the footer names them in one sentence; a map with one such
+    line says "the whole line"."""
+    robot = tmp_path / "rrp.yaml"
+    robot.write_text(RRP_ARM)
+    d = run_json(run, "singularities", robot, "--task", "position", "--grid", "q2,d3", "--steps", "21")
+    x, y, V = (np.array(d["grid"][k]) for k in ("x", "y", "values"))
+    assert 0 in y and np.allclose(V, y[:, None] ** 2 * np.abs(np.sin(x))[None], atol=1e-12)
+    res = run("singularities", robot, "--task", "position", "--grid", "q2,d3", "--steps", "21")
+    assert "Singular on the whole lines q2 = 0, q2 = ±180° and d3 = 0.\n" in res.stdout
+    res = run("singularities", robot, "--task", "position", "--grid", "q1,d3", "-q", "0,30,0", "--deg",
+              "--steps", "21")
+    assert "Singular on the whole line d3 = 0.\n" in res.stdout and "lines" not in res.stdout
 
 
 def test_grid_sigma_min_when_not_square_and_others_at_q():

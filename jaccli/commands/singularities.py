@@ -310,10 +310,11 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
         zx, zy = zero_lines(gm)
         report.footer = [f"min {gm.values.min():.6g}, max {gm.values.max():.6g}; singular at "
                          f"{int(gm.singular.sum())} of {gm.singular.size} grid points."]
-        for k, zs in ((i, zx), (j, zy)) if not gm.singular.all() else ():
-            if zs:
-                texts = sorted({value_text(chain, k, v) for v in zs})
-                report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
+        lines = [] if gm.singular.all() else \
+            [text for k, zs in ((i, zx), (j, zy)) for text in sorted({value_text(chain, k, v) for v in zs})]
+        if lines:
+            listed = lines[0] if len(lines) == 1 else f"{', '.join(lines[:-1])} and {lines[-1]}"
+            report.footer.append(f"Singular on the whole line{'s' if len(lines) > 1 else ''} {listed}.")
         report.footer.append("The numbers: --format csv or --json."
                              + ("" if plot_path else " A picture: --plot map.png."))
         if plot_path:
