@@ -93,6 +93,7 @@ def unit_axis(axis, fail) -> np.ndarray:
     scale = float(np.abs(a).max()) if a.size else 0.0
     if not np.all(np.isfinite(a)) or not scale > 0:
         fail(f"joint axis {list(map(float, a))} has no direction")
+        return np.full(3, np.nan)  # (fail returned: problems are being collected)
     u = a / scale
     norm = float(np.linalg.norm(u))
     if not norm * scale > 1e-12:
@@ -102,6 +103,17 @@ def unit_axis(axis, fail) -> np.ndarray:
 
 def _finite(values) -> bool:
     return all(v is None or bool(np.all(np.isfinite(v))) for v in values)
+
+
+def _evaluated(values) -> bool:
+    """No nan in ``values`` (nested lists and tuples of arrays, numbers or None)."""
+    for v in values:
+        if isinstance(v, (list, tuple)):
+            if not _evaluated(v):
+                return False
+        elif v is not None and np.isnan(np.asarray(v, dtype=float)).any():
+            return False
+    return True
 
 
 class _Link:
@@ -114,13 +126,23 @@ class _Link:
 
 def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source: str = "",
           convention: str = "chain", off_chain: dict[str, Variable] | None = None,
-          warnings: tuple[str, ...] = ()) -> Chain:
+          warnings: tuple[str, ...] = (), collecting: bool = False) -> Chain:
     """Compile joint specs, in chain order, to a :class:`Chain` (see the module docstring).
 
     ``fail(k, key, message)`` raises the caller's error for spec ``k`` (``k`` None: the
-    chain as a whole); it must not return. ``off_chain``: the joints off the chain that
-    mimic joints may follow, by name; each one followed becomes one variable.
+    chain as a whole). ``off_chain``: the joints off the chain that mimic joints may
+    follow, by name; each one followed becomes one variable.
+
+    ``collecting`` (``jaccli validate`` listing every problem): ``fail`` records and
+    returns, and the build goes on so that the later rules are checked too; the Chain it
+    returns is then not to be used. A number the file's reader could not evaluate is nan
+    there (already reported), so a check whose inputs hold a nan is skipped rather than
+    reported again as a follow-on problem.
     """
+
+    def known(*values) -> bool:  # inputs to check: always, unless collecting and one is nan
+        return not collecting or _evaluated(values)
+
     links: list[_Link] = []
     acc = np.eye(4)  # fixed transforms since the last link frame
     folded: list[str] = []
@@ -138,10 +160,11 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
             if links:
                 links[-1].parts.append((s.mass, moved(acc, s.com if s.com is not None else np.zeros(3))))
             continue
-        s.axis = unit_axis(s.axis, lambda msg: fail(k, "axis", msg))
-        if s.limits is not None and not s.limits[0] < s.limits[1]:
+        if known(s.axis):
+            s.axis = unit_axis(s.axis, lambda msg: fail(k, "axis", msg))
+        if s.limits is not None and known(s.limits) and not s.limits[0] < s.limits[1]:
             fail(k, "limits", f"lower limit must be below the upper one, got [{s.limits[0]:g}, {s.limits[1]:g}]")
-        if s.mimic is not None and s.offset != 0:
+        if s.mimic is not None and known(s.offset) and s.offset != 0:
             fail(k, "offset", "a mimic joint's offset goes in its mimic entry")
         s.parent = links[-1].spec.child if links else specs[0].parent  # what pre is measured from
         link = _Link(k, s, acc @ s.origin)
@@ -151,9 +174,9 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
         fail(None, "joints", "the chain has no moving joints (only fixed ones)")
     tool_T = acc @ (np.eye(4) if tool is None else tool)
     for link in links:
-        if not _finite([link.pre]):
+        if known([(s.origin, s.post) for s in specs[:link.k + 1]]) and not _finite([link.pre]):
             fail(link.k, "origin", "the transforms up to this joint overflow to infinity (numbers too large)")
-    if not _finite([tool_T]):
+    if known([(s.origin, s.post) for s in specs], tool) and not _finite([tool_T]):
         fail(None, "joints", "the transform after the last joint overflows to infinity (numbers too large)")
 
     # mimic joints: resolve θ = m θ_src + o down to an independent variable
@@ -168,7 +191,7 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
         s = link.spec
         root, mult, off = roots[i]
         mass, com = lump(link.parts)
-        if not _finite([mass, com]):
+        if known(link.parts, [(s.origin, s.post) for s in specs[:link.k + 1]]) and not _finite([mass, com]):
             fail(link.k, "mass", "the centre of mass of this joint's link overflows (numbers too large)")
         rev = s.type != PRISMATIC
         joints.append(Joint(
@@ -203,7 +226,9 @@ def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail, f
     (root: a joint's index, or an off-chain joint's name); ``var_of``: root → variable
     index, in chain order (an off-chain joint's variable at the place of the first joint
     that follows it); ``first``: root → that place. ``fail(i, message)`` raises the
-    caller's error for joint i (a fixed, unknown or cyclic source); it must not return.
+    caller's error for joint i (a fixed, unknown or cyclic source); when it returns
+    (``jaccli validate`` collecting problems), that joint counts as independent, or the
+    cycle is cut, so that each problem is said once and the resolution ends.
     """
     index = {name: i for i, name in enumerate(names)}
     resolved: dict[int, tuple[object, float, float]] = {}
@@ -220,14 +245,19 @@ def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail, f
             elif src in off_chain:
                 root = (src, 1.0, 0.0)
                 break
-            elif src in fixed:
-                fail(k, f"mimics {src!r}, a fixed joint")
             else:
-                fail(k, f"mimics {src!r}, which is not a moving joint of this chain "
-                     f"(joints: {', '.join(names)})")
+                if src in fixed:
+                    fail(k, f"mimics {src!r}, a fixed joint")
+                else:
+                    fail(k, f"mimics {src!r}, which is not a moving joint of this chain "
+                         f"(joints: {', '.join(names)})")
+                path.pop()  # (fail returned: problems are being collected) k stands for itself
+                break
             if cur in on:
                 loop = path[path.index(cur):] + [cur]
                 fail(k, "mimic joints follow each other in a cycle: " + " -> ".join(names[t] for t in loop))
+                path = path[:path.index(cur)]  # (collecting) the cycle is cut at cur
+                break
         if root is None:
             if cur not in resolved:
                 resolved[cur] = (cur, 1.0, offsets[cur])

@@ -259,12 +259,16 @@ def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = 
     return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache)
 
 
+def _no_parameters(overrides: dict, label: str) -> str:
+    return f"-p {next(iter(overrides))}: {label} is a URDF, which has no parameters"
+
+
 def load_text(text: str, label: str, overrides: dict[str, str] | None = None, base: str | None = None,
               tip: str | None = None, cache: bool = True) -> Chain:
     """:func:`load` of a ROBOT already read (:func:`resolve`)."""
     if is_urdf(label, text):
         if overrides:
-            raise InputError(f"-p {next(iter(overrides))}: {label} is a URDF, which has no parameters")
+            raise InputError(_no_parameters(overrides, label))
         from .cache import urdf_chain
 
         return urdf_chain(text, label, base=base, tip=tip, use=cache)
@@ -402,9 +406,13 @@ class _Ctx:
 
     def fail(self, path, message: str):
         """Raise the placed problem, or, when collecting (``jaccli validate``), record it and go on."""
+        self.refuse(problem(self.label, self.text, path, message))
+
+    def refuse(self, message: str):
+        """Raise ``message`` (a whole problem, such as one of a ``-p`` override), or record it."""
         if self.collect is None:
-            raise InputError(problem(self.label, self.text, path, message))
-        self.collect.append(problem(self.label, self.text, path, message))
+            raise InputError(message)
+        self.collect.append(message)
 
     def number(self, entry, path, angle: bool) -> float:
         """An entry as a float: an angle converted to radians, or a length (nan when collecting a bad one)."""
@@ -456,8 +464,9 @@ def compile_document(data, label: str, text: str | None = None,
     """Validate a parsed robot document and compile it to a :class:`Chain`.
 
     With ``collect`` (a list; ``jaccli validate``), the schema is not checked here and every
-    rule problem is appended to it instead of raising the first; a failed number then counts
-    as nan, and the chain built from it is not to be used.
+    rule problem, those of the ``overrides`` included, is appended to it instead of raising
+    the first; a failed number then counts as nan, and the chain built from it is not to be
+    used.
     """
     if not isinstance(data, dict):
         raise InputError(f"{label}: not a robot file (expected a mapping with a 'joints' list)")
@@ -473,11 +482,12 @@ def compile_document(data, label: str, text: str | None = None,
     for key, entry in (overrides or {}).items():
         if key not in names:
             known = ", ".join(names) or "none"
-            raise InputError(f"-p {key}: {label} has no parameter {key!r} (parameters: {known})")
+            ctx.refuse(f"{label}: -p {key}: the robot has no parameter {key!r} (parameters: {known})")
+            continue
         try:
             names[key] = value(entry, dict(names), None)
         except ExprError as exc:
-            raise InputError(f"-p {key}={entry}: {exc}") from None
+            ctx.refuse(f"{label}: -p {key}={entry}: {exc}")
 
     base = ctx.transform(data["base"], ["base"]) if "base" in data else np.eye(4)
     tool = ctx.transform(data["tool"], ["tool"]) if "tool" in data else np.eye(4)
@@ -488,11 +498,9 @@ def compile_document(data, label: str, text: str | None = None,
         from .chainfile import build, off_chain_from_document, specs_from_document
 
         specs = specs_from_document(data, ctx)
-        if collect:  # a failed number (nan) would only bring follow-on problems from build
-            return None
         chain = build(specs, lambda k, key, msg: ctx.fail(["joints"] if k is None else ["joints", k, key], msg),
                       robot_name, base=base, tool=tool, source=label, convention="chain",
-                      off_chain=off_chain_from_document(data, ctx))
+                      off_chain=off_chain_from_document(data, ctx), collecting=collect is not None)
         return replace(chain, parameters=dict(names)) if names else chain
     from .chainfile import off_chain_from_document, resolve_mimics
 
@@ -557,14 +565,15 @@ def compile_document(data, label: str, text: str | None = None,
                  tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
-def problems(spec: str) -> list[str]:
-    """Every problem of the robot file ``spec`` (for ``jaccli validate``); [] when valid."""
+def problems(spec: str, overrides: dict[str, str] | None = None) -> list[str]:
+    """Every problem of the robot file ``spec`` (for ``jaccli validate``), with the
+    ``-p NAME=VALUE`` ``overrides`` applied; [] when valid."""
     try:
         text, label = resolve(spec)
         if is_urdf(label, text):
             from .urdf import problems as urdf_problems
 
-            return urdf_problems(text, label)
+            return ([_no_parameters(overrides, label)] if overrides else []) + urdf_problems(text, label)
         data = parse_yaml(text, label)
     except InputError as exc:
         return [exc.message]
@@ -575,7 +584,7 @@ def problems(spec: str) -> list[str]:
     places = tuple(problem(label, text, path, "") for path, _ in schema)  # said once, by the schema
     rules: list[str] = []
     try:
-        compile_document(data, label, text, collect=rules)
+        compile_document(data, label, text, overrides, collect=rules)
     except InputError as exc:
         rules.append(exc.message)
     except (TypeError, ValueError, KeyError, AttributeError, IndexError):

@@ -12,23 +12,28 @@ import click
 
 @click.command()
 @click.argument("files", nargs=-1, required=True)
+@click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
+              help="Check each file with this parameter override, as other commands load it (repeatable).")
 @click.option("--json", "as_json", is_flag=True, help="Report as JSON.")
-def validate(files, as_json):
+def validate(files, params, as_json):
     """Check robot files against the schema and the DH rules.
 
-    Exit status 0 when every file is valid, 1 otherwise; each problem is listed
-    with its place (file:line: joints[2].alpha: ...).
+    Exit status 0 when every file is valid, 1 otherwise; every problem is listed
+    with its place (file:line: joints[2].alpha: ...), schema problems first,
+    those of -p overrides among the rules'.
 
     \b
     Examples:
       jaccli validate examples/*.yaml
-      jaccli validate my_robot.yaml --json
+      jaccli validate examples/planar-2r.yaml -p L1=0.5 --json
     """
     import json
 
     from ..robotfile import problems
+    from .options import parse_params
 
-    results = {f: problems(f) for f in files}
+    overrides = parse_params(params)
+    results = {f: problems(f, overrides) for f in files}
     if as_json:
         click.echo(json.dumps({"files": [{"file": f, "valid": not p, "problems": p}
                                          for f, p in results.items()]}))
