@@ -443,11 +443,7 @@ def _block_tables(block: Block, precision: int, width: int):
     parts = column_blocks(widths, fixed, width) if ncols else [(0, 0)]
     tables = []
     for a, b in parts:
-        if len(parts) == 1:
-            title = block.title
-        else:
-            span = f"column {block.cols[a]}" if b - a == 1 else f"columns {block.cols[a]}–{block.cols[b - 1]}"
-            title = f"{block.title}, {span} (of {ncols})"
+        title = block.title if len(parts) == 1 else block_title(block.title, list(block.cols), a, b)
         table = Table(show_lines=False)
         table.add_column("", style="bold", justify="right", no_wrap=True)
         for c in range(a, b):
@@ -478,9 +474,81 @@ def write_table(report: Report, out, precision: int) -> None:
             console.width = width
     for line in report.footer:
         if callable(line):
-            console.print(line())
+            _print_renderable(console, line())
         else:
             _print_line(console, line)
+
+
+def _print_renderable(console, renderable) -> None:
+    """A rich renderable. A Table's title goes first as a line of its own, wrapped at
+    spaces like a header line (this console does not wrap, so rich would let a title
+    longer than the screen run on, and the terminal break it inside a word); a Table
+    too wide for the screen is printed in column blocks (:func:`_table_blocks`)."""
+    from rich.console import Group
+    from rich.table import Table
+
+    if isinstance(renderable, Group):
+        for part in renderable.renderables:
+            _print_renderable(console, part)
+        return
+    if not isinstance(renderable, Table):
+        console.print(renderable)
+        return
+    title = renderable.title if isinstance(renderable.title, str) else ""
+    renderable.title = None
+    for part_title, table in _table_blocks(renderable, title, console.width):
+        if part_title:
+            _print_line(console, f"[italic]{part_title}[/italic]")
+        console.print(table)
+
+
+def _table_blocks(table, title: str, width: int) -> list[tuple[str, object]]:
+    """``[(title, Table)]``: ``table`` itself when its columns fit ``width`` without
+    cutting a word, else its column blocks (:func:`column_blocks`), the first column (the
+    row labels) repeated in each and each title naming the columns it holds.
+
+    rich wraps a cell only between words, and cuts a word that does not fit to "…", which
+    would lose digits or a joint name: the narrowest a column can be is its longest word
+    (its longest cell when ``no_wrap``)."""
+    from rich.cells import cell_len
+    from rich.markup import escape
+    from rich.table import Table
+    from rich.text import Text
+
+    def plain(x) -> str:
+        return Text.from_markup(x).plain if isinstance(x, str) else x.plain if isinstance(x, Text) else str(x)
+
+    columns = table.columns
+    cells = [list(col.cells) for col in columns]
+
+    def narrowest(k: int) -> int:
+        texts = [plain(columns[k].header)] + [plain(c) for c in cells[k]]
+        pieces = texts if columns[k].no_wrap else [w for t in texts for w in t.split()]
+        return max(map(cell_len, pieces), default=0)
+
+    widths = [narrowest(k) for k in range(len(columns))]
+    fixed = 1 + widths[0] + BOX if columns else 0
+    if len(columns) < 3 or fixed + sum(w + BOX for w in widths[1:]) <= width:
+        return [(title, table)]
+    names = [escape(plain(col.header)) for col in columns[1:]]
+    out = []
+    for a, b in column_blocks(widths[1:], fixed, width):
+        part = Table(box=table.box, show_header=table.show_header, show_lines=table.show_lines)
+        chosen = [0] + list(range(1 + a, 1 + b))
+        for k in chosen:
+            col = columns[k]
+            part.add_column(col.header, justify=col.justify, no_wrap=col.no_wrap, style=col.style,
+                            header_style=col.header_style, overflow=col.overflow)
+        for r in range(table.row_count):
+            part.add_row(*(cells[k][r] for k in chosen))
+        out.append((block_title(title, names, a, b), part))
+    return out
+
+
+def block_title(title: str, names: list[str], a: int, b: int) -> str:
+    """``title, columns q1–q4 (of 7)``: the title of the column block ``names[a:b]``."""
+    span = f"column {names[a]}" if b - a == 1 else f"columns {names[a]}–{names[b - 1]}"
+    return f"{title}, {span} (of {len(names)})" if title else f"{span[0].upper()}{span[1:]} (of {len(names)})"
 
 
 def _needs_blocks(writer):

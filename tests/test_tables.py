@@ -180,3 +180,64 @@ def test_every_help_fits_80_columns():
         assert res.exit_code == 0
         too_long = [line for line in res.output.splitlines() if len(line) > 80]
         assert not too_long, (name, too_long)
+
+
+@pytest.mark.parametrize("width", [80, 60])
+def test_a_table_title_wraps_at_spaces(run, monkeypatch, robot12, width):
+    """A table's title longer than the screen (info's "Link masses (for --gravity): …")
+    wraps between words like a header line; rich, on a console that does not wrap, let it
+    run on and an 80-column terminal broke it inside a word ("li" / "nk frame")."""
+    title = "Link masses (for --gravity): the link each joint moves, centre of mass in its link frame"
+    monkeypatch.setenv("COLUMNS", str(width))
+    for robot in ("puma560", robot12):
+        res = run("info", robot)
+        assert res.exit_code == 0, res.stderr
+        lines = res.stdout.splitlines()
+        assert max(cell_len(line) for line in lines if robot12 not in line) <= width  # (a path stays whole)
+        top = next(k for k, line in enumerate(lines) if line.startswith("Link masses"))
+        end = next(k for k in range(top, len(lines)) if lines[k].startswith("┏"))
+        assert " ".join(lines[top:end]) == title and end - top == 2
+
+
+def _info_cases(robot12):
+    return [["info", "puma560"], ["info", robot12], ["info", "tests/data/urdf/ur5.urdf", "--tip", "tool0"],
+            ["info", "tests/data/urdf/panda.urdf", "--tip", "panda_hand_tcp"]]
+
+
+@pytest.mark.parametrize("width", [80, 60])
+def test_info_tables_too_wide_come_in_column_blocks(run, monkeypatch, robot12, width):
+    """info's tables (DH table, URDF chain, masses) on a narrow terminal: rich used to cut
+    a joint name or a number that did not fit to "…" (`a_rather_long…`, `0.67…`) and to
+    wrap a vector or a range inside its cell (`0 0` / `0.089159`). Now no cell is cut or
+    wrapped: a table too wide comes in column blocks, the joint column repeated, which put
+    side by side give the wide table back, cell for cell."""
+    for args in _info_cases(robot12):
+        monkeypatch.delenv("COLUMNS", raising=False)
+        wide = run(*args).stdout  # a pipe: the natural width
+        monkeypatch.setenv("COLUMNS", str(width))
+        res = run(*args)
+        assert res.exit_code == 0, res.stderr
+        lines = res.stdout.splitlines()
+        assert max(cell_len(line) for line in lines if robot12 not in line) <= width, args  # (a path stays whole)
+        assert "…" not in res.stdout
+        cols, rows = joined(tables(res.stdout))
+        assert (cols, rows) == joined(tables(wide)), args
+        assert all(len(cells) == len(rows[next(iter(rows))]) for cells in rows.values())  # one line per row
+
+
+@pytest.mark.parametrize("width", [80, 60])
+def test_singularity_examples_keep_long_joint_names(run, monkeypatch, width):
+    """The table of example configurations of a 7-joint URDF: `panda_j…` headers before."""
+    args = ["singularities", "tests/data/urdf/panda.urdf", "--tip", "panda_hand_tcp", "--search",
+            "--samples", "200", "--seed", "2"]
+    wide = run(*args).stdout
+    monkeypatch.setenv("COLUMNS", str(width))
+    res = run(*args)
+    assert res.exit_code == 0 and max(cell_len(line) for line in res.stdout.splitlines()) <= width
+    assert "…" not in res.stdout
+
+    def examples(text):
+        return joined([t for t in tables(text) if t["cols"] and t["cols"][0].startswith("panda_joint")])
+
+    cols, rows = examples(res.stdout)
+    assert cols == [f"panda_joint{k}" for k in range(1, 8)] and rows and (cols, rows) == examples(wide)

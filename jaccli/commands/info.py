@@ -96,7 +96,7 @@ def _mass_table(chain):
     table = Table(title="Link masses (for --gravity): the link each joint moves, centre of mass in its link frame",
                   title_justify="left")
     for col in ("joint", "mass", "centre of mass"):
-        table.add_column(col, justify="left" if col == "joint" else "right")
+        table.add_column(col, justify="left" if col == "joint" else "right", no_wrap=True)
     for j in chain.joints:
         com = "" if j.com is None else " ".join(_fmt_length(v) for v in j.com)
         table.add_row(escape(j.name), "" if j.mass is None else _fmt_length(j.mass), com)
@@ -124,7 +124,7 @@ def _info_table(chain):
     table = Table(title=f"DH table ({chain.convention})", title_justify="left")
     for col in ["joint", "type", "a_{i-1}" if mod else "a", "alpha_{i-1}" if mod else "alpha",
                 "d", "theta", "offset", "limits"]:
-        table.add_column(col, justify="left" if col in ("joint", "type") else "right")
+        table.add_column(col, justify="left" if col in ("joint", "type") else "right", no_wrap=True)
     for r in chain.table:
         rev = r["type"] == "revolute"
         table.add_row(r["name"], r["type"], length(r["a"]), ang(r["alpha"]),
@@ -147,7 +147,7 @@ def _chain_table(chain):
     table = Table(title="Chain: each origin from the previous moving link (fixed joints folded in)",
                   title_justify="left")
     for col in ("joint", "type", "xyz", "rpy", "axis", "limits"):
-        table.add_column(col, justify="left", no_wrap=col == "joint")
+        table.add_column(col, justify="left", no_wrap=True)  # a vector or a range on one line
     for r in chain.table:
         angle = r["type"] != "prismatic"
         table.add_row(escape(r["name"]), r["type"], " ".join(_fmt_length(v) for v in r["xyz"]),

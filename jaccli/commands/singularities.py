@@ -258,9 +258,9 @@ def _families_table(chain, families):
     for col in ("#", "condition", "joints", "inside limits", "found"):
         t.add_column(col, justify="right" if col in ("#", "found") else "left")
     ex = Table(title="An example of each (revolute joints in degrees)", title_justify="left")
-    ex.add_column("#", justify="right")
+    ex.add_column("#", justify="right", no_wrap=True)
     for name in chain.variables:
-        ex.add_column(name, justify="right")
+        ex.add_column(name, justify="right", no_wrap=True)
     for k, f in enumerate(families, 1):
         t.add_row(str(k), f.condition or "(no simple condition found)", ", ".join(f.joints),
                   "yes" if f.within_limits else "no", str(f.count))
