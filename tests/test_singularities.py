@@ -425,7 +425,7 @@ def test_grid_csv_and_plot(run, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     import matplotlib.image
 
-    assert matplotlib.image.imread(png).shape[:2] == (520, 640)
+    assert matplotlib.image.imread(png).shape[:2] == (600, 640)
 
 
 def test_plot_without_matplotlib_says_how_to_install(run, tmp_path, monkeypatch):

@@ -54,7 +54,8 @@ def _singularity_modes(f):
                   help="Map s_min (|det J_s| when square) over two joints, the others at -q (default 0).")
     @click.option("--steps", type=click.IntRange(2, 1001), default=None,
                   help="--grid: points along each joint, ends included.  [default: 181]")
-    @click.option("--plot", "plot_path", metavar="FILE.png", help="--grid: also draw the map into a PNG file.")
+    @click.option("--plot", "plot_path", metavar="FILE.png",
+                  help="--grid: also draw the map and the singular set found on it (labelled) into a PNG file.")
     @functools.wraps(f)
     def wrapper(search, samples, seed, grid_text, steps, plot_path, **kw):
         from ..errors import InputError
@@ -279,7 +280,7 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
     from ..errors import InputError
     from ..inputs import parse_q
     from ..output import Block, Report, escape_markup
-    from ..singular import grid_map, plot_map, value_text, zero_lines
+    from ..singular import grid_map, plot_map, sign_changes, value_text, zero_lines
 
     names = [s.strip() for s in grid_text.split(",")]
     if len(names) != 2:
@@ -293,16 +294,22 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
     i, j = (chain.variables.index(nm) for nm in names)
     gm = grid_map(chain, q0, i, j, rows, frame, steps, tol)
     what = "|det J|" if gm.measure == "abs_det" else "σ_min of J"
+    others = [k for k in range(chain.dof) if k not in (i, j)]
     if plot_path:
+        from .draw import _unit
+
+        title = f"{chain.name}: {what} over {names[0]}, {names[1]}"
+        if others:
+            title += "\n" + ", ".join(value_text(chain, k, q0[k]) for k in others)
         try:
-            plot_map(gm, chain, plot_path, f"{chain.name}: {what} over {names[0]}, {names[1]}")
+            plot_map(gm, chain, plot_path, title, _unit(chain))
         except OSError as exc:
             raise InputError(f"--plot {plot_path!r}: {exc.strerror or exc}") from None
     data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": gm.rows, "frame": frame,
             "relative_tolerance": tol, "plot": plot_path,
             "grid": {"joints": gm.joints, "x": gm.x, "y": gm.y, "values": gm.values, "measure": gm.measure}}
-    others = [nm for nm in chain.variables if nm not in names]
-    rest = f", {', '.join(others)} {'as in -q' if q_text is not None else 'at 0'}" if others else ""
+    rest = (f", {', '.join(chain.variables[k] for k in others)} {'as in -q' if q_text is not None else 'at 0'}"
+            if others else "")
     header = [f"[bold]{escape_markup(chain.name)}[/bold]: {what} (rows {', '.join(gm.rows)}) on a {steps}×{steps} "
               f"grid of {names[0]} × {names[1]}{rest}."]
     report = Report(data, header=header)
@@ -314,6 +321,10 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
             if zs:
                 texts = sorted({value_text(chain, k, v) for v in zs})
                 report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
+        crossings = sign_changes(gm)
+        if crossings:
+            report.footer.append(f"det J changes sign between {crossings} pairs of neighbouring grid points: "
+                                 "singular curves pass between them.")
         report.footer.append("The numbers: --format csv or --json."
                              + ("" if plot_path else " A picture: --plot map.png."))
         if plot_path:

@@ -13,7 +13,8 @@ singular value decomposition ``J_s = U Σ Vᵀ`` with ``σ_1 ≥ … ≥ σ_k``,
   grouped into families described as conditions on joints (``q2 = 0``,
   ``cos(q3) + 0.047·sin(q3) = 0``);
 * :mod:`.grid`: :func:`grid_map`: σ_k (or |det J_s| when square) over a grid of two
-  joints, and its picture.
+  joints, the singular set on it (whole lines, singular points, det J_s = 0 between
+  points), and its picture.
 
 Tolerance: ``σ_i`` counts towards the rank when ``σ_i > tol · σ_1`` (``tol`` is relative,
 :data:`DEFAULT_TOL`); a configuration is singular when the rank is below ``k``.
@@ -22,10 +23,11 @@ Tolerance: ``σ_i`` counts towards the rank when ``σ_i > tol · σ_1`` (``tol``
 from __future__ import annotations
 
 from .families import MAX_SEARCH_JOINTS, Family, SearchResult, SearchTooLarge, search, value_text
-from .grid import GridMap, grid_map, plot_map, zero_lines
+from .grid import GridMap, det_zero_curves, grid_map, map_figure, plot_map, sign_changes, zero_lines
 from .measure import (DEFAULT_TOL, ROW_NAMES, Measures, aligned_wrist_axes, combination, joint_ranges,
                       length_scale, measures, row_indices, selected_jacobian)
 
 __all__ = ["DEFAULT_TOL", "MAX_SEARCH_JOINTS", "Family", "GridMap", "Measures", "ROW_NAMES", "SearchResult",
-           "SearchTooLarge", "aligned_wrist_axes", "combination", "grid_map", "joint_ranges", "length_scale",
-           "measures", "plot_map", "row_indices", "search", "selected_jacobian", "value_text", "zero_lines"]
+           "SearchTooLarge", "aligned_wrist_axes", "combination", "det_zero_curves", "grid_map", "joint_ranges",
+           "length_scale", "map_figure", "measures", "plot_map", "row_indices", "search", "selected_jacobian",
+           "sign_changes", "value_text", "zero_lines"]

@@ -2,8 +2,10 @@
 
 In: a chain, a configuration ``q0`` for the other joints, the two joints, the rows and the
 number of steps. Out: a :class:`GridMap` (values over the grid, where it is singular),
-the lines along which the whole map is singular (:func:`zero_lines`), and a PNG
-(:func:`plot_map`, matplotlib imported there).
+the lines along which the whole map is singular (:func:`zero_lines`), where det J_s
+changes sign between neighbouring grid points (:func:`sign_changes`,
+:func:`det_zero_curves`), and a PNG of all of it (:func:`plot_map`, matplotlib imported
+there).
 """
 
 from __future__ import annotations
@@ -35,6 +37,8 @@ class GridMap:
     rows: list[str]
     q0: np.ndarray
     singular: np.ndarray  # (len(y), len(x)) bool: σ_k ≤ tol · σ_1 there
+    det: np.ndarray | None = None  # (len(y), len(x)) signed det J_s (square selection), else None
+    relative_tolerance: float = DEFAULT_TOL
 
 
 def grid_map(chain: Chain, q0, i: int, j: int, rows=range(6), frame: str = "base", steps: int = 181,
@@ -50,13 +54,15 @@ def grid_map(chain: Chain, q0, i: int, j: int, rows=range(6), frame: str = "base
     Q[:, i], Q[:, j] = X.ravel(), Y.ravel()
     J = selected_jacobian(chain, Q, rows, frame)
     S = np.linalg.svd(J, compute_uv=False)
+    det = None
     if J.shape[1] == J.shape[2]:
-        values, measure = np.abs(np.linalg.det(J)), "abs_det"
+        det = np.linalg.det(J).reshape(X.shape)
+        values, measure = np.abs(det), "abs_det"
     else:
-        values, measure = S[:, -1], "sigma_min"
-    return GridMap([chain.variables[i], chain.variables[j]], x, y, values.reshape(X.shape), measure,
+        values, measure = S[:, -1].reshape(X.shape), "sigma_min"
+    return GridMap([chain.variables[i], chain.variables[j]], x, y, values, measure,
                    row_names(rows), np.asarray(q0, dtype=float),
-                   (S[:, -1] <= tol * S[:, 0]).reshape(X.shape))
+                   (S[:, -1] <= tol * S[:, 0]).reshape(X.shape), det, tol)
 
 
 def zero_lines(gm: GridMap) -> tuple[list[float], list[float]]:
@@ -64,27 +70,148 @@ def zero_lines(gm: GridMap) -> tuple[list[float], list[float]]:
     return [float(v) for v in gm.x[gm.singular.all(axis=0)]], [float(v) for v in gm.y[gm.singular.all(axis=1)]]
 
 
-def plot_map(gm: GridMap, chain: Chain, path: str, title: str) -> None:
-    """Draw ``gm`` as a colour map (revolute axes in degrees) into the PNG ``path``.
 
-    Dark is small: singular configurations show as dark lines or curves.
+
+def _det_between(gm: GridMap) -> np.ndarray | None:
+    """The signed det J_s with the singular grid points left out (NaN), or None when J_s is
+    not square."""
+    return None if gm.det is None else np.where(gm.singular, np.nan, gm.det)
+
+
+def sign_changes(gm: GridMap) -> int:
+    """How many pairs of neighbouring grid points (along x or along y), neither of them
+    singular, have det J_s of opposite signs. det J_s is continuous, so it is 0 somewhere
+    between each such pair: a singular curve passes between the grid points there, which
+    the tolerance test at the points themselves cannot see. 0 when J_s is not square (σ_k
+    has no sign)."""
+    d = _det_between(gm)
+    if d is None:
+        return 0
+    s = np.sign(d)  # NaN at singular points: NaN products are not < 0
+    return int((s[:, 1:] * s[:, :-1] < 0).sum() + (s[1:] * s[:-1] < 0).sum())
+
+
+def det_zero_curves(gm: GridMap) -> list[np.ndarray]:
+    """The curves det J_s = 0 between grid points: level 0 of the signed det, interpolated
+    linearly on each grid cell whose four corners are not singular (contourpy, matplotlib's
+    own contouring: marching squares). Each curve is (M, 2) of (x, y) in the joints' own
+    units (rad, length); it lies within a cell of a sign change of :func:`sign_changes`.
+    [] when J_s is not square."""
+    d = _det_between(gm)
+    if d is None or not sign_changes(gm):
+        return []
+    import contourpy  # matplotlib's dependency: only on the --plot path
+
+    lines = contourpy.contour_generator(gm.x, gm.y, np.ma.masked_invalid(d),
+                                        line_type=contourpy.LineType.Separate).lines(0.0)
+    return [np.asarray(c) for c in lines if len(c) > 1]
+
+
+# ---------------------------------------------------------------- picture
+
+
+def _values_label(chain: Chain, k: int, values, step: float) -> str:
+    """``q2 = 0°, ±180°``, ``d3 = 0``: the values of variable k along whole singular lines
+    (grid values within a millionth of a step of 0 written as 0)."""
+    from .families import _angle_text
+
+    if chain.variable_joints[k].type == REVOLUTE:
+        wrapped = sorted(values, key=lambda v: abs((v + math.pi) % (2 * math.pi) - math.pi))
+        texts = [t if t != "0" else "0°" for t in map(_angle_text, wrapped)]
+    else:
+        texts = [f"{0.0 if abs(v) < 1e-6 * step else v:.6g}" for v in sorted(values, key=abs)]
+    return f"{chain.variables[k]} = {', '.join(dict.fromkeys(texts))}"
+
+
+SINGULAR_STYLE = {  # over viridis, dark where singular sets lie; outlined to show on the legend's white too
+    "x": {"color": "#ff453a", "linestyle": "-", "linewidth": 2.0},
+    "y": {"color": "#ff9f0a", "linestyle": "--", "linewidth": 2.0},
+    "det": {"color": "white", "linestyle": "-", "linewidth": 1.5},
+    "points": {"color": "#ff2dc8", "marker": "o", "s": 20, "edgecolors": "black", "linewidths": 0.4},
+}
+
+
+def _outlined(style: dict) -> dict:
+    from matplotlib import patheffects
+
+    return {**style, "path_effects": [patheffects.Stroke(linewidth=style["linewidth"] + 1.2, foreground="black"),
+                                      patheffects.Normal()]}
+
+
+def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = None):
+    """The picture of ``gm``: the measure as a colour map with a labelled colour bar, and
+    the singular set found on it, each part a labelled artist in the legend:
+
+    * the whole lines of :func:`zero_lines` (every grid point on them singular), one legend
+      entry per joint, ``q2 = 0°, ±180°``;
+    * the other singular grid points (σ_k ≤ tol · σ_1), as dots;
+    * square J_s: the curves det J_s = 0 between grid points (:func:`det_zero_curves`).
+
+    When none of these is found, or the whole grid is singular, the legend says so.
+    Revolute axes in degrees, prismatic ones in ``length_unit`` (None: the file's).
+    Returns the matplotlib Figure (matplotlib imported here).
     """
     from ..plotting import pyplot
 
     plt = pyplot()
     idx = [chain.variables.index(name) for name in gm.joints]
-    scale = [math.degrees(1) if chain.variable_joints[k].type == REVOLUTE else 1.0 for k in idx]
-    unit = ["°" if s != 1.0 else "" for s in scale]
-    fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=100)
-    mesh = ax.pcolormesh(gm.x * scale[0], gm.y * scale[1], gm.values, shading="nearest", cmap="viridis")
+    revolute = [chain.variable_joints[k].type == REVOLUTE for k in idx]
+    scale = [math.degrees(1) if r else 1.0 for r in revolute]
+    unit = ["°" if r else length_unit or "file's length unit" for r in revolute]
+    X, Y = gm.x * scale[0], gm.y * scale[1]
+    fig, ax = plt.subplots(figsize=(6.4, 6.0), dpi=100, layout="constrained")
+    mesh = ax.pcolormesh(X, Y, gm.values, shading="nearest", cmap="viridis")
     label = "|det J|" if gm.measure == "abs_det" else "σ_min of J"
     fig.colorbar(mesh, ax=ax, label=f"{label} (rows {', '.join(gm.rows)})")
-    if gm.values.max() > 0 and gm.values.min() < 0.02 * gm.values.max():
-        ax.contour(gm.x * scale[0], gm.y * scale[1], gm.values, levels=[0.02 * gm.values.max()],
-                   colors="white", linewidths=0.8)
-    ax.set_xlabel(f"{gm.joints[0]}{' (' + unit[0] + ')' if unit[0] else ''}")
-    ax.set_ylabel(f"{gm.joints[1]}{' (' + unit[1] + ')' if unit[1] else ''}")
+    ax.set_xlabel(f"{gm.joints[0]} ({unit[0]})")
+    ax.set_ylabel(f"{gm.joints[1]} ({unit[1]})")
     ax.set_title(title, fontsize=10)
-    fig.tight_layout()
+    tol = f"σ_min ≤ {gm.relative_tolerance:g}·σ_1"
+    handles = []
+    if gm.singular.all():
+        handles.append(ax.plot([], [], linestyle="none",
+                               label=f"singular at every grid point ({tol}): the colours are rounding noise")[0])
+    else:
+        zx, zy = zero_lines(gm)
+        on_line = gm.singular.all(axis=0)[None, :] | gm.singular.all(axis=1)[:, None]
+        for axis, k, vals, s in (("x", idx[0], zx, scale[0]), ("y", idx[1], zy, scale[1])):
+            if not vals:
+                continue
+            ends = [Y[0], Y[-1]] if axis == "x" else [X[0], X[-1]]
+            along = np.array([[v * s, v * s, np.nan] for v in vals]).ravel()
+            across = np.tile(ends + [np.nan], len(vals))
+            xs, ys = (along, across) if axis == "x" else (across, along)
+            grid = gm.x if axis == "x" else gm.y
+            handles.append(ax.plot(xs[:-1], ys[:-1], **_outlined(SINGULAR_STYLE[axis]),
+                                   label=_values_label(chain, k, vals, grid[1] - grid[0])
+                                   + " (singular along the whole line)")[0])
+        rest = gm.singular & ~on_line
+        if rest.any():
+            b, a = np.nonzero(rest)
+            what = "other singular grid points" if handles else "singular grid points"
+            handles.append(ax.scatter(X[a], Y[b], **SINGULAR_STYLE["points"],
+                                      label=f"{what} ({tol}): {int(rest.sum())}", zorder=3))
+        curves = det_zero_curves(gm)
+        if curves:
+            xs = np.concatenate([np.vstack([c, [np.nan, np.nan]]) for c in curves])[:-1]
+            handles.append(ax.plot(xs[:, 0] * scale[0], xs[:, 1] * scale[1], **_outlined(SINGULAR_STYLE["det"]),
+                                   label="det J = 0 between grid points (det J changes sign)")[0])
+        if not handles:
+            why = f"{tol.replace('≤', '>')} at every grid point"
+            if gm.det is not None:
+                why += " and det J keeps its sign"
+            handles.append(ax.plot([], [], linestyle="none", label=f"no singular set found on this grid: {why}")[0])
+    ax.set_xlim(X[0] - (X[1] - X[0]) / 2, X[-1] + (X[-1] - X[-2]) / 2)
+    ax.set_ylim(Y[0] - (Y[1] - Y[0]) / 2, Y[-1] + (Y[-1] - Y[-2]) / 2)
+    fig.legend(handles=handles, loc="outside lower center", fontsize=8, ncol=1, frameon=False,
+               handlelength=3)
+    return fig
+
+
+def plot_map(gm: GridMap, chain: Chain, path: str, title: str, length_unit: str | None = None) -> None:
+    """Draw :func:`map_figure` into the PNG ``path``."""
+    from ..plotting import pyplot
+
+    fig = map_figure(gm, chain, title, length_unit)
     fig.savefig(path, format="png")
-    plt.close(fig)
+    pyplot().close(fig)
