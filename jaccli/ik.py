@@ -57,12 +57,13 @@ anywhere else; split apart, each piece would need the others' private state.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 
 from .chain import PRISMATIC, REVOLUTE, Chain
 from .euler import wrap
-from .kinematics import forward, jacobian_from_pose
+from .kinematics import forward, jacobian_from_pose, pose_and_jacobian
 from .velocity import rotation_vector
 
 TOL = (1e-10, 1e-10)
@@ -279,13 +280,11 @@ class _Evaluation:
     __slots__ = ("J", "e", "E")
 
     def __init__(self, chain: Chain, Q: np.ndarray, Td: np.ndarray, rows: list):
-        pose = forward(chain, Q)
-        T = pose.T.transpose(1, 2, 0)  # (4, 4, M), contiguous storage
-        J = jacobian_from_pose(chain, pose).transpose(1, 2, 0)  # (6, n, M)
+        T, J = pose_and_jacobian(chain, Q.T)  # (3, 4, M), (6, n, M)
         self.J = J if len(rows) == 6 else J[rows]
         e = np.empty((6, len(Q)))
-        e[:3] = Td[:3, 3] - T[:3, 3]
-        e[3:] = _log_soa((Td[:3, None, :3] * T[None, :3, :3]).sum(axis=2))  # R_d Rᵀ
+        e[:3] = Td[:3, 3] - T[:, 3]
+        e[3:] = _log_soa((Td[:3, None, :3] * T[None, :, :3]).sum(axis=2))  # R_d Rᵀ
         self.e = e if len(rows) == 6 else e[rows]
         self.E = 0.5 * (self.e * self.e).sum(axis=0)
 
@@ -463,12 +462,14 @@ class Solutions:
     ``solutions``: per target a (k, n) array, best first (k = 0 where none; with
     ``all_solutions`` every distinct one found, sorted by distance from the guess);
     ``iterations`` (N,) LM iterations spent on the target, ``attempts`` (N,) starts used;
+    ``seconds`` (N,) the wall-clock time of the solve, shared equally among the targets
+    solved together (so that the column sums to the whole call's time);
     ``reason`` per target None or why there is no solution; ``distance`` (N,) the estimated
     distance of the target position from the workspace (NaN where not estimated);
     ``redundant``: more joints than selected rows (solutions then form families).
     """
 
-    __slots__ = ("success", "q", "residual", "solutions", "iterations", "attempts", "reason",
+    __slots__ = ("success", "q", "residual", "solutions", "iterations", "attempts", "seconds", "reason",
                  "distance", "redundant", "rows", "tol")
 
     def __init__(self, **kw):
@@ -490,6 +491,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     ``diagnose``: work out a reason for each target without a solution (extra solves:
     without limits, and position only).
     """
+    started = time.perf_counter()
     rows = sorted(int(r) for r in rows)
     Td = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
     N, n = len(Td), chain.dof
@@ -544,8 +546,9 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
             texts = ["no solution found"] * len(failed)
         for i, text in zip(failed, texts):
             reason[i] = text
+    seconds = np.full(N, (time.perf_counter() - started) / max(N, 1))
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
-                     attempts=found.attempts, reason=reason, distance=distance, redundant=n > len(rows),
+                     attempts=found.attempts, seconds=seconds, reason=reason, distance=distance, redundant=n > len(rows),
                      rows=rows, tol=tuple(tol))
 
 

@@ -306,6 +306,84 @@ def jacobian_from_pose(chain: Chain, pose: Pose, frame: str = "base") -> np.ndar
     return Js.transpose(2, 0, 1)
 
 
+# ---------------------------------------------------------------- short batches, stepped many times
+
+
+def _joint_matrices(chain: Chain) -> list:
+    r"""Per chain joint i, the constant ``B_i`` (4·k × 4) with which one matrix product
+    applies ``Z_i(θ) C_i`` to a running ``[R | p]`` (compiled once, cached on the chain).
+
+    ``Z(θ) C`` is linear in a few functions of θ: for a revolute joint
+    ``R_z(θ) C = cos θ · (D_c C) + sin θ · (D_s C) + (D_1 C)`` with ``D_c = diag(1, 1, 0, 0)``,
+    ``D_s`` the 90° rotation about z in the upper-left 2×2 block and ``D_1 = diag(0, 0, 1, 1)``;
+    for a prismatic one ``T_z(θ) C = θ · (E C) + C`` with ``E`` the single 1 at (2, 3).
+    ``B_i`` stacks the transposes of those k constant matrices (k = 3 or 2), so that for
+    the rows ``W[r]`` (4, N) of the running product, ``(B_i W[r])[4p + b]`` is column b of
+    ``W · P_p`` (P_p the p-th constant): the new product is their sum weighted by
+    ``cos θ, sin θ, 1`` (or ``θ, 1``)."""
+    cached = chain.__dict__.get("_kinematics_joint_matrices")
+    if cached is not None:
+        return cached
+    plan = _plan(chain)
+    Dc, Ds, D1, E = np.diag([1.0, 1.0, 0.0, 0.0]), np.zeros((4, 4)), np.diag([0.0, 0.0, 1.0, 1.0]), np.zeros((4, 4))
+    Ds[0, 1], Ds[1, 0], E[2, 3] = -1.0, 1.0, 1.0
+    B = []
+    for i, prismatic in enumerate(plan.prismatic):
+        C = plan.C[i + 1]
+        parts = [E @ C, C] if prismatic else [Dc @ C, Ds @ C, D1 @ C]
+        B.append(np.ascontiguousarray(np.vstack([P.T for P in parts])))
+    chain.__dict__["_kinematics_joint_matrices"] = B  # frozen dataclass: bypass __setattr__ on purpose
+    return B
+
+
+def pose_and_jacobian(chain: Chain, Qt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``[R | p]`` (3, 4, N) and the base-axes geometric Jacobian (6, n, N) for joint
+    values ``Qt`` (n, N), all configuration-last: the product of the module docstring,
+    ``W_0 = C_0``, ``W_{i+1} = W_i Z_i(θ_i) C_{i+1}``, one matrix product per joint
+    (:func:`_joint_matrices`), with the columns of :func:`jacobian_from_pose` from each
+    ``W_i``'s axis (column 2) and origin (column 3).
+
+    The same numbers as :func:`forward` and :func:`jacobian` (up to rounding) in a few
+    dozen numpy calls whatever the chain's size, so that a short batch evaluated again
+    and again (an iterative solver's working set) spends its time on arithmetic rather
+    than on per-call overhead; the long batches of ``--batch`` go through :func:`jacobian`."""
+    plan = _plan(chain)
+    B = _joint_matrices(chain)
+    Qt = np.asarray(Qt, dtype=float)
+    N, m = Qt.shape[1], len(B)
+    theta = Qt + plan.offset[:, None] if plan.direct else Qt[plan.source] * plan.multiplier[:, None] + plan.offset[:, None]
+    cos, sin = np.cos(theta), np.sin(theta)
+    W = np.empty((m + 1, 3, 4, N))
+    W[0] = plan.C[0][:3, :, None]
+    for i in range(m):
+        Y = np.matmul(B[i], W[i])  # (3, 4k, N)
+        out = W[i + 1]
+        if plan.prismatic[i]:
+            np.multiply(Y[:, :4], theta[i], out=out)
+            out += Y[:, 4:]
+        else:
+            np.multiply(Y[:, :4], cos[i], out=out)
+            out += Y[:, 4:8] * sin[i]
+            out += Y[:, 8:]
+    T = W[m]
+    Z = W[:m, :, 2]  # (m, 3, N): axes z_i
+    D = T[None, :, 3] - W[:m, :, 3]  # p − o_i
+    J = np.empty((6, m, N))
+    np.subtract(Z[:, 1] * D[:, 2], Z[:, 2] * D[:, 1], out=J[0])
+    np.subtract(Z[:, 2] * D[:, 0], Z[:, 0] * D[:, 2], out=J[1])
+    np.subtract(Z[:, 0] * D[:, 1], Z[:, 1] * D[:, 0], out=J[2])
+    J[3:] = Z.transpose(1, 0, 2)
+    if plan.prismatic.any():
+        J[:3, plan.prismatic] = J[3:, plan.prismatic]
+        J[3:, plan.prismatic] = 0.0
+    if not plan.direct:
+        Jq = np.zeros((6, chain.dof, N))
+        for i, (k, mult) in enumerate(zip(plan.source, plan.multiplier)):
+            Jq[:, k] += mult * J[:, i]
+        J = Jq
+    return T, J
+
+
 # ---------------------------------------------------------------- the public helpers
 
 

@@ -120,6 +120,40 @@ def test_cli_round_trip_through_fk_json(run):
         assert_solutions(chain, data["solutions"][0], np.array(json.loads(res.stdout)["T"]))
 
 
+def test_the_run_reports_its_time(run):
+    """time_s: the solver's wall-clock seconds, a non-negative number in the JSON (the schema
+    requires it), in each JSON Lines line of a batch and in the table's Work line; the
+    core's per-target shares add up to no more than the call took."""
+    import re
+    import time
+
+    import jsonschema
+
+    res = run("ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg", "--json")
+    assert res.exit_code == 0, res.stderr
+    data = json.loads(res.stdout)
+    check_schema("ik", data)
+    assert isinstance(data["time_s"], float) and data["time_s"] >= 0
+    for bad in ({k: v for k, v in data.items() if k != "time_s"}, {**data, "time_s": -1.0}, {**data, "time_s": "1"}):
+        with pytest.raises(jsonschema.ValidationError):
+            check_schema("ik", bad)
+    chain = load("ur5")
+    _, T = random_reachable(chain, 3, seed=3)
+    text = "\n".join(" ".join(map(repr, Tk.ravel().tolist())) for Tk in T) + "\n"
+    res = run("ik", "ur5", "--batch", "-", "--json", input=text)
+    assert res.exit_code == 0, res.stderr
+    for line in res.stdout.splitlines():
+        check_schema("ik", json.loads(line))
+        assert json.loads(line)["time_s"] >= 0
+    res = run("ik", "ur5", "--T", ",".join(map(repr, T[0].ravel().tolist())))
+    assert res.exit_code == 0
+    assert re.search(r"Work: \d+ iterations over \d+ starts? in [0-9.e+-]+ s\.", res.stdout), res.stdout
+    t = time.perf_counter()
+    sol = ik.solve(chain, T)
+    elapsed = time.perf_counter() - t
+    assert (sol.seconds >= 0).all() and sol.seconds.sum() <= elapsed + 1e-9
+
+
 def test_a_result_does_not_depend_on_the_batch():
     chain = load("panda")
     _, T = random_reachable(chain, 30, seed=5)

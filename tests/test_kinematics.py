@@ -166,3 +166,26 @@ def test_mimic_column_adds_into_source():
     q = np.array([0.3, 0.2])
     J_fd = fd_jacobian(lambda x: fk(chain, x), q)
     assert np.allclose(jacobian(chain, q), J_fd, atol=1e-7)
+
+
+def _mimic_chain():
+    pre, post, z = np.eye(4), translation([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])
+    return Chain("mimic", (Joint("a", "revolute", z, pre, post, 0),
+                           Joint("b", "revolute", z, pre, post, 0, multiplier=2.0, offset=0.1, mimic="a"),
+                           Joint("c", "prismatic", np.array([1.0, 0, 0]), pre, post, 1)))
+
+
+@pytest.mark.parametrize("name", BUILTINS + ["mimic"])
+def test_pose_and_jacobian_of_short_batches(name):
+    """The configuration-last pass of the IK solver: T as fk, J as finite differences of fk,
+    for every built-in arm (prismatic joints included) and a chain with a mimic joint."""
+    from jaccli.kinematics import pose_and_jacobian
+
+    chain = _mimic_chain() if name == "mimic" else load(name)
+    Q = np.array([random_q(chain, RNG) for _ in range(6)])
+    T, J = pose_and_jacobian(chain, Q.T)
+    assert T.shape == (3, 4, 6) and J.shape == (6, chain.dof, 6)
+    assert np.allclose(T.transpose(2, 0, 1), fk(chain, Q)[:, :3], atol=1e-13)
+    for k, q in enumerate(Q):
+        J_fd = fd_jacobian(lambda x: fk(chain, x), q)
+        assert np.allclose(J[..., k], J_fd, atol=1e-7), np.abs(J[..., k] - J_fd).max()

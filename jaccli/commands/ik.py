@@ -290,7 +290,7 @@ def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
             "tolerance": list(result.tol), "success": bool(result.success[i]),
             "solutions": result.solutions[i], "residual": result.residual[i],
             "iterations": int(result.iterations[i]), "attempts": int(result.attempts[i]),
-            "all": bool(all_solutions), "families": bool(result.redundant)}
+            "time_s": float(result.seconds[i]), "all": bool(all_solutions), "families": bool(result.redundant)}
     if not result.success[i]:
         data["best"] = result.q[i]
         data["reason"] = result.reason[i]
@@ -335,7 +335,8 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
         footer.append(f"No solution: {escape_markup(result.reason[i])}.")
         footer.append(f"Best attempt: residual {res}.")
     starts = int(result.attempts[i])
-    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''}.")
+    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''} "
+                  f"in {result.seconds[i]:.3g} s.")
     if result.redundant:
         footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
                       "(self-motion); " + ("these are the distinct ones found." if all_solutions
