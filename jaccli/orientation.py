@@ -14,10 +14,13 @@ Conventions, stated once for every function here, for ``fk --orientation`` and f
   r = atan2(r32, r33). At cos p ≤ ``tol`` (pitch = ±90°, gimbal lock) only yaw − roll
   (p = +90°) or yaw + roll (p = −90°) is determined; jaccli sets roll = 0 there (as the
   Z-Y-Z form sets φ = 0) and flags it ``singular``.
-* **quaternion** (x, y, z, w), scalar last as ROS ``geometry_msgs/Quaternion`` and scipy
-  ``as_quat``, unit length, w ≥ 0 (of q and −q, the one with w ≥ 0; at w = 0 the first
-  non-zero of x, y, z positive). Shepperd's method: the largest of w², x², y², z² is
-  taken from the trace or a diagonal entry, the rest from off-diagonal sums.
+* **quaternion** (w, x, y, z), scalar first, as ``ik --quat`` reads it and as the
+  Robotics Toolbox's ``UnitQuaternion`` and the ``Quaternion(w, x, y, z)`` constructors
+  of Eigen and Pinocchio take it (ROS ``geometry_msgs/Quaternion`` and scipy ``as_quat`` are
+  x, y, z, w, scalar last). Unit length, w ≥ 0 (of q and −q, the one with w ≥ 0; at
+  w = 0 the first non-zero of x, y, z positive). Shepperd's method: the largest of
+  w², x², y², z² is taken from the trace or a diagonal entry, the rest from
+  off-diagonal sums.
 * **axis-angle**: R = exp(θ [k]×) with θ ∈ [0, π] and k a unit axis, from the
   quaternion: θ = 2 atan2(‖(x, y, z)‖, w), k = (x, y, z) / ‖(x, y, z)‖; at θ = 0 the axis
   is undetermined and reported as (0, 0, 1).
@@ -59,7 +62,7 @@ def rpy_to_matrix(rpy) -> np.ndarray:
 
 
 def matrix_to_quaternion(R) -> np.ndarray:
-    """Unit quaternions (x, y, z, w), w ≥ 0, of rotations ``R`` (..., 3, 3) (Shepperd)."""
+    """Unit quaternions (w, x, y, z), w ≥ 0, of rotations ``R`` (..., 3, 3) (Shepperd)."""
     R = np.asarray(R, dtype=float)
     m = lambda i, j: R[..., i, j]  # noqa: E731
     trace = m(0, 0) + m(1, 1) + m(2, 2)
@@ -71,26 +74,26 @@ def matrix_to_quaternion(R) -> np.ndarray:
     a, b, c = m(2, 1) - m(1, 2), m(0, 2) - m(2, 0), m(1, 0) - m(0, 1)  # 4w·(x, y, z)
     d, e, f = m(0, 1) + m(1, 0), m(0, 2) + m(2, 0), m(1, 2) + m(2, 1)  # 4·(xy, xz, yz)
     q = np.empty(R.shape[:-2] + (4,))
-    cases = [np.stack([a, b, c, s * s / 4], -1), np.stack([s * s / 4, d, e, a], -1),
-             np.stack([d, s * s / 4, f, b], -1), np.stack([e, f, s * s / 4, c], -1)]
+    cases = [np.stack([s * s / 4, a, b, c], -1), np.stack([a, s * s / 4, d, e], -1),
+             np.stack([b, d, s * s / 4, f], -1), np.stack([c, e, f, s * s / 4], -1)]
     for case, vals in enumerate(cases):
         sel = k == case
         q[sel] = vals[sel] / s[sel][..., None]
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     # the sign: w > 0, or at w = 0 the first non-zero of x, y, z positive
-    lead = np.where(np.abs(q[..., 3]) > 1e-15, q[..., 3],
-                    np.where(np.abs(q[..., 0]) > 1e-15, q[..., 0], np.where(np.abs(q[..., 1]) > 1e-15, q[..., 1],
-                                                                           q[..., 2])))
+    lead = np.where(np.abs(q[..., 0]) > 1e-15, q[..., 0],
+                    np.where(np.abs(q[..., 1]) > 1e-15, q[..., 1], np.where(np.abs(q[..., 2]) > 1e-15, q[..., 2],
+                                                                           q[..., 3])))
     return np.where((lead < 0)[..., None], -q, q) + 0.0
 
 
 def matrix_to_axis_angle(R) -> tuple[np.ndarray, np.ndarray]:
     """Unit axes (..., 3) and angles (...) in [0, π] of rotations ``R`` (..., 3, 3)."""
     q = matrix_to_quaternion(R)
-    v = np.linalg.norm(q[..., :3], axis=-1)
-    angle = 2 * np.arctan2(v, q[..., 3])
+    v = np.linalg.norm(q[..., 1:], axis=-1)
+    angle = 2 * np.arctan2(v, q[..., 0])
     tiny = v < 1e-300
-    axis = np.where(tiny[..., None], np.array([0.0, 0.0, 1.0]), q[..., :3] / np.where(tiny, 1.0, v)[..., None])
+    axis = np.where(tiny[..., None], np.array([0.0, 0.0, 1.0]), q[..., 1:] / np.where(tiny, 1.0, v)[..., None])
     return axis + 0.0, angle
 
 

@@ -91,8 +91,9 @@ def quaternion_matrix(wxyz) -> np.ndarray:
               2(xy + wz) & 1 - 2(x^2 + z^2) & 2(yz - wx) \\
               2(xz - wy) & 2(yz + wx) & 1 - 2(x^2 + y^2) \end{bmatrix}
 
-    (scalar first, as Eigen's and ROS's ``w, x, y, z`` constructors; scipy's
-    ``Rotation.from_quat`` takes ``x, y, z, w``). A zero quaternion raises ValueError.
+    (scalar first, as ``fk --orientation quat`` writes it and as Eigen's
+    ``Quaternion(w, x, y, z)`` constructor; scipy's ``Rotation.from_quat`` and ROS
+    ``geometry_msgs/Quaternion`` take ``x, y, z, w``). A zero quaternion raises ValueError.
     """
     q = np.asarray(wxyz, dtype=float)
     norm = np.linalg.norm(q, axis=-1, keepdims=True)

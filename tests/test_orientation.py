@@ -36,14 +36,18 @@ def test_rpy_matches_scipy_extrinsic_xyz_and_reproduces_R():
 
 
 def test_quaternion_and_axis_angle_match_scipy():
+    """(w, x, y, z), scalar first, against scipy's as_quat (x, y, z, w) reordered and
+    sign-normalised to w >= 0."""
     R = random_rotations(500, seed=1)
     q = matrix_to_quaternion(R)
-    ref = Rotation.from_matrix(R).as_quat()  # (x, y, z, w)
-    ref = np.where((ref[:, 3] < 0)[:, None], -ref, ref)
-    close = np.isclose(np.abs(q[:, 3]), 0, atol=1e-12)  # w = 0: q and -q both have w = 0
+    ref = Rotation.from_matrix(R).as_quat()[:, [3, 0, 1, 2]]  # scipy: (x, y, z, w)
+    ref = np.where((ref[:, 0] < 0)[:, None], -ref, ref)
+    close = np.isclose(np.abs(q[:, 0]), 0, atol=1e-12)  # w = 0: q and -q both have w = 0
+    assert close.sum() == 4 and (~close).sum() == len(R) - 4  # the half turns
     assert np.allclose(q[~close], ref[~close], atol=1e-12)
-    assert np.allclose(Rotation.from_quat(q).as_matrix(), R, atol=1e-12)
-    assert (q[:, 3] >= 0).all() and np.allclose(np.linalg.norm(q, axis=1), 1)
+    assert np.allclose(np.abs(q[close]), np.abs(ref[close]), atol=1e-12)
+    assert np.allclose(Rotation.from_quat(q[:, [1, 2, 3, 0]]).as_matrix(), R, atol=1e-12)
+    assert (q[:, 0] >= 0).all() and np.allclose(np.linalg.norm(q, axis=1), 1)
     axis, angle = matrix_to_axis_angle(R)
     assert np.allclose(Rotation.from_rotvec(axis * angle[:, None]).as_matrix(), R, atol=1e-12)
     assert np.allclose(angle, np.linalg.norm(Rotation.from_matrix(R).as_rotvec(), axis=1), atol=1e-12)
@@ -79,8 +83,9 @@ def test_fk_orientation_json_and_csv(run, orientation, fields):
         assert set(fields) <= set(data)
         if orientation == "rpy":
             assert np.allclose(data["rpy"], Rotation.from_matrix(Rk).as_euler("xyz"), atol=1e-9)
-        elif orientation == "quat":
-            assert np.allclose(Rotation.from_quat(data["quat"]).as_matrix(), Rk, atol=1e-12)
+        elif orientation == "quat":  # (w, x, y, z); scipy takes (x, y, z, w)
+            w, x, y, z = data["quat"]
+            assert w >= 0 and np.allclose(Rotation.from_quat([x, y, z, w]).as_matrix(), Rk, atol=1e-12)
         elif orientation == "zyz":
             assert np.allclose(Rotation.from_euler("ZYZ", data["zyz"]).as_matrix(), Rk, atol=1e-12)
         else:
@@ -89,8 +94,8 @@ def test_fk_orientation_json_and_csv(run, orientation, fields):
     csv = run("fk", "puma560", "--batch", "-", "--orientation", orientation, "--format", "csv", input=text).stdout
     header, *rows = csv.splitlines()
     names = header.split(",")
-    expected = {"rpy": ["rpy_roll", "rpy_pitch", "rpy_yaw", "rpy_singular"], "quat": ["quat_x", "quat_y", "quat_z",
-                "quat_w"], "zyz": ["zyz_phi", "zyz_theta", "zyz_psi", "zyz_singular"],
+    expected = {"rpy": ["rpy_roll", "rpy_pitch", "rpy_yaw", "rpy_singular"], "quat": ["quat_w", "quat_x", "quat_y",
+                "quat_z"], "zyz": ["zyz_phi", "zyz_theta", "zyz_psi", "zyz_singular"],
                 "axis-angle": ["axis_x", "axis_y", "axis_z", "angle"]}[orientation]
     assert names[-len(expected):] == expected and names[6] == "T_x_n"
     values = np.array([[float(v) for v in row.split(",")] for row in rows])
@@ -99,8 +104,10 @@ def test_fk_orientation_json_and_csv(run, orientation, fields):
         if name in ("rpy_singular", "zyz_singular", "angle"):
             got = [float(d[name]) for d in lines]
         else:
-            idx = {"roll": 0, "pitch": 1, "yaw": 2, "phi": 0, "theta": 1, "psi": 2, "x": 0, "y": 1, "z": 2, "w": 3}
-            got = [d[key if key != "axis" else "axis"][idx[part]] for d in lines]
+            idx = {"roll": 0, "pitch": 1, "yaw": 2, "phi": 0, "theta": 1, "psi": 2, "x": 0, "y": 1, "z": 2}
+            if key == "quat":
+                idx = {"w": 0, "x": 1, "y": 2, "z": 3}
+            got = [d[key][idx[part]] for d in lines]
         assert np.array_equal(values[:, len(names) - len(expected) + k], got)
 
 
@@ -132,3 +139,41 @@ def test_analytic_rpy_names_its_singular_case(run):
     res = run("jacobian", "puma560", "--batch", "-", "--analytic", "rpy", "--keep-going",
               input="0,0,-1.5707963267948966,0,0,0\n0,0.1,0.2,0.3,0.4,0.5\n")
     assert res.exit_code == 1 and "line 1:" in res.stderr and len(res.stdout.splitlines()) == 1
+
+
+def test_quaternion_order_matches_pinocchio():
+    """Pinocchio's Quaternion: built from R its (w, x, y, z) is ours (sign-normalised to
+    w >= 0), and its scalar-first constructor gives the rotation ik --quat reads."""
+    pin = pytest.importorskip("pinocchio")
+    from jaccli.transforms import quaternion_matrix
+
+    R = random_rotations(200, seed=7)
+    ours = matrix_to_quaternion(R)
+    for Rk, q in zip(R, ours):
+        p = pin.Quaternion(Rk)
+        ref = np.array([p.w, p.x, p.y, p.z])
+        ref = -ref if ref[0] < 0 or (abs(ref[0]) < 1e-12 and ref[np.flatnonzero(np.abs(ref) > 1e-12)[0]] < 0) else ref
+        assert np.allclose(q, ref, atol=1e-12)
+        w, x, y, z = q
+        assert np.allclose(pin.Quaternion(w, x, y, z).toRotationMatrix(), Rk, atol=1e-12)
+        assert np.allclose(quaternion_matrix(q), Rk, atol=1e-12)
+
+
+@pytest.mark.parametrize("robot", ["puma560", "ur5"])
+def test_fk_quat_feeds_ik_quat(run, robot):
+    """jaccli fk R -q … --orientation quat --json, then jaccli ik R --xyz p --quat <the four
+    printed>: ik solves, and fk of its solution is the pose fk gave."""
+    chain = load(robot)
+    rng = np.random.default_rng(8)
+    for q in random_q(chain, rng, 3):
+        q = np.clip(q, [j.limits[0] if j.limits else -np.pi for j in chain.variable_joints],
+                    [j.limits[1] if j.limits else np.pi for j in chain.variable_joints])
+        data = run_json(run, "fk", robot, "-q", ",".join(map(repr, q.tolist())), "--orientation", "quat")
+        check_schema("fk", data)
+        T, quat = np.array(data["T"]), data["quat"]
+        res = run("ik", robot, "--xyz", ",".join(map(repr, T[:3, 3].tolist())), "--quat",
+                  ",".join(map(repr, quat)), "--json")
+        assert res.exit_code == 0, res.stderr
+        out = json.loads(res.stdout)
+        assert out["success"] and np.allclose(out["target"], T, atol=1e-12)
+        assert np.allclose(fk(chain, np.array(out["solutions"][0])), T, atol=1e-9)

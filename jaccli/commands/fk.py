@@ -54,8 +54,9 @@ def fk(chain, Q, all_frames, orientation):
                   roll, yaw in (-180, 180], pitch in [-90, 90]; at pitch = +-90
                   (gimbal lock) roll = 0 and rpy_singular. JSON rpy, rpy_singular;
                   csv rpy_roll, rpy_pitch, rpy_yaw, rpy_singular (0/1)
-      quat        unit quaternion (x, y, z, w), scalar last as ROS, w >= 0.
-                  JSON quat; csv quat_x, quat_y, quat_z, quat_w
+      quat        unit quaternion (w, x, y, z), scalar first as ik --quat
+                  reads it, w >= 0 (ROS geometry_msgs is x, y, z, w).
+                  JSON quat; csv quat_w, quat_x, quat_y, quat_z
       zyz         the first Z-Y-Z solution (see euler-zyz). JSON zyz,
                   zyz_singular; csv zyz_phi, zyz_theta, zyz_psi, zyz_singular
       axis-angle  R = exp(angle [axis]x), angle in [0, 180]; axis (0, 0, 1) at
@@ -119,8 +120,8 @@ def _add_orientation(result, orientation, R):
         from ..orientation import matrix_to_quaternion
 
         result.fields["quat"] = matrix_to_quaternion(R)
-        shown = [Field("quat", "Tool orientation: unit quaternion (x, y, z, w), w >= 0", "q", [""],
-                       ["x", "y", "z", "w"])]
+        shown = [Field("quat", "Tool orientation: unit quaternion (w, x, y, z), w >= 0", "q", [""],
+                       ["w", "x", "y", "z"])]
         csv += shown
     else:
         from ..orientation import matrix_to_axis_angle

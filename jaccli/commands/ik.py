@@ -62,7 +62,8 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
               "R = Rz(y) Ry(p) Rx(r).")
 @click.option("--zyz", "zyz_text", metavar="PHI,THETA,PSI", help="Target orientation as ZYZ Euler angles: "
               "R = Rz(phi) Ry(theta) Rz(psi).")
-@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first.")
+@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first "
+              "(as fk --orientation quat prints it).")
 @click.option("-q", "q_text", metavar="VALUES", help="Initial guess (as -q of fk); solutions are sorted by "
               "distance from it.  [default: the middle of the limits; sorted from zero]")
 @click.option("--deg", is_flag=True, help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the "
