@@ -62,7 +62,8 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
               "R = Rz(y) Ry(p) Rx(r).")
 @click.option("--zyz", "zyz_text", metavar="PHI,THETA,PSI", help="Target orientation as ZYZ Euler angles: "
               "R = Rz(phi) Ry(theta) Rz(psi).")
-@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first.")
+@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first "
+              "(as fk --orientation quat prints it).")
 @click.option("-q", "q_text", metavar="VALUES", help="Initial guess (as -q of fk); solutions are sorted by "
               "distance from it.  [default: the middle of the limits; sorted from zero]")
 @click.option("--deg", is_flag=True, help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the "
@@ -290,7 +291,7 @@ def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
             "tolerance": list(result.tol), "success": bool(result.success[i]),
             "solutions": result.solutions[i], "residual": result.residual[i],
             "iterations": int(result.iterations[i]), "attempts": int(result.attempts[i]),
-            "all": bool(all_solutions), "families": bool(result.redundant)}
+            "time_s": float(result.seconds[i]), "all": bool(all_solutions), "families": bool(result.redundant)}
     if not result.success[i]:
         data["best"] = result.q[i]
         data["reason"] = result.reason[i]
@@ -335,7 +336,8 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
         footer.append(f"No solution: {escape_markup(result.reason[i])}.")
         footer.append(f"Best attempt: residual {res}.")
     starts = int(result.attempts[i])
-    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''}.")
+    footer.append(f"Work: {result.iterations[i]} iterations over {starts} start{'s' if starts != 1 else ''} "
+                  f"in {result.seconds[i]:.3g} s.")
     if result.redundant:
         footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
                       "(self-motion); " + ("these are the distinct ones found." if all_solutions
