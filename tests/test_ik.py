@@ -471,6 +471,40 @@ def test_bad_batch_lines(run, line, message):
     assert res.exit_code == 2 and f"line 2: " in res.stderr and message in res.stderr, res.stderr
 
 
+def test_keep_going_skips_bad_lines_and_writes_unsolved_targets(run):
+    """--keep-going, as for fk/jacobian --batch: a malformed line is reported on stderr as
+    skipped, an unreachable target still gets its record (success false, a reason), every
+    good target is solved, and the run exits 1; without it the malformed line stops the run
+    (exit 2) after the lines before it."""
+    chain = load("puma560")
+    _, T = random_reachable(chain, 3, seed=12)
+    good = [" ".join(map(repr, Tk.ravel().tolist())) for Tk in T]
+    text = "\n".join([good[0], "5 5 5 0 0 0", "1 2 three 0 0 0", good[1], "1 2 3 4", good[2]]) + "\n"
+    res = run("ik", "puma560", "--batch", "-", "--format", "csv", "--keep-going", input=text)
+    assert res.exit_code == 1, res.stderr
+    errors = res.stderr.splitlines()
+    assert errors[0].startswith("Error: line 3: value 3 'three'") and errors[0].endswith("(skipped)")
+    assert errors[1].startswith("Error: line 5: expected 16") and errors[1].endswith("(skipped)")
+    assert "1 of 4 targets without a solution (first: line 2: out of reach" in res.stderr
+    assert errors[-1] == "Error: 2 bad lines skipped"
+    rows = [r.split(",") for r in res.stdout.splitlines()[1:]]
+    assert [(r[0], r[1]) for r in rows] == [("1", "true"), ("2", "false"), ("4", "true"), ("6", "true")]
+    for r, Tk in zip([rows[0], rows[2], rows[3]], T):
+        assert_solutions(chain, np.array(r[5:], dtype=float), Tk)
+    res = run("ik", "puma560", "--batch", "-", "--json", "--keep-going", input=text)
+    assert res.exit_code == 1
+    out = [json.loads(line) for line in res.stdout.splitlines()]
+    assert [d["success"] for d in out] == [True, False, True, True]
+    for d in out:
+        check_schema("ik", d)
+    assert out[1]["solutions"] == [] and out[1]["reason"].startswith("out of reach")
+    res = run("ik", "puma560", "--batch", "-", "--format", "csv", input=text)
+    assert res.exit_code == 2 and res.stderr.startswith("Error: line 3: ") and "skipped" not in res.stderr
+    assert [r.split(",")[0] for r in res.stdout.splitlines()[1:]] == ["1", "2"]
+    res = run("ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,0,0", "--keep-going")
+    assert res.exit_code == 2 and "--keep-going goes with --batch" in res.stderr
+
+
 def test_defaults_are_the_cores():
     from jaccli.commands import ik as command
 
@@ -541,3 +575,90 @@ def test_grade_ik_accepts_any_solution_and_checks_the_limits(run, tmp_path):
     verdict = {c["id"]: c["verdict"] for c in data["submissions"][0]["questions"]}
     assert verdict == {"same": "correct", "other": "correct", "miss": "wrong", "limits": "wrong",
                        "planar": "correct", "names": "invalid"}
+
+
+def test_grade_ik_targets_in_every_form(run, tmp_path):
+    """An ik question may give its target as T (4 rows of 4, 16 values, or a string) or as
+    xyz with rpy (in the question's unit), zyz or quat (w, x, y, z), read as ik's options
+    are. Any of the Puma's 8 closed-form solutions is right; a perturbed one is wrong, and
+    so is a right pose with a joint moved by 2 pi outside its limits."""
+    from scipy.spatial.transform import Rotation
+
+    chain = load("puma560")
+    (T, S), = generic_targets(chain, puma_closed_form, 1, seed=21)
+    lo = np.array([j.limits[0] for j in chain.variable_joints])
+    hi = np.array([j.limits[1] for j in chain.variable_joints])
+    S = lo + np.mod(S - lo, 2 * np.pi)  # each solution as joint values within the limits
+    assert ((S >= lo) & (S <= hi)).all()
+    R = Rotation.from_matrix(T[:3, :3])
+    x, y, z, w = R.as_quat()
+    xyz = T[:3, 3].tolist()
+    num = lambda v: ", ".join(map(repr, np.asarray(v, dtype=float).ravel().tolist()))  # noqa: E731
+    forms = {
+        "rows": f"T: [{', '.join(f'[{num(r)}]' for r in T)}]",
+        "flat": f"T: [{num(T)}]",
+        "text": f"T: '{num(T)}'",
+        "rpy": f"unit: deg, xyz: [{num(xyz)}], rpy: [{num(R.as_euler('xyz', degrees=True))}]",
+        "zyz": f"xyz: [{num(xyz)}], zyz: [{num(R.as_euler('ZYZ'))}]",
+        "quat": f"xyz: [{num(xyz)}], quat: [{num([w, x, y, z])}]",
+    }
+    lines, answers, want = ["atol: 1.0e-8", "questions:"], ["answers:"], {}
+    for k, (name, form) in enumerate(forms.items()):
+        lines.append(f"  - {{id: {name}, robot: puma560, quantity: ik, {form}}}")
+        answer = np.degrees(S[k]) if "unit: deg" in form else S[k]
+        answers.append(f"  {name}: [{num(answer)}]")
+        want[name] = "correct"
+    wrong, outside = S[6].copy(), S[7].copy()
+    wrong[5] += 0.01
+    outside[0] += 2 * np.pi if outside[0] + 2 * np.pi > hi[0] else -2 * np.pi  # the same pose, out of limits
+    assert np.allclose(fk(chain, outside), T, atol=1e-9)
+    for name, answer in (("wrong", wrong), ("outside", outside)):
+        lines.append(f"  - {{id: {name}, robot: puma560, quantity: ik, {forms['quat']}}}")
+        answers.append(f"  {name}: [{num(answer)}]")
+        want[name] = "wrong"
+    f = tmp_path / "targets.yaml"
+    f.write_text("\n".join(lines + answers) + "\n")
+    res = run("grade", str(f), "--json")
+    assert res.exit_code == 1, res.stderr
+    data = json.loads(res.stdout)
+    check_schema("grade", data)
+    checks = {c["id"]: c for c in data["submissions"][0]["questions"]}
+    assert {k: c["verdict"] for k, c in checks.items()} == want, checks
+    assert "misses the target orientation" in checks["wrong"]["message"]
+    assert checks["outside"]["message"] == "a joint is outside its limits"
+    # position only: xyz alone
+    f.write_text("questions:\n  - {id: p, robot: puma560, quantity: ik, task: position, xyz: [" + num(xyz)
+                 + "]}\nanswers:\n  p: [" + num(S[0]) + "]\n")
+    assert run("grade", str(f)).exit_code == 0
+
+
+@pytest.mark.parametrize("question, message", [
+    ("q: [0, 0, 0, 0, 0, 0], T: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]", "give the target one way: q"),
+    ("xyz: [0.5, 0.2, 0.3], T: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]", "give one target: T and xyz"),
+    ("xyz: [0.5, 0.2, 0.3], rpy: [0, 0, 0], quat: [1, 0, 0, 0]", "give one orientation: rpy and quat"),
+    ("T: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], zyz: [0, 0, 0]", "zyz goes with xyz, not with T"),
+    ("rpy: [0, 0, 0]", "rpy needs xyz"),
+    ("xyz: [0.5, 0.2, 0.3]", "xyz needs an orientation (rpy, zyz or quat)"),
+    ("", "ik needs a target: q (the pose fk(q)), T (4x4), or xyz"),
+    ("T: [1,0,0,0, 0,1,0,0, 0,0,2,0, 0,0,0,1]", "T: the 3x3 part is not a rotation"),
+    ("T: [[1,0,0,0], [0,1,0,0], [0,0,1,0]]", "T: expected 4 rows of 4 values"),
+    ("T: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0]", "T: expected 16 values"),
+    ("xyz: '0.5, 0.2', quat: [1, 0, 0, 0]", "xyz: expected 3 values"),
+    ("xyz: [0.5, 0.2, 0.3], quat: [0, 0, 0, 0]", "quat: a quaternion must be finite and not zero"),
+    ("xyz: [0.5, 0.2, 0.3], rpy: [0, 'nine', 0]", "rpy: value 2"),
+])
+def test_grade_ik_refuses_contradictory_or_missing_targets(run, tmp_path, question, message):
+    f = tmp_path / "bad.yaml"
+    f.write_text("questions:\n  - {id: Q7, robot: puma560, quantity: ik" + (", " + question if question else "")
+                 + "}\nanswers:\n  Q7: [0, 0, 0, 0, 0, 0]\n")
+    res = run("grade", str(f))
+    assert res.exit_code == 2 and res.stderr.startswith(f"Error: {f}: questions[0] (Q7): "), res.stderr
+    assert message in res.stderr and len(res.stderr.splitlines()) == 1, res.stderr
+
+
+def test_grade_target_forms_are_for_ik_only(run, tmp_path):
+    f = tmp_path / "fk.yaml"
+    f.write_text("questions:\n  - {id: F, robot: puma560, quantity: fk, q: [0, 0, 0, 0, 0, 0], xyz: [0, 0, 0]}\n"
+                 "answers:\n  F: 0\n")
+    res = run("grade", str(f))
+    assert res.exit_code == 2 and "(F): fk does not take xyz" in res.stderr, res.stderr

@@ -49,7 +49,10 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
   expressions allowed, --deg for the angles, # comments. --format json:
   JSON Lines, each line the --json object of that target; csv: line,
   success, residuals, iterations, then the first solution (or best
-  attempt). Exit 1 if a target has no solution.
+  attempt). Exit 1 if a target has no solution (its line is still written,
+  success false, with the reason). A bad line stops with 'Error: line N:
+  ...' (exit 2) after the lines before it; --keep-going reports and skips
+  bad lines, exit 1 at the end if any.
 """
 
 
@@ -81,9 +84,10 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
 @click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
               help="With --batch: how a line of 6 numbers gives the orientation.")
+@click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
 @format_options
 def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_text, deg, rows, tol_text, max_iter,
-       restarts, seed, all_solutions, batch, orientation, fmt, as_json, precision):
+       restarts, seed, all_solutions, batch, orientation, keep_going, fmt, as_json, precision):
     """Inverse kinematics: joint values that put the tool at a target pose.
 
     Give the target as --T (16 values), as --xyz with one of --rpy, --zyz or
@@ -115,13 +119,15 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     if batch is not None:
         if given or rpy_text or zyz_text or quat_text:
             raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
-        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision)
+        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision, keep_going)
         if status:
             sys.exit(status)
         return
     if orientation != "rpy":
         raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
-    Td = _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, given)
+    if keep_going:
+        raise InputError("--keep-going goes with --batch FILE")
+    Td = _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular)
     result = core.solve(chain, Td[None], **options)
     from ..output import write
 
@@ -143,65 +149,20 @@ def _tolerance(text: str) -> tuple[float, float]:
     return (float(values[0]), float(values[-1]))
 
 
-def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, given) -> np.ndarray:
-    """The target transform (4, 4) from the options (one source, one orientation)."""
+def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular) -> np.ndarray:
+    """The target transform (4, 4) from the options (one source, one orientation):
+    :func:`jaccli.targets.target_pose`, or fk's JSON on stdin for TARGET '-'."""
     from ..errors import InputError
-    from ..inputs import parse_vector
+    from ..targets import checked_transform, target_pose
 
-    orientations = [name for name, v in (("--rpy", rpy_text), ("--zyz", zyz_text), ("--quat", quat_text))
-                    if v is not None]
-    if len(given) > 1:
-        raise InputError(f"give one target: {' and '.join(given)} were both given")
-    if len(orientations) > 1:
-        raise InputError(f"give one orientation: {' and '.join(orientations)} were both given")
-    if not given:
-        raise InputError("no target: give --T (16 values), --xyz with --rpy/--zyz/--quat, or '-' for the "
-                         "JSON of `jaccli fk ... --json` on stdin")
-    if given[0] != "--xyz" and orientations:
-        raise InputError(f"{orientations[0]} goes with --xyz, not with {given[0]} (which has its own rotation)")
-    if target is not None:
-        if target != "-":
-            raise InputError(f"unexpected argument {target!r}: the target is '-' (fk's JSON on stdin) or an option")
-        return _checked_transform(_transform_from_stdin(), "stdin")
-    if matrix_text is not None:
-        return _checked_transform(parse_vector(matrix_text, "--T").reshape(-1), "--T")
-    xyz = parse_vector(xyz_text, "--xyz", 3, ["x", "y", "z"])
-    unit = "deg" if deg else "rad"
-    if not orientations:
-        if angular:
-            raise InputError("--xyz needs an orientation (--rpy, --zyz or --quat) for the angular rows; "
-                             "or match the position only with --task position")
-        return _homogeneous(np.eye(3), xyz)
-    text = rpy_text or zyz_text or quat_text
-    if orientations[0] == "--quat":
-        return _homogeneous(_quaternion(parse_vector(quat_text, "--quat", 4, ["w", "x", "y", "z"]), "--quat"), xyz)
-    angles = parse_vector(text, orientations[0], 3, None, angle_unit=unit)
-    return _homogeneous(_angles_matrix(angles[None], orientations[0][2:], deg)[0], xyz)
-
-
-def _angles_matrix(angles: np.ndarray, kind: str, deg: bool) -> np.ndarray:
-    """Rotations (N, 3, 3) from angle triples (N, 3): ``rpy`` (URDF) or ``zyz``."""
-    from ..euler import zyz_to_matrix
-    from ..transforms import rpy_matrix
-
-    a = np.radians(angles) if deg else angles
-    return rpy_matrix(a) if kind == "rpy" else zyz_to_matrix(a)
-
-
-def _quaternion(values: np.ndarray, where: str) -> np.ndarray:
-    from ..errors import InputError
-    from ..transforms import quaternion_matrix
-
-    try:
-        return quaternion_matrix(values)
-    except ValueError as exc:
-        raise InputError(f"{where}: {exc}") from None
-
-
-def _homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, p
-    return T
+    texts = {"T": matrix_text, "xyz": xyz_text, "rpy": rpy_text, "zyz": zyz_text, "quat": quat_text}
+    T = target_pose(texts, deg, angular, others=["TARGET"] if target is not None else [],
+                    alternatives=", or '-' for the JSON of `jaccli fk ... --json` on stdin")
+    if T is not None:
+        return T
+    if target != "-":
+        raise InputError(f"unexpected argument {target!r}: the target is '-' (fk's JSON on stdin) or an option")
+    return checked_transform(_transform_from_stdin(), "stdin")
 
 
 def _transform_from_stdin() -> np.ndarray:
@@ -225,43 +186,6 @@ def _matrix_of_json(doc, where: str) -> np.ndarray:
     if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for r in doc for v in r):
         raise InputError(f"{where}: every entry must be a number")
     return np.array(doc, dtype=float).reshape(-1)
-
-
-def _checked_transform(values: np.ndarray, where: str) -> np.ndarray:
-    """16 values as a rigid transform (4, 4), or an InputError naming ``where``."""
-    from ..errors import InputError
-
-    if len(values) != 16:
-        raise InputError(f"{where}: expected 16 values (a 4x4 matrix row by row), got {len(values)}")
-    return _checked_transforms(np.asarray(values, dtype=float).reshape(1, 4, 4), [where])[0]
-
-
-def _checked_transforms(T: np.ndarray, wheres: list) -> np.ndarray:
-    """Transforms (N, 4, 4) checked to be rigid, or an InputError naming the first bad one.
-
-    The rotation must be one within 1e-6 (as euler-zyz); one that is only that close is
-    replaced by the nearest rotation, so that a printed matrix (6 decimals) can be used."""
-    from ..errors import InputError
-    from ..euler import ORTHO_TOL, is_rotation, nearest_rotation, rotation_error
-
-    T = np.array(T, dtype=float)
-    finite = np.isfinite(T).all(axis=(1, 2))
-    last = finite & (np.abs(T[:, 3] - [0, 0, 0, 1]).max(axis=1) <= 1e-9)
-    rotation = last & is_rotation(np.where(last[:, None, None], T[:, :3, :3], np.eye(3)))
-    if not rotation.all():
-        k = int(np.argmin(rotation))
-        where = wheres[k]
-        if not finite[k]:
-            raise InputError(f"{where}: every entry must be a finite number")
-        if not last[k]:
-            raise InputError(f"{where}: the last row of a transform must be 0 0 0 1, got "
-                             f"{' '.join(f'{v:g}' for v in T[k, 3])}")
-        off, det = rotation_error(T[k, :3, :3])
-        raise InputError(f"{where}: the 3x3 part is not a rotation (|R^T R - I| = {off:.3g}, det R = {det:.6g}; "
-                         f"each must be within {ORTHO_TOL:g})")
-    T[:, :3, :3] = nearest_rotation(T[:, :3, :3])
-    T[:, 3] = [0.0, 0.0, 0.0, 1.0]
-    return T
 
 
 # ---------------------------------------------------------------- the report
@@ -348,9 +272,12 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
 
 
 def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
-               precision: int) -> int:
+               precision: int, keep_going: bool = False) -> int:
     """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
-    writing each chunk's output before reading on. Returns the exit status."""
+    writing each chunk's output before reading on. A bad line stops the run (InputError,
+    exit 2) after the lines before it are written; with ``keep_going`` it is reported on
+    stderr (``Error: line N: … (skipped)``) and skipped, as in :func:`jaccli.batch.run`.
+    Returns the exit status: 1 when a target has no solution or a line was skipped."""
     import json
 
     from .. import ik as core
@@ -360,7 +287,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     from ..streams import number_texts
 
     stream, close = _open(source)
-    failed, first_failed, count = 0, None, 0
+    failed, first_failed, count, skipped = 0, None, 0, 0
     out = sys.stdout
     if fmt == "csv":
         out.write(",".join(["line", "success", "residual_position", "residual_rotation", "iterations"]
@@ -368,11 +295,11 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     line = 0
     try:
         for block in read_blocks(stream, BATCH_BYTES):
-            lines, Td, error = _batch_block(block, line, deg, orientation, angular)
+            lines, Td, errors = _batch_block(block, line, deg, orientation, angular, keep_going)
             line += block.count(b"\n")
             if not len(Td):
-                if error:
-                    raise error
+                _bad_lines(errors, keep_going)
+                skipped += len(errors)
                 continue
             result = core.solve(chain, Td, **options)
             bad = np.flatnonzero(~result.success)
@@ -402,23 +329,35 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
                     write(_report(chain, result, k, Td[k], deg, options["all_solutions"], fmt), fmt, precision)
             count += len(Td)
             out.flush()
-            if error:  # the lines before a bad one are written first
-                raise error
+            _bad_lines(errors, keep_going)  # after the lines before them are written
+            skipped += len(errors)
     finally:
         if close:
             stream.close()
     if failed:
         stderr(f"Error: {failed} of {count} target{'s' if count != 1 else ''} without a solution "
                f"(first: line {first_failed[0]}: {first_failed[1]})")
-        return 1
-    return 0
+    if skipped:
+        stderr(f"Error: {skipped} bad line{'s' if skipped != 1 else ''} skipped")
+    return 1 if failed or skipped else 0
 
 
-def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool):
+def _bad_lines(errors: list, keep_going: bool) -> None:
+    """The InputErrors of a chunk's bad lines: the first raised, or with ``keep_going``
+    each reported as skipped."""
+    if errors and not keep_going:
+        raise errors[0]
+    for exc in errors:
+        stderr(f"Error: {exc.message} (skipped)")
+
+
+def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False):
     """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
-    error)``, ``error`` the InputError of the first bad line (the targets before it are
-    kept) or None. A block of plain numbers, 16 a line, is read in one pass."""
+    errors)``, ``errors`` the InputErrors of the bad lines: every one with ``keep_going``
+    (the good lines all kept), else the first (the targets before it kept). A block of
+    plain numbers, 16 a line, is read in one pass."""
     from ..errors import InputError
+    from ..targets import checked_transforms
 
     text = block.decode("utf-8", errors="replace")
     rows = text.split("\n")[:-1]
@@ -432,21 +371,22 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
             if values is not None and np.isfinite(values).all():
                 numbers = np.arange(line + 1, line + 1 + len(rows))
                 try:
-                    return numbers, _checked_transforms(values, [f"line {k}" for k in numbers]), None
+                    return numbers, checked_transforms(values, [f"line {k}" for k in numbers]), []
                 except InputError:
                     pass  # found again, with the lines before it, line by line
-    numbers, Ts = [], []
-    error = None
+    numbers, Ts, errors = [], [], []
     for k, raw in enumerate(block.split(b"\n")[:-1]):
         try:
             T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
         except InputError as exc:
-            error = exc
+            errors.append(exc)
+            if keep_going:
+                continue
             break
         if T is not None:
             numbers.append(line + k + 1)
             Ts.append(T)
-    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), error
+    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
 
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
@@ -456,6 +396,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     from ..batch import _split
     from ..errors import InputError
     from ..expr import ExprError, value
+    from ..targets import angles_matrix, checked_transform, homogeneous, quaternion
 
     where = f"line {line}"
     try:
@@ -469,7 +410,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
         doc = parse_json(s, where)
         if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
             doc = [doc[4 * k:4 * k + 4] for k in range(4)]
-        return _checked_transform(_matrix_of_json(doc, where), where)
+        return checked_transform(_matrix_of_json(doc, where), where)
     items = _split(s, where)
     n = len(items)
     kinds = {16: "T", 6: orientation, 7: "quat", 3: "xyz"}
@@ -493,9 +434,9 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     if not np.all(np.isfinite(values)):
         raise InputError(f"{where}: every value must be a finite number")
     if kind == "T":
-        return _checked_transform(values, where)
+        return checked_transform(values, where)
     if kind == "xyz":
-        return _homogeneous(np.eye(3), values)
+        return homogeneous(np.eye(3), values)
     if kind == "quat":
-        return _homogeneous(_quaternion(values[3:], where), values[:3])
-    return _homogeneous(_angles_matrix(values[None, 3:], kind, deg)[0], values[:3])
+        return homogeneous(quaternion(values[3:], where), values[:3])
+    return homogeneous(angles_matrix(values[None, 3:], kind, deg)[0], values[:3])

@@ -121,7 +121,7 @@ def _expected_shape(q: Question):
 
 
 def _needs_q(q: Question):
-    if q.q is None:
+    if q.q is None and "target" not in q.opts:
         names = ", ".join(q.chain().variables)
         raise Invalid(f"this question gives no q: answer with an expression in {names}")
 

@@ -146,8 +146,10 @@ class Question:
         return dict(values), set(varied)
 
     def expected_at_q(self):
-        """The expected value at the question's own configuration."""
-        return QUANTITIES[self.quantity].compute(self.chain(), self.q[None], self.opts)[0]
+        """The expected value at the question's own configuration (an ik question with its
+        own target has none, and needs none)."""
+        Q = self.q[None] if self.q is not None else np.zeros((1, self.chain().dof))
+        return QUANTITIES[self.quantity].compute(self.chain(), Q, self.opts)[0]
 
 
 @dataclass
@@ -223,6 +225,10 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_pa
     if "q" in raw:
         q = _configuration(raw["q"], chain, unit, where)
     opts = _options(raw, chain, where)
+    if quantity == "ik":
+        target = _ik_target(raw, unit, opts["rows"], where)
+        if target is not None:
+            opts["target"] = target
     if quantity == "det" and len(opts["rows"]) != chain.dof:
         raise InputError(f"{where}: {quantity} needs a square J_rows: {len(opts['rows'])} rows for "
                          f"{chain.dof} joints (give rows or task, e.g. rows: vx,vy for a planar 2R)")
@@ -261,6 +267,36 @@ def _configuration(entries, chain, unit, where) -> np.ndarray:
     from ..inputs import parse_q
 
     return parse_q(",".join(map(str, entries)), chain, unit == "deg", f"{where}: q")
+
+
+def _ik_target(raw: dict, unit: str, rows, where: str) -> np.ndarray | None:
+    """An ik question's own target (4, 4) from ``T`` (4×4, or 16 values) or ``xyz`` with
+    ``rpy``/``zyz``/``quat`` (angles in the question's unit), read as ``jaccli ik`` reads
+    --T, --xyz, ... (:func:`jaccli.targets.target_pose`); None when the target is fk(q).
+    A question gives exactly one of q, T, xyz."""
+    from ..targets import FORMS, target_pose
+
+    given = [f for f in FORMS if f in raw]
+    if "q" in raw and given:
+        raise InputError(f"{where}: ik: give the target one way: q (the pose fk(q)) or {given[0]}, not both")
+    if not given:
+        if "q" not in raw:
+            raise InputError(f"{where}: ik needs a target: q (the pose fk(q)), T (4x4), or xyz with rpy, zyz "
+                             "or quat")
+        return None
+    texts = {}
+    for form in given:  # a list of values (T: 16, or 4 rows of 4), or a string as on the command line
+        entry = raw[form]
+        if form == "T" and isinstance(entry, list) and any(isinstance(row, list) for row in entry):
+            if len(entry) != 4 or not all(isinstance(row, list) and len(row) == 4 for row in entry):
+                raise InputError(f"{where}: ik: T: expected 4 rows of 4 values (or 16 values row by row)")
+            entry = [v for row in entry for v in row]
+        texts[form] = ",".join(map(str, entry)) if isinstance(entry, list) else entry
+    try:
+        return target_pose(texts, unit == "deg", any(r >= 3 for r in rows),
+                           name=lambda form: "task:" if form == "task" else form)
+    except InputError as exc:
+        raise InputError(f"{where}: ik: {exc.message}") from None
 
 
 def _vector(entries, length, where, key) -> np.ndarray:

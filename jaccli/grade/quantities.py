@@ -74,9 +74,12 @@ def expected_qdot(chain, Q, opts):
 
 
 def expected_ik(chain, Q, opts):
-    """The target pose T(q) of the question's configuration (N, 4, 4); an answer (joint
-    values) is right when fk of it reproduces this pose on the selected rows and it lies
-    within the joint limits (any solution counts): :func:`ik_errors`."""
+    """The target pose (N, 4, 4): the question's own (``T``, or ``xyz`` with an orientation:
+    ``opts["target"]``), else T(q) of each configuration. An answer (joint values) is right
+    when fk of it reproduces this pose on the selected rows and it lies within the joint
+    limits (any solution counts): :func:`ik_errors`."""
+    if "target" in opts:
+        return np.broadcast_to(opts["target"], (len(Q), 4, 4))
     return forward(chain, Q).T
 
 
@@ -109,6 +112,6 @@ QUANTITIES = {
     "tau": Quantity(expected_tau, "numeric", ("wrench", "wrench_frame")),
     "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping")),
     "twist": Quantity(expected_twist, "numeric", ("qdot", "frame", "point")),
-    "ik": Quantity(expected_ik, "ik", ("rows", "task")),
+    "ik": Quantity(expected_ik, "ik", ("rows", "task", "T", "xyz", "rpy", "zyz", "quat")),
 }
 OPTION_KEYS = set().union(*(spec.options for spec in QUANTITIES.values()))  # every question option
