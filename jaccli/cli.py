@@ -46,17 +46,34 @@ def _stop_quietly():
     sys.exit(0)
 
 
+def _usage_error(exc: click.UsageError, command_path: str):
+    """click's usage error (unknown option, missing argument or value, bad choice, no such
+    command) as the project's one line ``Error: … (see 'jaccli fk --help')``, exit 2:
+    click would print the usage line and a "Try …" line before it. ``command_path``:
+    the command's, for the errors click raises without their context."""
+    from .errors import InputError
+
+    path = exc.ctx.command_path if exc.ctx is not None else command_path
+    return InputError(f"{exc.format_message().rstrip('.')} (see '{path} --help')")
+
+
 class _Group(click.Group):
     """Catches a closed output pipe before click does (click would exit 1), both while
-    parsing (--help) and while a command writes; a linear-algebra breakdown (an SVD
-    that does not converge on values near 1e300) as bad input; and numpy's floating-point
-    warnings (overflow, invalid) as one plain warning line instead of numpy's own."""
+    parsing (--help) and while a command writes; click's usage errors as one ``Error:``
+    line (:func:`_usage_error`), for the group's own options and every command's; a
+    linear-algebra breakdown (an SVD that does not converge on values near 1e300) as bad
+    input; and numpy's floating-point warnings (overflow, invalid) as one plain warning
+    line instead of numpy's own."""
 
     def make_context(self, *args, **kwargs):
         try:
             return super().make_context(*args, **kwargs)
         except BrokenPipeError:
             _stop_quietly()
+        except click.exceptions.NoArgsIsHelpError:
+            raise  # `jaccli` alone: the help, as click prints it
+        except click.UsageError as exc:
+            raise _usage_error(exc, kwargs.get("info_name") or (args[0] if args else None) or "jaccli") from None
 
     def invoke(self, ctx):
         trouble: list[str] = []
@@ -75,6 +92,11 @@ class _Group(click.Group):
                                "computation; some results may be inf or nan (are the inputs of a sensible size?)")
         except BrokenPipeError:
             _stop_quietly()
+        except click.exceptions.NoArgsIsHelpError:
+            raise
+        except click.UsageError as exc:  # a command's own options and arguments
+            path = " ".join(filter(None, [ctx.command_path, ctx.invoked_subcommand]))
+            raise _usage_error(exc, path) from None
         except np.linalg.LinAlgError as exc:  # inputs so extreme that an SVD breaks down
             from .errors import InputError
 

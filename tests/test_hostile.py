@@ -561,3 +561,64 @@ def test_symbolic_values_are_finite_floats_first(tower, sign):
                  st.integers(309, 6000).map(lambda n: '{"joints": ["q1", "q2"], "steps": [{"q": [0, ' + "9" * n + "]}]}")))
 def test_hostile_json_for_draw_path_is_one_error_line(doc):
     assert_one_error_line(invoke("draw", "planar-2r", "--path", "--json", input=doc), "--path: standard input")
+
+
+# ---------------------------------------------------------------- usage errors: one line, every command
+
+COMMANDS = sorted(main.commands)
+
+
+def _value_options(cmd):
+    return [p for p in cmd.params if isinstance(p, click.Option) and not p.is_flag and not p._flag_needs_value]
+
+
+@st.composite
+def bad_command_lines(draw, name):
+    """``(args, words)``: a command line with one usage mistake, and what the error names.
+
+    The mistakes: an unknown option, a required argument left out, a value not among an
+    option's choices, an option with its value left out (last on the line), an extra
+    argument, a number option given a word."""
+    cmd = main.commands[name]
+    arguments = [p for p in cmd.params if isinstance(p, click.Argument)]
+    robot = ["planar-2r"] if arguments and arguments[0].name == "robot" else []
+    options = {o for p in cmd.params for o in p.opts + p.secondary_opts} | {"--help", "-h"}
+    choices = [p for p in cmd.params if isinstance(p.type, click.Choice)]
+    numbers = [p for p in _value_options(cmd) if isinstance(p.type, (click.types.IntParamType, click.types.FloatParamType))]
+    kinds = ["unknown"] + ["no value"] * bool(_value_options(cmd)) + ["missing"] * any(a.required for a in arguments) + ["choice"] * bool(choices) \
+        + ["extra"] * (not arguments) + ["number"] * bool(numbers)
+    kind = draw(st.sampled_from(kinds))
+    if kind == "unknown":
+        bogus = draw(st.from_regex(r"--[a-z][a-z0-9-]{0,12}|-[a-zA-Z]", fullmatch=True).filter(lambda o: o not in options))
+        return [name, *robot, bogus], [bogus]
+    if kind == "no value":
+        option = draw(st.sampled_from(_value_options(cmd))).opts[0]
+        return [name, *robot, option], [option]
+    if kind == "missing":
+        return [name], ["Missing argument"]
+    if kind == "choice":
+        p = draw(st.sampled_from(choices))
+        value = draw(st.text("abcxyz0123", min_size=1, max_size=8).filter(lambda v: v not in p.type.choices))
+        return [name, *robot, p.opts[0], value], [p.opts[0]]
+    if kind == "extra":
+        return [name, draw(st.sampled_from(["x", "planar-2r", "1,2"]))], ["extra argument"]
+    p = draw(st.sampled_from(numbers))
+    return [name, *robot, p.opts[0], draw(st.sampled_from(["x", "1,,2", "one", "--"]))], [p.opts[0]]
+
+
+@pytest.mark.parametrize("name", COMMANDS)
+@settings(max_examples=12, derandomize=True, deadline=None)
+@given(data=st.data())
+def test_a_usage_error_is_one_error_line_for_every_command(name, data):
+    """click's usage errors (which it prints after a usage line and a "Try …" line) are
+    the project's one ``Error:`` line, exit 2, naming the option and the command's help."""
+    args, words = data.draw(bad_command_lines(name))
+    assert_one_error_line(invoke(*args), *words, f"{args[0]} --help'")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["fkk", "planar-2r"], ["No such command 'fkk'", "Did you mean 'fk'", "main --help'"]),
+    (["--bogus"], ["--bogus", "main --help'"]),
+])
+def test_a_usage_error_of_the_group_is_one_error_line(args, words):
+    assert_one_error_line(invoke(*args), *words)
