@@ -21,6 +21,10 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    (wall time, start-up included) against RTB's ``jacob0`` of its Puma560 in a Python loop
    over the same configurations (loop only, import excluded) (target >= 10x, and >= 50 000
    configurations/s); JSON Lines for information.
+   Beyond one core (``--only parallel``): the documented GNU parallel pipelines
+   (``--block 10M`` and ``-N 100000``) against a single run on the same 4·10^5 lines, side
+   by side: the speed-up on the machine's cores, with the CPU time of each (outputs
+   compared byte for byte first; skipped when ``parallel`` is not installed).
 5. memory: 10^6 lines through a pipe, peak RSS against 10^4 lines.
 6, 7. symbolic closed forms and the singularity search: whole-command times.
 8. inverse kinematics: ``jaccli ik`` against RTB's ``ik_LM`` (C++) and ``ikine_LM``
@@ -208,6 +212,63 @@ def end_to_end(rounds: int, tmp: pathlib.Path, N: int = 100_000, rtb_N: int | No
     row("end to end, configurations/s (csv)", f"{rate:,.0f}/s", "-", "-", ">= 50 000/s", rate >= 50_000)
     rate_json = N / statistics.median(sorted(wall(cmd_json) for _ in range(rounds)))
     row("end to end, configurations/s (JSON Lines)", f"{rate_json:,.0f}/s", "-", "-", "-", True)
+
+
+# ---------------------------------------------------------------- beyond one core
+
+
+def parallel_speedup(rounds: int, tmp: pathlib.Path, N: int = 400_000) -> None:
+    """GNU parallel (docs/batch.md) against a single run on the same N lines, side by side:
+    ``jaccli jacobian puma560 --batch configs.csv --format csv`` / ``parallel --pipe
+    --keep-order --block 10M jaccli jacobian puma560 --batch - --format csv --no-header <
+    configs.csv``, and the same with ``-N 100000`` (blocks of a line count) instead of
+    ``--block``; all to /dev/null, start-up included. The speed-up is the single run's wall
+    time over the pipeline's (parallel runs one job per core). CPU time (user + system of
+    every process) is reported beside it: on a machine shared with other work the wall
+    times measure the neighbours too, and the CPU time shows what the split itself costs.
+    The outputs are compared byte for byte first."""
+    import resource
+
+    if shutil.which("parallel") is None:
+        print("  parallel: GNU parallel is not installed (Debian package `parallel`); skipped")
+        return
+    configs = tmp / "parallel-configs.csv"
+    write_configs(configs, N, 6, seed=3)
+    single = jaccli_cmd() + ["jacobian", "puma560", "--batch", str(configs), "--format", "csv"]
+    tail = [*jaccli_cmd(), "jacobian", "puma560", "--batch", "-", "--format", "csv", "--no-header"]
+    splits = {"--block 10M": ["parallel", "--will-cite", "--pipe", "--keep-order", "--block", "10M", *tail],
+              "-N 100000": ["parallel", "--will-cite", "--pipe", "--keep-order", "-N", "100000", "--block", "20M",
+                            *tail]}
+    whole = subprocess.run(single, capture_output=True, check=True).stdout
+    for split in splits.values():
+        with configs.open("rb") as fh:
+            rows = subprocess.run(split, stdin=fh, capture_output=True, check=True).stdout
+        assert whole.split(b"\n", 1)[1] == rows, "the parallel output differs from the single run's"
+
+    def timed(cmd, piped):
+        """(wall, CPU) seconds of one run of cmd (CPU: every child process, user + system)."""
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        if piped:
+            with configs.open("rb") as fh:
+                t = wall(cmd, stdin=fh)
+        else:
+            t = wall(cmd)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return t, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+    cores = os.cpu_count()
+    for name, split in splits.items():
+        one, par = [], []
+        timed(single, False), timed(split, True)  # warm the file cache
+        for _ in range(rounds):
+            one.append(timed(single, False))
+            par.append(timed(split, True))
+        speedup = statistics.median(a[0] / b[0] for a, b in zip(one, par))
+        w1, c1 = (statistics.median(x[k] for x in one) for k in (0, 1))
+        wp, cp = (statistics.median(x[k] for x in par) for k in (0, 1))
+        row(f"GNU parallel {name}, puma560 --batch {N:,} lines --format csv, {cores} cores",
+            f"{wp:.2f} s ({N / wp:,.0f}/s), CPU {cp:.2f} s", f"{w1:.2f} s ({N / w1:,.0f}/s), CPU {c1:.2f} s, one run",
+            f"{speedup:.2f}x", f"> 1x (at most {cores}x)", speedup > 1)
 
 
 # ---------------------------------------------------------------- 5: memory
@@ -399,8 +460,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="fewer rounds; RTB timed on 10^4 configurations")
     ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--only", choices=["startup", "core", "end-to-end", "memory", "symbolic", "search", "ik"],
-                    action="append")
+    ap.add_argument("--only", choices=["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search",
+                                       "ik"], action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
     import jaccli
@@ -415,13 +476,15 @@ def main() -> None:
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
-        only = set(args.only or ["startup", "core", "end-to-end", "memory", "symbolic", "search", "ik"])
+        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik"])
         if "startup" in only:
             startup(rounds * 2, tmp)
         if "core" in only:
             batch_core(max(3, rounds // 3))
         if "end-to-end" in only:
             end_to_end(max(3, rounds // 4), tmp, rtb_N=10_000 if args.quick else None)
+        if "parallel" in only:
+            parallel_speedup(max(3, rounds // 4), tmp)
         if "memory" in only:
             memory()
         if "symbolic" in only:

@@ -560,8 +560,10 @@ def test_gnu_parallel_gives_a_single_runs_output_byte_for_byte(tmp_path):
                             capture_output=True, text=True, check=True, cwd=root).stdout
     header = subprocess.run(jaccli + ["jacobian", "puma560", "--batch", "-", "--format", "csv"], input="",
                             capture_output=True, text=True, check=True, cwd=root).stdout
-    cmd = ["parallel", "--will-cite", "--pipe", "--keep-order", "-N", "1000", *jaccli, "jacobian", "puma560",
-           "--batch", "-", "--format", "csv", "--no-header"]
-    rows = subprocess.run(cmd, input=text, capture_output=True, text=True, check=True, cwd=root, timeout=600).stdout
-    assert header + rows == single
-    assert rows.count("\n") == 4500
+    tail = [*jaccli, "jacobian", "puma560", "--batch", "-", "--format", "csv", "--no-header"]
+    # blocks of 1000 lines, and blocks of whole lines of about 100 kB (the 4500 lines are about 520 kB)
+    for split in (["-N", "1000"], ["--block", "100k"]):
+        cmd = ["parallel", "--will-cite", "--pipe", "--keep-order", *split, *tail]
+        res = subprocess.run(cmd, input=text, capture_output=True, text=True, check=True, cwd=root, timeout=600)
+        assert header + res.stdout == single, split
+        assert res.stdout.count("\n") == 4500 and "parallel:" not in res.stderr, split  # no block-size warning
