@@ -21,7 +21,7 @@ from jaccli import grade as grading
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "grade"
 WRIST = str(EXAMPLE / "wrist.yaml")
-ALL_QUANTITIES = {"fk", "jacobian", "det", "singular", "singularities", "euler_zyz", "tau", "qdot", "twist"}
+ALL_QUANTITIES = {"fk", "jacobian", "det", "singular", "singularities", "euler_zyz", "tau", "qdot", "twist", "ik"}
 TIGHT = {"rtol": 1e-10, "atol": 1e-10}
 
 
@@ -100,7 +100,7 @@ def test_example_covers_every_quantity_and_its_key_is_right(run):
     code, data = grade_json(run, EXAMPLE / "assignment.yaml")
     assert code == 0
     sub = data["submissions"][0]
-    assert sub["all_correct"] and sub["points"] == sub["max_points"] == 15
+    assert sub["all_correct"] and sub["points"] == sub["max_points"] == 16
 
 
 def test_example_student(run):
@@ -110,13 +110,13 @@ def test_example_student(run):
         "T": "correct", "J": "wrong", "J_tool": "wrong", "det": "wrong", "stretched": "correct",
         "singular_2r": "wrong", "singular_scara": "correct", "T_scara": "correct",
         "euler_wrist": "correct", "euler_2r": "correct", "tau": "correct", "qdot": "correct",
-        "twist": "missing"}
+        "twist": "missing", "ik_2r": "correct"}
     checks = {c["id"]: c for c in data["submissions"][0]["questions"]}
     assert "wrong shape: expected 3×2, got 2×2" in checks["J_tool"]["message"]
-    assert data["submissions"][0]["points"] == 9 and data["submissions"][0]["student"] == "A. Student"
+    assert data["submissions"][0]["points"] == 10 and data["submissions"][0]["student"] == "A. Student"
     res = run("grade", EXAMPLE / "assignment.yaml", EXAMPLE / "student.yaml")
     assert res.exit_code == 1
-    assert "9 / 15 points" in res.stdout and "missing" in res.stdout and "expected" in res.stdout
+    assert "10 / 16 points" in res.stdout and "missing" in res.stdout and "expected" in res.stdout
 
 
 # ---------------------------------------------------------------- expected values vs closed forms

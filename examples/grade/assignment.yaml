@@ -97,6 +97,13 @@ questions:
     unit: deg
     quantity: twist
     qdot: [1, 2]
+  - id: ik_2r
+    text: Joint angles (rad) that put the 2-link arm's tool at x = 1.2, y = 0.6 (either elbow).
+    robot: planar-2r
+    parameters: {L1: 1, L2: 0.5}
+    xyz: [1.2, 0.6, 0]            # the target; T, or xyz with rpy/zyz/quat, or q (the pose fk(q))
+    rows: vx,vy
+    quantity: ik
 answers:
   # the lecture's closed forms, L1 = 1, L2 = 0.5, q1 = 30°, q12 = 75°
   T: [[cos(75deg), -sin(75deg), 0, cos(30deg) + 0.5*cos(75deg)],
@@ -120,3 +127,5 @@ answers:
   tau: [2*sin(45deg) - (cos(45deg) + 0.5), -0.5]
   qdot: [-cos(75deg)/sin(45deg), (cos(30deg) + 0.5*cos(75deg))/(0.5*sin(45deg))]
   twist: [-sin(30deg) - 1.5*sin(75deg), cos(30deg) + 1.5*cos(75deg), 0, 0, 0, 3]
+  # cos q2 = (x² + y² - L1² - L2²) / (2 L1 L2) = 0.55; elbow down
+  ik_2r: ["atan2(0.6, 1.2) - atan2(0.5*sin(acos(0.55)), 1 + 0.5*0.55)", acos(0.55)]

@@ -24,3 +24,4 @@ answers:
   tau: [0.2071, -0.5]
   qdot: [-0.366, 2.816]
   # twist: not answered
+  ik_2r: [0.7802, -0.9884]              # right: the other elbow
