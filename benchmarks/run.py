@@ -292,15 +292,17 @@ def _verified(chain, Q, T, claimed):
     return ok
 
 
-def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = None) -> None:
+def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = None, rounds: int = 3) -> None:
     """jaccli ik against RTB's ik_LM (C++) and ikine_LM (Python) on the same N random
     reachable targets (fk of configurations uniform within the limits, seed 8) for the
     Puma 560 and the Panda: success (verified by fk within 1e-10 and the limits), median
     CPU time of one solve (jaccli: ``jaccli.ik.solve`` on one target at a time), and
     throughput (jaccli: ``jaccli ik ROBOT --batch FILE --format csv``, start-up
-    included; RTB: ik_LM in a Python loop), in CPU time (user + system: on a shared
-    machine wall time measures the neighbours) with wall time alongside. RTB runs with joint_limits=True and
-    tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
+    included, its output verified like the core's, and less its start-up: minus the
+    same command on a file of one line; and ``jaccli.ik.solve`` on all N at once; RTB:
+    ik_LM in a Python loop), in CPU time (user + system: on a shared machine wall time
+    measures the neighbours) with wall time alongside; medians of ``rounds`` runs. RTB
+    runs with joint_limits=True and tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
     from jaccli import ik
     from jaccli.kinematics import fk
     from jaccli.robotfile import load
@@ -310,35 +312,53 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
     except ImportError:
         rtb = None
         print("  ik: roboticstoolbox-python is not installed; jaccli's figures only")
+    import resource
+
+    def children_cpu():
+        r = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return r.ru_utime + r.ru_stime
+
     for name in ("puma560", "panda"):
         chain = load(name, {})
         bounds = ik.Bounds(chain)
         Q0 = bounds.random(N, np.random.default_rng(8))
         T = fk(chain, Q0)
-        t, c = time.perf_counter(), time.process_time()
-        ours = ik.solve(chain, T)
-        t_batch_core, c_batch_core = time.perf_counter() - t, time.process_time() - c
+        core_cpu, core_wall = [], []
+        for _ in range(rounds):
+            t, c = time.perf_counter(), time.process_time()
+            ours = ik.solve(chain, T)
+            core_wall.append(time.perf_counter() - t)
+            core_cpu.append(time.process_time() - c)
+        c_batch_core, t_batch_core = statistics.median(core_cpu), statistics.median(core_wall)
         ok = _verified(chain, ours.q, T, ours.success)
         single = []
         for k in range(min(N, 200)):
             t = time.process_time()
             ik.solve(chain, T[k])
             single.append(time.process_time() - t)
-        path = tmp / f"{name}-targets.txt"
+        path, one = tmp / f"{name}-targets.txt", tmp / f"{name}-one-target.txt"
         path.write_text("".join(" ".join(map(repr, Tk.ravel().tolist())) + "\n" for Tk in T))
+        one.write_text(path.read_text().split("\n", 1)[0] + "\n")
         cmd = jaccli_cmd() + ["ik", name, "--batch", str(path), "--format", "csv"]
-        import resource
-
-        def children_cpu():
-            r = resource.getrusage(resource.RUSAGE_CHILDREN)
-            return r.ru_utime + r.ru_stime
-
-        t, c = time.perf_counter(), children_cpu()
-        subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        t_cli, c_cli = time.perf_counter() - t, children_cpu() - c
-        print(f"  ik {name}: jaccli {ok.mean():.1%} verified ({ours.success.mean():.1%} claimed), "
-              f"median {statistics.median(single) * 1e3:.2f} ms CPU per solve; batch: core {N / c_batch_core:.0f}/s "
-              f"CPU ({N / t_batch_core:.0f}/s wall), CLI {N / c_cli:.0f}/s CPU ({N / t_cli:.0f}/s wall)", flush=True)
+        cli_cpu, cli_wall, one_cpu = [], [], []
+        for _ in range(rounds):
+            t, c = time.perf_counter(), children_cpu()
+            out = subprocess.run(cmd, capture_output=True, text=True).stdout
+            cli_wall.append(time.perf_counter() - t)
+            cli_cpu.append(children_cpu() - c)
+            c = children_cpu()
+            subprocess.run(cmd[:-3] + [str(one)] + cmd[-2:], capture_output=True)
+            one_cpu.append(children_cpu() - c)
+        c_cli, t_cli, c_one = statistics.median(cli_cpu), statistics.median(cli_wall), statistics.median(one_cpu)
+        lines = [r.split(",") for r in out.splitlines()]
+        at = [lines[0].index(v) for v in chain.variables]
+        Q_cli = np.array([[float(r[i]) for i in at] for r in lines[1:]])
+        ok_cli = _verified(chain, Q_cli, T, [r[1] == "true" for r in lines[1:]]) if len(Q_cli) == N else np.zeros(N, bool)
+        print(f"  ik {name}: jaccli {ok.mean():.1%} verified ({ours.success.mean():.1%} claimed; CLI {ok_cli.mean():.1%} "
+              f"verified), median {statistics.median(single) * 1e3:.2f} ms CPU per solve; batch: core "
+              f"{N / c_batch_core:.0f}/s CPU ({N / t_batch_core:.0f}/s wall), CLI {N / c_cli:.0f}/s CPU "
+              f"({N / t_cli:.0f}/s wall), CLI less its start-up (the same command on one line: {c_one:.2f} s CPU) "
+              f"{(N - 1) / (c_cli - c_one):.0f}/s CPU", flush=True)
         row(f"ik {name}: success with limits, {N} targets", f"{ok.mean():.1%}", "-", "-", ">= 99.5%",
             ok.mean() >= 0.995)
         if rtb is None:
@@ -347,16 +367,20 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         assert np.abs(robot.fkine(Q0[0]).A - T[0]).max() < 1e-12  # the same arm
         ets = robot.ets()
         results = {}
-        for method, count in (("ik_LM", N), ("ikine_LM", python_N or N)):
+        for method, count, repeat in (("ik_LM", N, rounds), ("ikine_LM", python_N or N, 1)):
             solve = getattr(ets, method)
-            Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
-            t_loop, c_loop = time.perf_counter(), time.process_time()
-            for k in range(count):
-                t = time.process_time()
-                sol = solve(T[k], tol=5e-21, joint_limits=True)
-                times.append(time.process_time() - t)
-                Qr[k], claimed[k] = sol.q, sol.success
-            t_loop, c_loop = time.perf_counter() - t_loop, time.process_time() - c_loop
+            loops_cpu, loops_wall = [], []
+            for _ in range(repeat):  # ik_LM: as many rounds as jaccli's batch; the medians are compared
+                Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
+                t_loop, c_loop = time.perf_counter(), time.process_time()
+                for k in range(count):
+                    t = time.process_time()
+                    sol = solve(T[k], tol=5e-21, joint_limits=True)
+                    times.append(time.process_time() - t)
+                    Qr[k], claimed[k] = sol.q, sol.success
+                loops_wall.append(time.perf_counter() - t_loop)
+                loops_cpu.append(time.process_time() - c_loop)
+            t_loop, c_loop = statistics.median(loops_wall), statistics.median(loops_cpu)
             good = _verified(chain, Qr, T[:count], claimed)
             results[method] = (good.mean(), claimed.mean(), statistics.median(times), count / c_loop, count / t_loop)
             print(f"  ik {name}: RTB {method}: {good.mean():.1%} verified ({claimed.mean():.1%} claimed) on {count}, "
@@ -369,9 +393,13 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         row(f"ik {name}: median CPU time per solve", f"{med * 1e3:.2f} ms",
             f"{results['ik_LM'][2] * 1e3:.2f} ms (ik_LM), {results['ikine_LM'][2] * 1e3:.2f} ms (ikine_LM)",
             f"{results['ik_LM'][2] / med:.2f}x", "-", True)
-        cli, loop = N / c_cli, results["ik_LM"][3]
-        row(f"ik {name}: --batch throughput (CPU time)", f"{cli:.0f}/s (CLI), {N / c_batch_core:.0f}/s (core)",
+        cli, net, loop = N / c_cli, (N - 1) / (c_cli - c_one), results["ik_LM"][3]
+        row(f"ik {name}: --batch throughput, CLI with start-up (CPU time)", f"{cli:.0f}/s",
             f"{loop:.0f}/s (ik_LM loop)", f"{cli / loop:.2f}x", "> 1x", cli > loop)
+        row(f"ik {name}: --batch throughput, CLI less start-up", f"{net:.0f}/s", f"{loop:.0f}/s (ik_LM loop)",
+            f"{net / loop:.2f}x", "> 1x", net > loop)
+        row(f"ik {name}: batch throughput, core (jaccli.ik.solve)", f"{N / c_batch_core:.0f}/s",
+            f"{loop:.0f}/s (ik_LM loop)", f"{N / c_batch_core / loop:.2f}x", "> 1x", N / c_batch_core > loop)
 
 
 # ---------------------------------------------------------------- the report
@@ -412,6 +440,9 @@ def main() -> None:
                            cwd="/", capture_output=True, text=True)
     if found.returncode == 0 and found.stdout.strip():
         compileall.compile_dir(found.stdout.strip(), quiet=1)
+    # the timed commands import this tree's jaccli, not whichever the console script's
+    # environment has installed (an editable install of another checkout, say)
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(HERE.parent), os.environ.get("PYTHONPATH")]))
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:

@@ -253,24 +253,28 @@ def _lapack_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _log_soa(Re: np.ndarray) -> np.ndarray:
     """:func:`jaccli.velocity.rotation_vector` of rotations stored (3, 3, M): (3, M), the
-    same formulas written out over the batch (both branches computed, then chosen)."""
-    a = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
-    sin = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    same formulas written out over the batch (the near-π branch where it applies)."""
+    a = 0.5 * (Re[_CYCLE_1, _CYCLE_2] - Re[_CYCLE_2, _CYCLE_1])  # [R21 − R12, R02 − R20, R10 − R01] / 2
+    sin = np.sqrt((a * a).sum(axis=0))
     cos = 0.5 * (Re[0, 0] + Re[1, 1] + Re[2, 2] - 1.0)
     theta = np.arctan2(sin, cos)
     out = a * np.divide(theta, sin, out=np.ones_like(theta), where=sin > 1e-12)
     near_pi = np.flatnonzero((cos < 0) & (sin < 0.5))
     if len(near_pi):
         # (R + Rᵀ)/2 − cos θ I = (1 − cos θ) k kᵀ: the column j of the largest diagonal entry
-        R, c, an = Re[:, :, near_pi], cos[near_pi], a[:, near_pi]
-        B = [[R[i, i] - c if i == j else 0.5 * (R[i, j] + R[j, i]) for j in range(3)] for i in range(3)]
-        j = np.argmax(np.array([B[0][0], B[1][1], B[2][2]]), axis=0)
-        col = np.array([np.choose(j, [B[i][0], B[i][1], B[i][2]]) for i in range(3)])
-        Bjj = np.choose(j, [B[0][0], B[1][1], B[2][2]])
+        R, c = Re[:, :, near_pi], cos[near_pi]
+        B = 0.5 * (R + R.transpose(1, 0, 2))
+        B[_DIAGONAL, _DIAGONAL] -= c
+        j = np.argmax(B[_DIAGONAL, _DIAGONAL], axis=0)
+        col = np.take_along_axis(B, j[None, None], axis=1)[:, 0]  # (3, K)
+        Bjj = np.take_along_axis(col, j[None], axis=0)[0]
         k = col / np.sqrt(np.maximum((1.0 - c) * Bjj, 1e-300))
-        k *= np.where((k * an).sum(axis=0) < 0, -1.0, 1.0)
-        out[:, near_pi] = k * theta[near_pi]
+        k *= np.where((k * a[:, near_pi]).sum(axis=0) < 0, -theta[near_pi], theta[near_pi])
+        out[:, near_pi] = k
     return out
+
+
+_CYCLE_1, _CYCLE_2, _DIAGONAL = np.array([2, 0, 1]), np.array([1, 2, 0]), np.arange(3)
 
 
 class _Evaluation:
@@ -401,11 +405,13 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         trial = bounds.project(Q + np.where(finite, dq, 0.0).T)
         ev = _Evaluation(chain, trial, Tdc[..., S["t"]], rows)
         better = (ev.E < E) & finite
-        S["its"] = S["its"] + 1
-        S["Q"] = np.where(better[:, None], trial, Q)
-        S["J"] = np.where(better, ev.J, J)
-        S["e"] = np.where(better, ev.e, e)
-        S["E"] = np.where(better, ev.E, E)
+        worse = ~better
+        S["its"] += 1
+        np.copyto(trial, Q, where=worse[:, None])  # the new arrays keep the accepted steps
+        np.copyto(ev.J, J, where=worse)
+        np.copyto(ev.e, e, where=worse)
+        np.copyto(ev.E, E, where=worse)
+        S["Q"], S["J"], S["e"], S["E"] = trial, ev.J, ev.e, ev.E
         S["mu"] = np.where(better, np.maximum(mu / MU_DOWN, MU_MIN), mu * MU_UP)
         done = _converged(S["e"], lin, ang, tol) | (S["mu"] > MU_MAX) | (S["its"] >= max_iter)
         window = S["its"] % STALL_WINDOW == 0
@@ -585,6 +591,10 @@ def _distinct(t: np.ndarray, Q: np.ndarray, N: int, bounds: Bounds, reference: n
     by distance from ``reference`` (revolute differences wrapped): a list of (k, n)."""
     out = [np.zeros((0, len(reference))) for _ in range(N)]
     if not len(t):
+        return out
+    if len(np.unique(t)) == len(t):  # one configuration per target: nothing to compare or sort
+        for i, q in zip(t.tolist(), Q):
+            out[i] = q[None]
         return out
     dist = np.linalg.norm(joint_difference(Q, reference, bounds), axis=1)
     order = np.lexsort((dist, t))
