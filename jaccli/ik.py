@@ -377,7 +377,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
             score = np.sqrt((e[lin] ** 2).sum(axis=0)) + np.sqrt((e[ang] ** 2).sum(axis=0))
             ranked = np.lexsort((k, score))
             t_o, k_o, s_o = t[ranked], k[ranked], score[ranked]
-            _, head = np.unique(t_o, return_index=True)
+            head = _first_of_each(t_o)
             better = (s_o[head] < best_score[t_o[head]]) | (
                 (s_o[head] == best_score[t_o[head]]) & (k_o[head] < best_k[t_o[head]]))
             w = head[better]
@@ -430,6 +430,14 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     used = np.where(solved & first_only, first + 1, A)
     iterations = np.where(np.arange(A) < used[:, None], its_of, 0).sum(axis=1)
     return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
+
+
+def _first_of_each(t: np.ndarray) -> np.ndarray:
+    """The index of the first occurrence of each distinct value of ``t``, by value (as
+    ``np.unique(t, return_index=True)[1]``, which imports numpy.ma: 25 ms of start-up)."""
+    by_value = np.argsort(t, kind="stable")
+    ts = t[by_value]
+    return by_value[np.concatenate(([True], ts[1:] != ts[:-1]))]
 
 
 def representative(Q: np.ndarray, bounds: Bounds, guess: np.ndarray) -> np.ndarray:
@@ -592,7 +600,7 @@ def _distinct(t: np.ndarray, Q: np.ndarray, N: int, bounds: Bounds, reference: n
     out = [np.zeros((0, len(reference))) for _ in range(N)]
     if not len(t):
         return out
-    if len(np.unique(t)) == len(t):  # one configuration per target: nothing to compare or sort
+    if np.bincount(t).max() == 1:  # one configuration per target: nothing to compare or sort
         for i, q in zip(t.tolist(), Q):
             out[i] = q[None]
         return out
