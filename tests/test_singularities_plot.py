@@ -101,7 +101,7 @@ def test_planar_2r_draws_q2_lines_where_det_is_zero(plot):
     no_contours(ax)
     assert ax.get_xlabel() == "q1 (°)" and ax.get_ylabel() == "q2 (°)"
     assert fig.axes[1].get_ylabel() == "|det J| (rows vx, vy)"  # the colour bar
-    assert "Singular along the whole lines q2 = 0, q2 = ±180°." in res.stdout
+    assert "Singular on the whole lines q2 = 0 and q2 = ±180°." in res.stdout
 
 
 def test_planar_2r_line_between_grid_points(plot):
