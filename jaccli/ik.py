@@ -110,7 +110,7 @@ class Bounds:
     """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none),
     ``revolute`` (n,) bool, ``continuous`` (n,) bool (revolute without limits)."""
 
-    __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "scale")
+    __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "scale", "_arcs", "_wrapped")
 
     def __init__(self, chain: Chain, limits: bool = True):
         joints = chain.variable_joints
@@ -121,6 +121,7 @@ class Bounds:
         self.continuous = self.revolute & ~has
         self.circle = self.revolute & has  # revolute with limits: an arc of the circle
         self.scale = length_scale(chain)
+        self._arcs, self._wrapped = bool(self.circle.any()), bool(self.continuous.any())
 
     def project(self, Q: np.ndarray) -> np.ndarray:
         """Q projected onto the limits (a new array), revolute joints as angles on a circle.
@@ -130,15 +131,15 @@ class Bounds:
         in the gap the limits leave, it goes to the nearer end of the gap. Prismatic
         values are clamped; continuous joints are wrapped into (−π, π]."""
         Q = np.array(Q, dtype=float)
-        if self.circle.any():
+        if self._arcs:
             k = np.flatnonzero(((Q < self.lo) | (Q > self.hi)) & self.circle)  # the few values outside
             if len(k):
                 j = k % Q.shape[1]
                 lo, hi = self.lo[j], self.hi[j]
                 a = lo + np.mod(Q.flat[k] - lo, 2 * np.pi)  # the angle, in [lo, lo + 2π)
                 Q.flat[k] = np.where(a > hi, np.where(lo + 2 * np.pi - a < a - hi, lo, hi), a)  # gap: nearer end
-        Q = np.clip(Q, self.lo, self.hi)
-        if self.continuous.any():
+        np.minimum(np.maximum(Q, self.lo, out=Q), self.hi, out=Q)  # clamped (np.clip, without its overhead)
+        if self._wrapped:
             Q[:, self.continuous] = wrap(Q[:, self.continuous])
         return Q
 
