@@ -280,7 +280,9 @@ _CYCLE_1, _CYCLE_2, _DIAGONAL = np.array([2, 0, 1]), np.array([1, 2, 0]), np.ara
 
 class _Evaluation:
     """fk, the selected J and e at a batch of configurations, configuration-last:
-    ``J`` (m, n, M), ``e`` (m, M), ``E`` (M,) = ½ eᵀe."""
+    ``J`` (m, n, M), ``e`` (m, M), ``E`` (M,) = ½ eᵀe. fk and J come from one pass of
+    :func:`jaccli.kinematics.pose_and_jacobian` (a few dozen numpy calls whatever M: the
+    working set is stepped many times, often with few attempts in it)."""
 
     __slots__ = ("J", "e", "E")
 
