@@ -259,9 +259,9 @@ def _families_table(chain, families):
     for col in ("#", "condition", "joints", "inside limits", "found"):
         t.add_column(col, justify="right" if col in ("#", "found") else "left")
     ex = Table(title="An example of each (revolute joints in degrees)", title_justify="left")
-    ex.add_column("#", justify="right")
+    ex.add_column("#", justify="right", no_wrap=True)
     for name in chain.variables:
-        ex.add_column(name, justify="right")
+        ex.add_column(name, justify="right", no_wrap=True)
     for k, f in enumerate(families, 1):
         t.add_row(str(k), f.condition or "(no simple condition found)", ", ".join(f.joints),
                   "yes" if f.within_limits else "no", str(f.count))
@@ -317,10 +317,11 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
         zx, zy = zero_lines(gm)
         report.footer = [f"min {gm.values.min():.6g}, max {gm.values.max():.6g}; singular at "
                          f"{int(gm.singular.sum())} of {gm.singular.size} grid points."]
-        for k, zs in ((i, zx), (j, zy)) if not gm.singular.all() else ():
-            if zs:
-                texts = sorted({value_text(chain, k, v) for v in zs})
-                report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
+        lines = [] if gm.singular.all() else \
+            [text for k, zs in ((i, zx), (j, zy)) for text in sorted({value_text(chain, k, v) for v in zs})]
+        if lines:
+            listed = lines[0] if len(lines) == 1 else f"{', '.join(lines[:-1])} and {lines[-1]}"
+            report.footer.append(f"Singular on the whole line{'s' if len(lines) > 1 else ''} {listed}.")
         crossings = sign_changes(gm)
         if crossings:
             report.footer.append(f"det J changes sign between {crossings} pairs of neighbouring grid points: "
