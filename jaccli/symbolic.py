@@ -22,11 +22,14 @@ The formulas are the numeric core's (:mod:`jaccli.chain`):
 * det J of selected rows, factored (:func:`symbolic_det`, :func:`trig_factors`), and
   τ = Jᵀ F for the symbolic wrench F = (fx, fy, fz, nx, ny, nz) (:func:`symbolic_torques`).
 
-Simplification: every product is expanded and folded by sympy's ``TR10i`` (Fu et al.'s
-rule: c1 c2 − s1 s2 → cos(q1 + q2)), step by step along the chain, so sums of joint
-angles appear as they do in the lecture (c12, s23), with sin² + cos² = 1 where squares
-remain; about a second for a 6-joint arm. sympy is imported only here, and only when a
-function is called.
+Simplification: each link's transform is simplified once, then every product along
+the chain is folded by the rule of sympy's ``TR10i`` (Fu et al.: c1 c2 − s1 s2 →
+cos(q1 + q2)), so that sums of joint angles appear as they do in the lecture (c12, s23),
+with sin² + cos² = 1 where squares remain. The arithmetic and the folding are
+:mod:`jaccli.trigpoly`'s (polynomials as dicts, the fold by table look-up), which gives
+the forms ``TR10i`` gave, ten to thirty times faster; the frames are built once per
+model and shared by fk and every column of J (see :data:`MAX_JOINTS` for times).
+sympy is imported only here, and only when a function is called.
 
 One module, although it is over 600 lines: reading the table exactly, the chain product
 and its simplification, the Jacobian, det J and the torques all share the one exact
@@ -146,6 +149,7 @@ class Model:
     base: object
     tool: object
     substituted: dict = field(default_factory=dict)  # joint name -> exact value given with -q
+    cache: dict = field(default_factory=dict, repr=False, compare=False)  # the frames, once built
 
     @property
     def axis(self):
@@ -304,7 +308,8 @@ def substitute(model: Model, values: dict) -> Model:
     taken, never before."""
     sp = sympy()
     return Model(model.name, model.variables, model.types, model.q, model.parameters, model.links,
-                 model.base, model.tool, {**model.substituted, **{k: sp.sympify(v) for k, v in values.items()}})
+                 model.base, model.tool, {**model.substituted, **{k: sp.sympify(v) for k, v in values.items()}},
+                 model.cache)
 
 
 def fixed(model: Model, M):
@@ -319,46 +324,63 @@ def fixed(model: Model, M):
 
 
 def simplify(e):
-    """Expand, then fold products of sines and cosines into sums of angles (``TR10i``);
-    where squares of sines or cosines remain, also try sin² + cos² = 1 and keep the
-    shortest."""
-    sp = sympy()
-    from sympy.simplify.fu import TR5, TR6
+    """Expand, then fold products of sines and cosines into sums of angles (``TR10i``'s
+    rule, c1 c2 − s1 s2 → c12); where squares of sines or cosines remain, also try
+    sin² + cos² = 1 and keep the shortest. Sines and cosines of constants (sin(π/9))
+    stay as they are. The work is :mod:`jaccli.trigpoly`'s."""
+    from . import trigpoly
 
-    e = sp.expand(e)
-    if not e.has(sp.sin, sp.cos):
-        return e
-    # sin(π/9) and the like stay as they are: folding them into sums costs much, tells little
-    constants = {t: sp.Dummy() for t in e.atoms(sp.sin, sp.cos) if not t.free_symbols}
-    e = _fold(sp, e.xreplace(constants))
-    if any(p.base.func in (sp.sin, sp.cos) and p.exp.is_Integer and p.exp > 1 for p in e.atoms(sp.Pow)):
-        e = min([e] + [_fold(sp, sp.expand(rule(e, max=8))) for rule in (TR5, TR6)], key=sp.count_ops)
-    return e.xreplace({d: t for t, d in constants.items()})
+    sympy()
+    return trigpoly.to_expr(trigpoly.simplify(trigpoly.from_expr(e)))
 
 
-def _fold(sp, e):
-    """``TR10i`` on an expanded sum, its terms first grouped by their product of sines and
-    cosines (TR10i compares pairs of terms, so fewer terms is much faster)."""
-    from sympy.simplify.fu import TR10i
+def _link(ops, inverse: bool = False):
+    """:func:`product` as a simplified matrix of :mod:`jaccli.trigpoly` polynomials
+    (None for no motion at all)."""
+    from . import trigpoly
 
-    angles = {x for t in e.atoms(sp.sin, sp.cos) for x in t.free_symbols}
-    groups: dict = {}
-    for term in sp.Add.make_args(e):
-        coeff, trig = term.as_independent(*angles, as_Add=False)
-        groups[trig] = groups.get(trig, 0) + coeff
-    return sp.expand(TR10i(sp.Add(*(c * t for t, c in groups.items()))))
+    if not ops:
+        return None
+    return trigpoly.simplified(trigpoly.from_matrix(product(ops, inverse)))
 
 
-def _simplified(M):
-    return M.applyfunc(simplify)
+def _then(P, L):
+    """``P · L`` simplified (``P`` when ``L`` is None): one step along the chain. P's
+    entries are simplified already, so folding the product takes the new link's angle
+    into the sums it completes (c12 · c3 − s12 · s3 → c123)."""
+    from . import trigpoly
+
+    return P if L is None else trigpoly.simplified(trigpoly.matmul(P, L))
+
+
+def _column(J, i, jtype, z, p=None):
+    """Column i of J from polynomials: [p × z; z] for a revolute joint (``p`` a function
+    giving the 3 entries of v), [z; 0] for a prismatic one."""
+    from . import trigpoly
+
+    if jtype == REVOLUTE:
+        J[:3, i] = trigpoly.to_matrix([[trigpoly.simplify(e)] for e in p()])
+        J[3:, i] = trigpoly.to_matrix([[e] for e in z])
+    else:
+        J[:3, i] = trigpoly.to_matrix([[e] for e in z])
+
+
+def _cross(a, b):
+    from . import trigpoly as tp
+
+    return [tp.add(tp.mul(a[(k + 1) % 3], b[(k + 2) % 3]), tp.scale(tp.mul(a[(k + 2) % 3], b[(k + 1) % 3]), -1))
+            for k in range(3)]
 
 
 # ---------------------------------------------------------------- kinematics
 
 
-MAX_JOINTS = 8
-"""--symbolic refuses longer chains unless forced: the closed forms grow with every joint
-and so does the time (8 joints took about 34 s on one core, 12 more than 4 minutes)."""
+MAX_JOINTS = 12
+"""--symbolic refuses longer chains unless forced: the closed forms grow about twofold
+with every joint, and so does the time. Measured on one core of a 2-core Xeon (fk, J in
+base axes, J in tool axes, each with its printed form): a 6-joint arm well under a
+second each, 12 spatial joints (α = ±90°, 0) 1.6, 5.5 and 3.1 s, 14 joints 3 to 14 s,
+16 joints 8 to 36 s and pages of output."""
 
 progress = None
 """While set (a command on a terminal sets it), ``progress(message)`` is called as each
@@ -375,61 +397,81 @@ def check_size(model: Model, force: bool = False) -> None:
     n = len(model.links)
     if n > MAX_JOINTS and not force:
         raise InputError(f"--symbolic on {n} joints: closed forms of chains longer than {MAX_JOINTS} "
-                         "joints take many minutes and pages of output (8 joints about half a minute); "
-                         "give --force to run anyway")
+                         "joints fill pages and take from seconds to minutes (they double with every joint; "
+                         "16 joints about half a minute); give --force to run anyway")
+
+
+def _frames(model: Model) -> tuple[list, list, list]:
+    """:func:`frames` as matrices of :mod:`jaccli.trigpoly` polynomials, built once per
+    model (fk and every column of J share them)."""
+    from . import trigpoly
+
+    if "frames" not in model.cache:
+        T = _link(model.base) or trigpoly.identity()
+        joint_frames, link_frames = [], []
+        for i, (pre, motion, post, _) in enumerate(model.links):
+            _tick("frames", i, len(model.links))
+            F = _then(T, _link(pre))
+            joint_frames.append(F)
+            T = _then(F, _link(motion + post))
+            link_frames.append(T)
+        model.cache["frames"] = joint_frames, link_frames, _then(T, _link(model.tool))
+    return model.cache["frames"]
 
 
 def frames(model: Model) -> tuple[list, list, object]:
     """``(joint_frames, link_frames, T)``: per joint the frame after ``pre_i`` (z is the
     joint axis, the origin on it: z_{i-1}, O_{i-1} in standard DH) and the link frame
-    T_0^i after ``post_i``; and T = base → tool. Simplified after every factor."""
-    T = _simplified(product(model.base))
-    joint_frames, link_frames = [], []
-    for i, (pre, motion, post, _) in enumerate(model.links):
-        _tick("frames", i, len(model.links))
-        F = _simplified(T * product(pre))
-        joint_frames.append(F)
-        T = _simplified(F * product(motion + post))
-        link_frames.append(T)
-    return joint_frames, link_frames, _simplified(T * product(model.tool))
+    T_0^i after ``post_i``; and T = base → tool. Simplified after every factor: each
+    link's transform once, then each product with the frame before it."""
+    from .trigpoly import to_matrix
+
+    joint_frames, link_frames, T = _frames(model)
+    return [to_matrix(F) for F in joint_frames], [to_matrix(F) for F in link_frames], to_matrix(T)
 
 
 def symbolic_fk(robot, all_frames: bool = False):
     """T = base · A_1 ⋯ A_n · tool, simplified; with ``all_frames`` also every T_0^i.
 
     ``robot`` is a :class:`Model` or a ROBOT spec (file, built-in name)."""
+    from .trigpoly import to_matrix
+
     model = as_model(robot)
-    _, link_frames, T = frames(model)
-    return (T, link_frames) if all_frames else T
+    _, link_frames, T = _frames(model)
+    return (to_matrix(T), [to_matrix(F) for F in link_frames]) if all_frames else to_matrix(T)
 
 
 def symbolic_jacobian(robot, frame: str = "base"):
     r"""The 6×n geometric Jacobian of the tool origin, rows [v; ω] (module docstring).
 
+    Base frame: column i is :math:`[\partial p / \partial q_i;\; z_{i-1}]` (revolute)
+    or :math:`[z_{i-1}; 0]`, from the simplified frames.
     Tool frame: :math:`K_i = H_i^{-1}` (frame i's pose seen from the tool) is built from
     the tool end, :math:`K_i = \text{tool}^{-1} L_n^{-1} \cdots L_{i+1}^{-1} \text{post}_i^{-1}`,
     and column i is :math:`[K_p \times K_R a;\; K_R a]` (revolute) or :math:`[K_R a; 0]`,
     which is :math:`[R_H^T (a \times p_H);\; R_H^T a]`.
     """
+    from . import trigpoly
+
     sp = sympy()
     model = as_model(robot)
-    a = model.axis
     n = len(model.links)
     J = sp.zeros(6, n)
     if frame == "base":
-        joint_frames, _, T = frames(model)
-        p = T[:3, 3]
+        joint_frames, _, T = _frames(model)
+        p = [T[k][3] for k in range(3)]
         for i, (F, (_, _, _, jtype)) in enumerate(zip(joint_frames, model.links)):
-            _column(J, i, jtype, F[:3, :3] * a, lambda: p.diff(model.q[i]))
+            _column(J, i, jtype, [F[k][2] for k in range(3)],
+                    lambda: [trigpoly.diff(e, model.q[i]) for e in p])
         return J
-    K = _simplified(product(model.tool, inverse=True))
+    K = _link(model.tool, inverse=True) or trigpoly.identity()
     for i in range(n - 1, -1, -1):
         _tick("tool-frame Jacobian", n - 1 - i, n)
         pre, motion, post, jtype = model.links[i]
-        K = _simplified(K * product(post, inverse=True))
-        z = K[:3, :3] * a
-        _column(J, i, jtype, z, lambda: K[:3, 3].cross(z))
-        K = _simplified(K * product(pre + motion, inverse=True))
+        K = _then(K, _link(post, inverse=True))
+        z = [K[k][2] for k in range(3)]
+        _column(J, i, jtype, z, lambda: _cross([K[k][3] for k in range(3)], z))
+        K = _then(K, _link(pre + motion, inverse=True))
     return J
 
 
@@ -437,37 +479,29 @@ def jacobian_at_joint(model: Model, k: int):
     """J with the reference point at the origin of joint k's frame (the frame after
     ``pre_k``) and both halves in that frame's axes: column i is
     [O_i × z_i; z_i] (revolute) or [z_i; 0] (prismatic) with z_i, O_i seen from there."""
+    from . import trigpoly
+
     sp = sympy()
-    a = model.axis
     n = len(model.links)
     G = [None] * n
-    F = sp.eye(4)
+    F = trigpoly.identity()
     for i in range(k, n):  # joints after the split: forward from frame k
         _tick(f"Jacobian at joint {k + 1}", i - k, n)
         pre, motion, post, _ = model.links[i]
         if i > k:
-            F = _simplified(F * product(pre))
+            F = _then(F, _link(pre))
         G[i] = F
-        F = _simplified(F * product(motion + post))
-    X = _simplified(product(model.links[k][0], inverse=True))  # frame k⁻¹ · T_{i-1}
+        F = _then(F, _link(motion + post))
+    X = _link(model.links[k][0], inverse=True) or trigpoly.identity()  # frame k⁻¹ · T_{i-1}
     for i in range(k - 1, -1, -1):  # joints before it: backwards
         pre, motion, post, _ = model.links[i]
-        X = _simplified(X * product(pre + motion + post, inverse=True))
-        G[i] = _simplified(X * product(pre))
+        X = _then(X, _link(pre + motion + post, inverse=True))
+        G[i] = _then(X, _link(pre))
     J = sp.zeros(6, n)
     for i, (Gi, (_, _, _, jtype)) in enumerate(zip(G, model.links)):
-        z = Gi[:3, :3] * a
-        _column(J, i, jtype, z, lambda: Gi[:3, 3].cross(z))
+        z = [Gi[r][2] for r in range(3)]
+        _column(J, i, jtype, z, lambda: _cross([Gi[r][3] for r in range(3)], z))
     return J
-
-
-def _column(J, i, jtype, z, v):
-    """Column i of J: [v(); z] for a revolute joint, [z; 0] for a prismatic one."""
-    if jtype == REVOLUTE:
-        J[:3, i] = v().applyfunc(simplify)
-        J[3:, i] = z
-    else:
-        J[:3, i] = z
 
 
 def symbolic_det(robot, rows: list[int], frame: str = "base"):

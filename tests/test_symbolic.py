@@ -7,6 +7,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from conftest import BUILTINS, check_schema, load, random_q, run_json
 
 from jaccli import symbolic as S
@@ -96,6 +98,54 @@ def test_every_builtin_matches_the_numeric_core(name):
         for frame, Jf in J.items():
             assert np.allclose(Jf(q), jacobian(chain, q, frame), atol=1e-12)
     assert len(frames) == chain.dof
+
+
+@st.composite
+def long_chains(draw, min_joints=9, max_joints=10):
+    """A DH robot file of ``min_joints``..``max_joints`` joints: α among 0, ±90° and 180°
+    (the spatial arms' angles), a and d decimals or 0, some joints prismatic, some with an
+    offset, either convention, sometimes a tool transform with a 45° turn."""
+    n = draw(st.integers(min_joints, max_joints))
+    decimals = st.sampled_from([0, 0, 0.05, 0.1, 0.125, 0.3, -0.2])
+    rows = []
+    for i in range(n):
+        row = {"a": draw(decimals), "alpha": draw(st.sampled_from([0, 90, -90, 180])),
+               "offset": draw(st.sampled_from([0, 0, 0, 90, 30]))}
+        if draw(st.integers(0, 5)) == 0:
+            row.update(type="prismatic", theta=draw(st.sampled_from([0, 90])), offset=0)
+        else:
+            row["d"] = draw(decimals)
+        rows.append("  - {" + ", ".join(f"{k}: {v}" for k, v in row.items()) + "}")
+    tool = draw(st.sampled_from(["", "tool: {xyz: [0, 0, 0.1], rpy: [0, 0, -45]}\n"]))
+    convention = draw(st.sampled_from(["standard", "modified"]))
+    return f"convention: {convention}\nangle_unit: deg\n{tool}joints:\n" + "\n".join(rows) + "\n"
+
+
+@settings(max_examples=3, derandomize=True, deadline=None)
+@given(long_chains())
+def test_a_long_chain_matches_the_numeric_core(text):
+    """The closed forms of 9- and 10-joint chains (the folding along the chain, the frames
+    shared by fk and J, the tool-end J): fk, J in base and in tool axes at random points,
+    to 1e-12 (the entries are about 1)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = f"{folder}/long.yaml"
+        with open(path, "w") as f:
+            f.write(text)
+        model, chain = S.load(path), load(path)
+    rng = np.random.default_rng(16)
+    T, Jb, Jt = (evaluator(M, model) for M in (S.symbolic_fk(model), S.symbolic_jacobian(model),
+                                                S.symbolic_jacobian(model, "tool")))
+    for q in random_q(chain, rng, 3):
+        assert np.allclose(T(q), fk(chain, q), rtol=0, atol=1e-12)
+        assert np.allclose(Jb(q), jacobian(chain, q, "base"), rtol=0, atol=1e-12)
+        assert np.allclose(Jt(q), jacobian(chain, q, "tool"), rtol=0, atol=1e-12)
+
+
+def test_the_limit_is_stated_in_the_help(run):
+    res = run("fk", "--help")
+    assert f"more than {S.MAX_JOINTS} joints" in " ".join(res.stdout.split())
 
 
 SQUARE = {"planar-2r": [0, 1], "planar-3r": [0, 1, 5], "scara": [0, 1, 2, 5],

@@ -85,8 +85,9 @@ def report(model: Model, matrices: list, fmt: str, short: bool, data: dict | Non
     for name, title, symbol, rows, cols, M in matrices:
         M = fixed(model, M)
         out[name] = [[display(e, model) for e in M.row(i)] for i in range(M.rows)]
-        cells = np.array([[display(e, model, style, short) for e in M.row(i)] for i in range(M.rows)],
-                         dtype=object)
+        shown = out[name] if style == "str" and not short else [  # printing is most of the time on long chains
+            [display(e, model, style, short) for e in M.row(i)] for i in range(M.rows)]
+        cells = np.array(shown, dtype=object)
         blocks.append(Block(title, symbol, cells, rows, cols))
     out.update(data or {})
     free = [k for k in model.variables if k not in model.substituted]

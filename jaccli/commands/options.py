@@ -315,7 +315,8 @@ def symbolic_options(builder):
                            "pip install 'jaccli[symbolic]'); -q then optional, its values substituted.")
         @click.option("--short", is_flag=True, help="With --symbolic: write s1, c12 for sin q1, cos(q1+q2).")
         @click.option("--force", is_flag=True,
-                      help="With --symbolic: run on a chain of more than 8 joints (it takes minutes).")
+                      help="With --symbolic: run on a chain of more than 12 joints (the closed forms double with "
+                           "every joint: pages of output, half a minute at 16 joints).")
         @functools.wraps(f)
         def wrapper(symbolic, short, force, **kw):
             from ..errors import InputError
