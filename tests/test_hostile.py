@@ -518,6 +518,64 @@ def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
     assert np.allclose(s[k], s_k[0]) and np.allclose(grad[k], grad_k[0])
 
 
+LINKS = ["  - {a: 1}\n", "  - {a: 0.1, d: 0.2, alpha: 90}\n", "  - {type: prismatic, alpha: -90, a: 0.3}\n"]
+
+
+def chain_text(draw, n):
+    return "joints:\n" + "".join(draw(st.sampled_from(LINKS)) for _ in range(n))
+
+
+@settings(max_examples=10, derandomize=True, deadline=None)
+@given(st.data())
+def test_the_search_on_a_long_chain_stops_at_once_saying_what_to_do_instead(data):
+    """13 to 300 joints: refused before any work (once 45 s and 8.7 GB at 200 joints),
+    naming the cap, the chain's length and what works on it."""
+    from jaccli.singular import MAX_SEARCH_JOINTS
+
+    n = data.draw(st.integers(MAX_SEARCH_JOINTS + 1, 300))
+    res = invoke("singularities", "-", "--search", input=chain_text(data.draw, n))
+    assert_one_error_line(res, f"up to {MAX_SEARCH_JOINTS} joints", f"has {n}", "--grid", "-q or --batch")
+
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(st.data())
+def test_the_search_runs_up_to_the_cap(data):
+    from jaccli.singular import MAX_SEARCH_JOINTS
+
+    n = data.draw(st.integers(1, MAX_SEARCH_JOINTS))
+    res = invoke("singularities", "-", "--search", "--samples", 6, "--json", input=chain_text(data.draw, n))
+    assert res.exit_code == 0, res.stderr
+    found = json.loads(res.stdout)
+    assert found["samples"] == 6 and 1 <= found["generic_rank"] <= min(6, n)
+
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(st.data())
+def test_a_grid_map_on_a_long_chain_works_in_bounded_chunks(data):
+    """--grid has no cap: its configurations are taken in chunks of CHUNK_BYTES (742 MB
+    at 200 joints and 181 x 181 points before, unbounded with --steps 1001), and the map
+    is the same whatever the chunk size."""
+    from jaccli.robotfile import parse_yaml, compile_document
+    from jaccli.singular import grid_map, measure
+
+    n = data.draw(st.integers(2, 200))
+    text = chain_text(data.draw, n)
+    res = invoke("singularities", "-", "--grid", "q1,q2", "--steps", 4, "--json", input=text)
+    assert res.exit_code == 0, res.stderr
+    chain = compile_document(parse_yaml(text, "chain"), "chain", text)
+    whole = grid_map(chain, np.zeros(n), 0, 1, steps=5)
+    assert measure.chunk_rows(chain) * chain.dof * 160 <= measure.CHUNK_BYTES
+    small = data.draw(st.integers(1, 7))
+    old = measure.CHUNK_BYTES
+    measure.CHUNK_BYTES = small * n * 160  # chunks of `small` configurations
+    try:
+        assert measure.chunk_rows(chain) == small
+        parts = grid_map(chain, np.zeros(n), 0, 1, steps=5)
+    finally:
+        measure.CHUNK_BYTES = old
+    assert np.array_equal(parts.values, whole.values) and np.array_equal(parts.singular, whole.singular)
+
+
 @FEW
 @given(st.one_of(st.integers(1000, 6000).map(lambda k: "[" * k + "]" * k),
                  st.integers(309, 6000).map(lambda n: '{"T": [[1,0,0,' + "9" * n + '],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}'),

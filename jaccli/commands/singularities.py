@@ -225,7 +225,8 @@ def _search_report(chain, rows, frame, tol, samples, seed, table):
             found = search(chain, rows, samples=samples, seed=seed, frame=frame, tol=tol,
                            progress=start if bar.enabled else None)
         except SearchTooLarge as exc:
-            raise InputError(f"--search: {exc}; check configurations with -q or --batch instead") from None
+            raise InputError(f"--search: {exc}; instead, map two chosen joints with --grid QI,QJ (the others "
+                             "at -q), or check given configurations with -q or --batch") from None
     data = {"robot": chain.name, "joints": chain.variables, "rows": found.rows, "frame": frame,
             "relative_tolerance": tol, "samples": found.samples, "seed": found.seed,
             "generic_rank": found.generic_rank,

@@ -17,7 +17,8 @@ import numpy as np
 
 from ..chain import REVOLUTE, Chain
 from ..rows import names as row_names
-from .measure import DEFAULT_TOL, _wrap, combination, joint_ranges, row_indices, selected_jacobian
+from .measure import (CHUNK_BYTES, DEFAULT_TOL, _wrap, chunk_rows, combination, joint_ranges, row_indices,
+                      selected_jacobian)
 
 
 # ---------------------------------------------------------------- search
@@ -80,13 +81,11 @@ HOLDS = 1e-8  # σ_g / σ_1 below which a condition is taken to hold (checks, su
 CHECKS = 4  # random settings of the uninvolved joints tried per singular point
 
 
-CHUNK_BYTES = 64 << 20
-"""The search's working memory for Jacobians at once (samples are taken in chunks)."""
-
 MAX_SEARCH_JOINTS = 12
-"""``search`` refuses longer chains: its work grows as samples · n³ (a Jacobian of n
-joints at each of n + 1 points per Newton step), minutes at 50 joints, and a random
-search finds little in so many dimensions."""
+"""``search`` refuses longer chains at once: its work grows as samples · n³ (a Jacobian of
+n joints at each of n + 1 points per Newton step: 2000 samples take about 2 s of CPU on
+the Puma, 9 s on 12 joints, and would take minutes at 50), and a random search finds
+little in so many dimensions. A map of two chosen joints (:func:`grid_map`) has no cap."""
 
 
 class _Sigma:
@@ -96,10 +95,8 @@ class _Sigma:
         self.chain, self.rows, self.frame, self.g = chain, list(rows), frame, g
 
     def rows_per_chunk(self, configurations_per_row: int = 1) -> int:
-        """How many rows of Q to take at once so that the Jacobians and the frames behind
-        them (about ``n · 160`` bytes per configuration) stay within :data:`CHUNK_BYTES`."""
-        per = max(1, configurations_per_row) * self.chain.dof * 160
-        return max(1, CHUNK_BYTES // per)
+        """:func:`jaccli.singular.measure.chunk_rows` (memory within :data:`CHUNK_BYTES`)."""
+        return chunk_rows(self.chain, configurations_per_row)
 
     def ratio(self, Q):
         """σ_g / σ_1 at each row of Q (0 when J_s = 0), in chunks of bounded memory."""

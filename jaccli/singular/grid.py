@@ -17,7 +17,7 @@ import numpy as np
 
 from ..chain import REVOLUTE, Chain
 from ..rows import names as row_names
-from .measure import DEFAULT_TOL, joint_ranges, row_indices, selected_jacobian
+from .measure import DEFAULT_TOL, chunk_rows, joint_ranges, row_indices, selected_jacobian
 
 
 # ---------------------------------------------------------------- grid map
@@ -44,25 +44,32 @@ class GridMap:
 def grid_map(chain: Chain, q0, i: int, j: int, rows=range(6), frame: str = "base", steps: int = 181,
              tol: float = DEFAULT_TOL) -> GridMap:
     """The map of :class:`GridMap` over ``steps`` × ``steps`` points, each joint over its
-    :func:`joint_ranges` (limits, or [−π, π] for a revolute joint without), ends included."""
+    :func:`joint_ranges` (limits, or [−π, π] for a revolute joint without), ends included;
+    computed in chunks of :func:`chunk_rows` configurations, so memory stays bounded
+    however many joints and points."""
     rows = row_indices(rows)
     lo, hi, _ = joint_ranges(chain)
     x = np.linspace(lo[i], hi[i], steps)
     y = np.linspace(lo[j], hi[j], steps)
     X, Y = np.meshgrid(x, y)
-    Q = np.tile(np.asarray(q0, dtype=float), (X.size, 1))
-    Q[:, i], Q[:, j] = X.ravel(), Y.ravel()
-    J = selected_jacobian(chain, Q, rows, frame)
-    S = np.linalg.svd(J, compute_uv=False)
-    det = None
-    if J.shape[1] == J.shape[2]:
-        det = np.linalg.det(J).reshape(X.shape)
-        values, measure = np.abs(det), "abs_det"
-    else:
-        values, measure = S[:, -1].reshape(X.shape), "sigma_min"
+    xs, ys = X.ravel(), Y.ravel()
+    square = len(rows) == chain.dof
+    smallest, signed, singular = np.empty(xs.size), np.empty(xs.size), np.empty(xs.size, dtype=bool)
+    step = chunk_rows(chain)
+    for start in range(0, xs.size, step):
+        part = slice(start, start + step)
+        Q = np.tile(np.asarray(q0, dtype=float), (len(xs[part]), 1))
+        Q[:, i], Q[:, j] = xs[part], ys[part]
+        J = selected_jacobian(chain, Q, rows, frame)
+        S = np.linalg.svd(J, compute_uv=False)
+        smallest[part] = S[:, -1]
+        singular[part] = S[:, -1] <= tol * S[:, 0]
+        if square:
+            signed[part] = np.linalg.det(J)
+    det = signed.reshape(X.shape) if square else None
+    values, measure = (np.abs(det), "abs_det") if square else (smallest.reshape(X.shape), "sigma_min")
     return GridMap([chain.variables[i], chain.variables[j]], x, y, values, measure,
-                   row_names(rows), np.asarray(q0, dtype=float),
-                   (S[:, -1] <= tol * S[:, 0]).reshape(X.shape), det, tol)
+                   row_names(rows), np.asarray(q0, dtype=float), singular.reshape(X.shape), det, tol)
 
 
 def zero_lines(gm: GridMap) -> tuple[list[float], list[float]]:

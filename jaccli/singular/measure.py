@@ -42,6 +42,18 @@ def row_indices(rows) -> list[int]:
     return sorted({ROW_NAMES.index(r) if isinstance(r, str) else int(r) for r in rows})
 
 
+CHUNK_BYTES = 64 << 20
+"""Working memory for Jacobians at once: the search and the grid map take their
+configurations in chunks of :func:`chunk_rows`, whatever the number of joints."""
+
+
+def chunk_rows(chain: Chain, configurations_per_row: int = 1) -> int:
+    """How many rows of Q to take at once so that the Jacobians and the frames behind
+    them (about ``n · 160`` bytes per configuration) stay within :data:`CHUNK_BYTES`."""
+    per = max(1, configurations_per_row) * chain.dof * 160
+    return max(1, CHUNK_BYTES // per)
+
+
 def selected_jacobian(chain: Chain, Q: np.ndarray, rows, frame: str = "base") -> np.ndarray:
     """``J_s``: the rows ``rows`` of the geometric Jacobian at each row of ``Q``: (N, r, n)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
