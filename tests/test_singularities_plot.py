@@ -106,18 +106,21 @@ def test_planar_2r_draws_q2_lines_where_det_is_zero(plot):
 
 def test_planar_2r_line_between_grid_points(plot):
     """With an even number of steps q2 = 0 is no grid point; det J = sin q2 changes sign
-    across it, and the curve drawn lies within a grid step of it."""
+    across it all along q1: a whole line between grid values, named and drawn within a
+    grid step of q2 = 0."""
     res, fig = plot("planar-2r", "--rows", "vx,vy", "--grid", "q1,q2", "--steps", "40")
-    entries, _ = drawn(fig)
+    entries, ax = drawn(fig)
     step = 360 / 39
-    _, edges = entry(entries, "q2 = ±180°")
+    _, edges = entry(entries, "q2 = ±180° (singular along the whole line)")
     assert set(np.round(points(edges)[:, 1], 9)) == {-180, 180}
-    _, between = entry(entries, "det J = 0 between grid points")
+    _, between = entry(entries, "q2 ≈ 0° (between grid values")
     xy = points(between)
-    assert len(xy) >= 39 and np.abs(xy[:, 1]).max() < step / 2
+    assert np.abs(xy[:, 1]).max() < step / 2
     assert xy[:, 0].min() == pytest.approx(-180) and xy[:, 0].max() == pytest.approx(180)
     assert len(entries) == 2
-    assert "det J changes sign between 40 pairs of neighbouring grid points" in res.stdout
+    no_contours(ax)
+    assert "Singular along the whole lines q2 ≈ 0°, between grid values" in res.stdout
+    assert "det J changes sign between" not in res.stdout  # every sign change is on that line
 
 
 def test_rrp_arm_draws_d3_zero_and_q2_lines(plot):
@@ -174,24 +177,47 @@ def test_planar_3r_isolated_singular_points(plot):
     assert (np.abs(np.sin(np.radians(xy))) < 1e-9).all()  # every link on one line
 
 
+def _puma_distances(q2, q3):
+    """First-order distances |f| / |∇f| (rad) to the Puma's elbow and shoulder zero sets."""
+    elbow = D4 * np.cos(q3) + A3 * np.sin(q3)
+    shoulder = A2 * np.cos(q2) + A3 * np.cos(q2 + q3) - D4 * np.sin(q2 + q3)
+    g2 = -A2 * np.sin(q2) - A3 * np.sin(q2 + q3) - D4 * np.cos(q2 + q3)
+    g3 = -A3 * np.sin(q2 + q3) - D4 * np.cos(q2 + q3)
+    return np.abs(elbow) / np.hypot(D4, A3), np.abs(shoulder) / np.hypot(g2, g3)
+
+
 def test_puma_curves_between_grid_points_follow_the_closed_forms(plot):
     res, fig = plot("puma560", "-q", "0,0,0,0,30,0", "--deg", "--grid", "q2,q3", "--steps", "61")
     entries, ax = drawn(fig)
-    label, curves = entry(entries, "det J = 0")
-    assert list(entries) == [label]
-    q2, q3 = np.radians(points(curves)).T
     step = math.radians(270 / 60)
-    elbow = D4 * np.cos(q3) + A3 * np.sin(q3)
-    shoulder = A2 * np.cos(q2) + A3 * np.cos(q2 + q3) - D4 * np.sin(q2 + q3)
-    # distance to each zero set, to first order: |f| / |∇f|
-    d_elbow = np.abs(elbow) / np.hypot(D4, A3)
-    g2 = -A2 * np.sin(q2) - A3 * np.sin(q2 + q3) - D4 * np.cos(q2 + q3)
-    g3 = -A3 * np.sin(q2 + q3) - D4 * np.cos(q2 + q3)
-    d_shoulder = np.abs(shoulder) / np.hypot(g2, g3)
-    assert (np.minimum(d_elbow, d_shoulder) < step).all()
-    assert (d_elbow < step).sum() > 60 and (d_shoulder < step).sum() > 60  # both are drawn
-    assert "singular at 0 of 3721 grid points" in res.stdout and "det J changes sign" in res.stdout
+    elbow_q3 = math.degrees(math.atan2(-D4, A3))  # -87.31°, inside q3's limits [-225°, 45°]
+    label, elbow = entry(entries, "q3 ≈ ")
+    assert label.startswith(f"q3 ≈ {elbow_q3:.4g}° (between grid values")
+    xy = points(elbow)
+    assert np.allclose(xy[:, 1], elbow_q3, atol=0.01) and np.ptp(xy[:, 0]) == pytest.approx(270)
+    label, curves = entry(entries, "other curves det J = 0")
+    assert len(entries) == 2
+    q2, q3 = np.radians(points(curves)).T
+    d_elbow, d_shoulder = _puma_distances(q2, q3)
+    assert (d_shoulder < step).all()  # the elbow's own line is drawn once, as the named line
+    assert len(q2) > 60
+    assert "singular at 0 of 3721 grid points" in res.stdout
+    assert f"Singular along the whole lines q3 ≈ {elbow_q3:.4g}°, between grid values" in res.stdout
+    assert "det J changes sign between" in res.stdout
     assert ax.get_title() == ("Puma 560: |det J| over q2, q3\nq1 = 0, q4 = 0, q5 = 30°, q6 = 0")
+    no_contours(ax)
+
+
+def test_puma_wrist_and_elbow_between_grid_values(plot):
+    """q5 = 0 (the wrist) and the elbow, neither on the grid with 60 steps."""
+    res, fig = plot("puma560", "-q", "0,0,0,0,30,0", "--deg", "--grid", "q3,q5", "--steps", "60")
+    entries, _ = drawn(fig)
+    _, elbow = entry(entries, "q3 ≈ -87.31°")
+    _, wrist = entry(entries, "q5 ≈ 0°")
+    assert len(entries) == 2
+    assert np.allclose(points(elbow)[:, 0], math.degrees(math.atan2(-D4, A3)), atol=0.01)
+    assert np.abs(points(wrist)[:, 1]).max() < 1e-6
+    assert "det J changes sign between" not in res.stdout
 
 
 def test_no_singular_set_says_so(plot, tmp_path):

@@ -280,7 +280,7 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
     from ..errors import InputError
     from ..inputs import parse_q
     from ..output import Block, Report, escape_markup
-    from ..singular import grid_map, plot_map, sign_changes, value_text, zero_lines
+    from ..singular import between_lines, grid_map, lines_text, plot_map, sign_changes, value_text, zero_lines
 
     names = [s.strip() for s in grid_text.split(",")]
     if len(names) != 2:
@@ -321,6 +321,10 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
             if zs:
                 texts = sorted({value_text(chain, k, v) for v in zs})
                 report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
+        for k, bs, t in zip((i, j), between_lines(gm), (gm.x, gm.y)):
+            if bs:
+                report.footer.append(f"Singular along the whole lines {lines_text(chain, k, bs, t[1] - t[0], True)}, "
+                                     "between grid values (det J changes sign across them).")
         crossings = sign_changes(gm)
         if crossings:
             report.footer.append(f"det J changes sign between {crossings} pairs of neighbouring grid points: "

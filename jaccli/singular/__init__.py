@@ -23,11 +23,11 @@ Tolerance: ``σ_i`` counts towards the rank when ``σ_i > tol · σ_1`` (``tol``
 from __future__ import annotations
 
 from .families import MAX_SEARCH_JOINTS, Family, SearchResult, SearchTooLarge, search, value_text
-from .grid import GridMap, det_zero_curves, grid_map, map_figure, plot_map, sign_changes, zero_lines
+from .grid import GridMap, between_lines, det_zero_curves, grid_map, lines_text, map_figure, plot_map, sign_changes, zero_lines
 from .measure import (DEFAULT_TOL, ROW_NAMES, Measures, aligned_wrist_axes, combination, joint_ranges,
                       length_scale, measures, row_indices, selected_jacobian)
 
 __all__ = ["DEFAULT_TOL", "MAX_SEARCH_JOINTS", "Family", "GridMap", "Measures", "ROW_NAMES", "SearchResult",
-           "SearchTooLarge", "aligned_wrist_axes", "combination", "det_zero_curves", "grid_map", "joint_ranges",
-           "length_scale", "map_figure", "measures", "plot_map", "row_indices", "search", "selected_jacobian",
-           "sign_changes", "value_text", "zero_lines"]
+           "SearchTooLarge", "aligned_wrist_axes", "between_lines", "combination", "det_zero_curves", "grid_map",
+           "joint_ranges", "length_scale", "lines_text", "map_figure", "measures", "plot_map", "row_indices", "search",
+           "selected_jacobian", "sign_changes", "value_text", "zero_lines"]

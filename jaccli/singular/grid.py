@@ -3,8 +3,8 @@
 In: a chain, a configuration ``q0`` for the other joints, the two joints, the rows and the
 number of steps. Out: a :class:`GridMap` (values over the grid, where it is singular),
 the lines along which the whole map is singular (:func:`zero_lines`), where det J_s
-changes sign between neighbouring grid points (:func:`sign_changes`,
-:func:`det_zero_curves`), and a PNG of all of it (:func:`plot_map`, matplotlib imported
+changes sign between neighbouring grid points (whole lines: :func:`between_lines`;
+the rest: :func:`sign_changes`, :func:`det_zero_curves`), and a PNG of all of it (:func:`plot_map`, matplotlib imported
 there).
 """
 
@@ -78,25 +78,63 @@ def _det_between(gm: GridMap) -> np.ndarray | None:
     return None if gm.det is None else np.where(gm.singular, np.nan, gm.det)
 
 
+def _bands(gm: GridMap, axis: str) -> list[tuple[int, float, np.ndarray]]:
+    """Whole singular lines between two grid values of ``axis`` ("x" or "y"): ``(b, v,
+    along)`` for each pair of neighbouring values b, b + 1 between which det J_s changes
+    sign all along the other axis: at nine in ten of the points where neither is singular
+    (the rest: where another singular curve crosses the band), and these at least half of
+    all. ``v``: the median of the roots interpolated linearly between the two values,
+    ``t_b + h d_b / (d_b − d_{b+1})``, within the band (a singular set that stays
+    within one step of a line is drawn as that line); ``along``: bool over the other
+    axis, where det J_s changes sign across the band."""
+    d = _det_between(gm)
+    if d is None:
+        return []
+    D, t = (d, gm.y) if axis == "y" else (d.T, gm.x)
+    d0, d1 = D[:-1], D[1:]
+    valid = np.isfinite(d0) & np.isfinite(d1)
+    change = d0 * d1 < 0  # False where NaN
+    enough = np.maximum(0.9 * valid.sum(axis=1), max(2, D.shape[1] / 2))
+    out = []
+    for b in np.nonzero(change.sum(axis=1) >= enough)[0]:
+        h, c = t[b + 1] - t[b], change[b]
+        r = float(np.median(t[b] + h * d0[b, c] / (d0[b, c] - d1[b, c])))
+        out.append((int(b), 0.0 if abs(r) < 1e-6 * abs(h) else r, c))
+    return out
+
+
+def between_lines(gm: GridMap) -> tuple[list[float], list[float]]:
+    """Values of x (and of y) between grid values along which det J_s = 0 across the whole
+    map: det J_s changes sign there all along the other axis (:func:`_bands`); approximate
+    (linear interpolation between two grid values). Empty when J_s is not square."""
+    return [v for _, v, _ in _bands(gm, "x")], [v for _, v, _ in _bands(gm, "y")]
+
+
 def sign_changes(gm: GridMap) -> int:
     """How many pairs of neighbouring grid points (along x or along y), neither of them
-    singular, have det J_s of opposite signs. det J_s is continuous, so it is 0 somewhere
-    between each such pair: a singular curve passes between the grid points there, which
-    the tolerance test at the points themselves cannot see. 0 when J_s is not square (σ_k
-    has no sign)."""
+    singular, have det J_s of opposite signs, besides those across the whole lines of
+    :func:`between_lines`. det J_s is continuous, so it is 0 somewhere between each such
+    pair: a singular curve passes between the grid points there, which the tolerance test
+    at the points themselves cannot see. 0 when J_s is not square (σ_k has no sign)."""
     d = _det_between(gm)
     if d is None:
         return 0
     s = np.sign(d)  # NaN at singular points: NaN products are not < 0
-    return int((s[:, 1:] * s[:, :-1] < 0).sum() + (s[1:] * s[:-1] < 0).sum())
+    across_x, across_y = s[:, 1:] * s[:, :-1] < 0, s[1:] * s[:-1] < 0
+    for b, _, along in _bands(gm, "x"):
+        across_x[along, b] = False
+    for b, _, along in _bands(gm, "y"):
+        across_y[b, along] = False
+    return int(across_x.sum() + across_y.sum())
 
 
 def det_zero_curves(gm: GridMap) -> list[np.ndarray]:
-    """The curves det J_s = 0 between grid points: level 0 of the signed det, interpolated
-    linearly on each grid cell whose four corners are not singular (contourpy, matplotlib's
-    own contouring: marching squares). Each curve is (M, 2) of (x, y) in the joints' own
-    units (rad, length); it lies within a cell of a sign change of :func:`sign_changes`.
-    [] when J_s is not square."""
+    """The curves det J_s = 0 between grid points, besides the lines of
+    :func:`between_lines`: level 0 of the signed det, interpolated linearly on each grid
+    cell whose four corners are not singular (contourpy, matplotlib's own contouring:
+    marching squares), the points strictly inside a band of a between-line left out. Each
+    curve is (M, 2) of (x, y) in the joints' own units (rad, length); it lies within a
+    cell of a sign change of :func:`sign_changes`. [] when J_s is not square."""
     d = _det_between(gm)
     if d is None or not sign_changes(gm):
         return []
@@ -104,28 +142,46 @@ def det_zero_curves(gm: GridMap) -> list[np.ndarray]:
 
     lines = contourpy.contour_generator(gm.x, gm.y, np.ma.masked_invalid(d),
                                         line_type=contourpy.LineType.Separate).lines(0.0)
-    return [np.asarray(c) for c in lines if len(c) > 1]
+    out = []
+    for c in map(np.asarray, lines):
+        inside = np.zeros(len(c), dtype=bool)
+        for col, t in ((0, gm.x), (1, gm.y)):
+            for b, _, _ in _bands(gm, "xy"[col]):
+                lo, hi = sorted((t[b], t[b + 1]))
+                inside |= (c[:, col] > lo) & (c[:, col] < hi)
+        runs = np.split(c, np.nonzero(np.diff(inside.astype(int)))[0] + 1)
+        flags = np.split(inside, np.nonzero(np.diff(inside.astype(int)))[0] + 1)
+        out += [r for r, f in zip(runs, flags) if not f[0] and len(r) > 1]
+    return out
 
 
 # ---------------------------------------------------------------- picture
 
 
-def _values_label(chain: Chain, k: int, values, step: float) -> str:
+def lines_text(chain: Chain, k: int, values, step: float, approximate: bool = False) -> str:
     """``q2 = 0°, ±180°``, ``d3 = 0``: the values of variable k along whole singular lines
-    (grid values within a millionth of a step of 0 written as 0)."""
+    (values within a millionth of a step of 0 written as 0); ``q3 ≈ -87.31°`` (4 digits)
+    when ``approximate``."""
     from .families import _angle_text
 
-    if chain.variable_joints[k].type == REVOLUTE:
-        wrapped = sorted(values, key=lambda v: abs((v + math.pi) % (2 * math.pi) - math.pi))
-        texts = [t if t != "0" else "0°" for t in map(_angle_text, wrapped)]
-    else:
-        texts = [f"{0.0 if abs(v) < 1e-6 * step else v:.6g}" for v in sorted(values, key=abs)]
-    return f"{chain.variables[k]} = {', '.join(dict.fromkeys(texts))}"
+    revolute = chain.variable_joints[k].type == REVOLUTE
+    if revolute:
+        values = [(v + math.pi) % (2 * math.pi) - math.pi for v in values]
+    texts = []
+    for v in sorted(values, key=abs):
+        v = 0.0 if abs(v) < 1e-6 * abs(step) else v
+        if not revolute:
+            texts.append(f"{v:.{4 if approximate else 6}g}")
+        else:
+            texts.append(f"{math.degrees(v):.4g}°" if approximate else _angle_text(v) if v else "0°")
+    return f"{chain.variables[k]} {'≈' if approximate else '='} {', '.join(dict.fromkeys(texts))}"
 
 
 SINGULAR_STYLE = {  # over viridis, dark where singular sets lie; outlined to show on the legend's white too
-    "x": {"color": "#ff453a", "linestyle": "-", "linewidth": 2.0},
-    "y": {"color": "#ff9f0a", "linestyle": "--", "linewidth": 2.0},
+    "x": {"color": "#ff453a", "linestyle": "-", "linewidth": 2.0},  # whole lines of x = value
+    "y": {"color": "#ff9f0a", "linestyle": "-", "linewidth": 2.0},
+    "x between": {"color": "#ff453a", "linestyle": "--", "linewidth": 2.0},  # … between grid values
+    "y between": {"color": "#ff9f0a", "linestyle": "--", "linewidth": 2.0},
     "det": {"color": "white", "linestyle": "-", "linewidth": 1.5},
     "points": {"color": "#ff2dc8", "marker": "o", "s": 20, "edgecolors": "black", "linewidths": 0.4},
 }
@@ -144,8 +200,9 @@ def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = 
 
     * the whole lines of :func:`zero_lines` (every grid point on them singular), one legend
       entry per joint, ``q2 = 0°, ±180°``;
+    * square J_s: the whole lines of :func:`between_lines`, ``q3 ≈ -87.31°``, dashed;
     * the other singular grid points (σ_k ≤ tol · σ_1), as dots;
-    * square J_s: the curves det J_s = 0 between grid points (:func:`det_zero_curves`).
+    * square J_s: the other curves det J_s = 0 between grid points (:func:`det_zero_curves`).
 
     When none of these is found, or the whole grid is singular, the legend says so.
     Revolute axes in degrees, prismatic ones in ``length_unit`` (None: the file's).
@@ -172,19 +229,19 @@ def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = 
         handles.append(ax.plot([], [], linestyle="none",
                                label=f"singular at every grid point ({tol}): the colours are rounding noise")[0])
     else:
-        zx, zy = zero_lines(gm)
         on_line = gm.singular.all(axis=0)[None, :] | gm.singular.all(axis=1)[:, None]
-        for axis, k, vals, s in (("x", idx[0], zx, scale[0]), ("y", idx[1], zy, scale[1])):
-            if not vals:
-                continue
+        lines = [(axis, k, vals, s, kind)
+                 for kind, (zx, zy) in (("", zero_lines(gm)), (" between", between_lines(gm)))
+                 for axis, k, vals, s in (("x", idx[0], zx, scale[0]), ("y", idx[1], zy, scale[1])) if vals]
+        for axis, k, vals, s, kind in lines:
             ends = [Y[0], Y[-1]] if axis == "x" else [X[0], X[-1]]
             along = np.array([[v * s, v * s, np.nan] for v in vals]).ravel()
             across = np.tile(ends + [np.nan], len(vals))
             xs, ys = (along, across) if axis == "x" else (across, along)
             grid = gm.x if axis == "x" else gm.y
-            handles.append(ax.plot(xs[:-1], ys[:-1], **_outlined(SINGULAR_STYLE[axis]),
-                                   label=_values_label(chain, k, vals, grid[1] - grid[0])
-                                   + " (singular along the whole line)")[0])
+            label = lines_text(chain, k, vals, grid[1] - grid[0], approximate=bool(kind))
+            label += " (singular along the whole line)" if not kind else " (between grid values: det J changes sign)"
+            handles.append(ax.plot(xs[:-1], ys[:-1], **_outlined(SINGULAR_STYLE[axis + kind]), label=label)[0])
         rest = gm.singular & ~on_line
         if rest.any():
             b, a = np.nonzero(rest)
@@ -195,7 +252,8 @@ def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = 
         if curves:
             xs = np.concatenate([np.vstack([c, [np.nan, np.nan]]) for c in curves])[:-1]
             handles.append(ax.plot(xs[:, 0] * scale[0], xs[:, 1] * scale[1], **_outlined(SINGULAR_STYLE["det"]),
-                                   label="det J = 0 between grid points (det J changes sign)")[0])
+                                   label=f"{'other curves ' if lines else ''}det J = 0 between grid points "
+                                   "(det J changes sign)")[0])
         if not handles:
             why = f"{tol.replace('≤', '>')} at every grid point"
             if gm.det is not None:
