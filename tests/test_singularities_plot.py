@@ -101,7 +101,7 @@ def test_planar_2r_draws_q2_lines_where_det_is_zero(plot):
     no_contours(ax)
     assert ax.get_xlabel() == "q1 (°)" and ax.get_ylabel() == "q2 (°)"
     assert fig.axes[1].get_ylabel() == "|det J| (rows vx, vy)"  # the colour bar
-    assert "Singular along the whole lines q2 = 0, q2 = ±180°." in res.stdout
+    assert "Singular on the whole lines q2 = 0 and q2 = ±180°." in res.stdout
 
 
 def test_planar_2r_line_between_grid_points(plot):
@@ -119,7 +119,7 @@ def test_planar_2r_line_between_grid_points(plot):
     assert xy[:, 0].min() == pytest.approx(-180) and xy[:, 0].max() == pytest.approx(180)
     assert len(entries) == 2
     no_contours(ax)
-    assert "Singular along the whole lines q2 ≈ 0°, between grid values" in res.stdout
+    assert "Singular on the whole line q2 ≈ 0°, between grid values (det J changes sign across it)." in res.stdout
     assert "det J changes sign between" not in res.stdout  # every sign change is on that line
 
 
@@ -202,7 +202,7 @@ def test_puma_curves_between_grid_points_follow_the_closed_forms(plot):
     assert (d_shoulder < step).all()  # the elbow's own line is drawn once, as the named line
     assert len(q2) > 60
     assert "singular at 0 of 3721 grid points" in res.stdout
-    assert f"Singular along the whole lines q3 ≈ {elbow_q3:.4g}°, between grid values" in res.stdout
+    assert f"Singular on the whole line q3 ≈ {elbow_q3:.4g}°, between grid values" in res.stdout
     assert "det J changes sign between" in res.stdout
     assert ax.get_title() == ("Puma 560: |det J| over q2, q3\nq1 = 0, q4 = 0, q5 = 30°, q6 = 0")
     no_contours(ax)

@@ -259,9 +259,9 @@ def _families_table(chain, families):
     for col in ("#", "condition", "joints", "inside limits", "found"):
         t.add_column(col, justify="right" if col in ("#", "found") else "left")
     ex = Table(title="An example of each (revolute joints in degrees)", title_justify="left")
-    ex.add_column("#", justify="right")
+    ex.add_column("#", justify="right", no_wrap=True)
     for name in chain.variables:
-        ex.add_column(name, justify="right")
+        ex.add_column(name, justify="right", no_wrap=True)
     for k, f in enumerate(families, 1):
         t.add_row(str(k), f.condition or "(no simple condition found)", ", ".join(f.joints),
                   "yes" if f.within_limits else "no", str(f.count))
@@ -317,14 +317,16 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
         zx, zy = zero_lines(gm)
         report.footer = [f"min {gm.values.min():.6g}, max {gm.values.max():.6g}; singular at "
                          f"{int(gm.singular.sum())} of {gm.singular.size} grid points."]
-        for k, zs in ((i, zx), (j, zy)) if not gm.singular.all() else ():
-            if zs:
-                texts = sorted({value_text(chain, k, v) for v in zs})
-                report.footer.append(f"Singular along the whole lines {', '.join(texts)}.")
-        for k, bs, t in zip((i, j), between_lines(gm), (gm.x, gm.y)):
-            if bs:
-                report.footer.append(f"Singular along the whole lines {lines_text(chain, k, bs, t[1] - t[0], True)}, "
-                                     "between grid values (det J changes sign across them).")
+        lines = [] if gm.singular.all() else \
+            [text for k, zs in ((i, zx), (j, zy)) for text in sorted({value_text(chain, k, v) for v in zs})]
+        if lines:
+            report.footer.append(f"Singular on the whole line{'s' if len(lines) > 1 else ''} {_listed(lines)}.")
+        between = [lines_text(chain, k, [v], t[1] - t[0], approximate=True)
+                   for k, bs, t in zip((i, j), between_lines(gm), (gm.x, gm.y)) for v in sorted(bs)]
+        if between:
+            one = len(between) == 1
+            report.footer.append(f"Singular on the whole line{'' if one else 's'} {_listed(between)}, between grid "
+                                 f"values (det J changes sign across {'it' if one else 'them'}).")
         crossings = sign_changes(gm)
         if crossings:
             report.footer.append(f"det J changes sign between {crossings} pairs of neighbouring grid points: "
@@ -339,6 +341,11 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
                          Block(f"{what}: rows {names[1]}, columns {names[0]}", "M", gm.values,
                                [""] * steps, [""] * steps)]
     return report
+
+
+def _listed(texts: list[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return texts[0] if len(texts) == 1 else f"{', '.join(texts[:-1])} and {texts[-1]}"
 
 
 # The shared decorators, used as plain functions: load ROBOT (-p), select rows, write.
