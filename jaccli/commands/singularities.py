@@ -281,7 +281,7 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
     from ..errors import InputError
     from ..inputs import parse_q
     from ..output import Block, Report, escape_markup
-    from ..singular import grid_map, plot_map, sign_changes, value_text, zero_lines
+    from ..singular import between_lines, grid_map, lines_text, plot_map, sign_changes, value_text, zero_lines
 
     names = [s.strip() for s in grid_text.split(",")]
     if len(names) != 2:
@@ -321,8 +321,13 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
         lines = [] if gm.singular.all() else \
             [text for k, zs in ((i, zx), (j, zy)) for text in sorted({value_text(chain, k, v) for v in zs})]
         if lines:
-            listed = lines[0] if len(lines) == 1 else f"{', '.join(lines[:-1])} and {lines[-1]}"
-            report.footer.append(f"Singular on the whole line{'s' if len(lines) > 1 else ''} {listed}.")
+            report.footer.append(f"Singular on the whole line{'s' if len(lines) > 1 else ''} {_listed(lines)}.")
+        between = [lines_text(chain, k, [v], t[1] - t[0], approximate=True)
+                   for k, bs, t in zip((i, j), between_lines(gm), (gm.x, gm.y)) for v in sorted(bs)]
+        if between:
+            one = len(between) == 1
+            report.footer.append(f"Singular on the whole line{'' if one else 's'} {_listed(between)}, between grid "
+                                 f"values (det J changes sign across {'it' if one else 'them'}).")
         crossings = sign_changes(gm)
         if crossings:
             report.footer.append(f"det J changes sign between {crossings} pairs of neighbouring grid points: "
@@ -337,6 +342,11 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
                          Block(f"{what}: rows {names[1]}, columns {names[0]}", "M", gm.values,
                                [""] * steps, [""] * steps)]
     return report
+
+
+def _listed(texts: list[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return texts[0] if len(texts) == 1 else f"{', '.join(texts[:-1])} and {texts[-1]}"
 
 
 # The shared decorators, used as plain functions: load ROBOT (-p), select rows, write.
