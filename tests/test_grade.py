@@ -670,3 +670,36 @@ def test_csv_that_cannot_be_written(run, tmp_path):
     res = run("grade", EXAMPLE / "assignment.yaml", "--csv", tmp_path / "no-such-dir" / "g.csv")
     assert res.exit_code == 2 and "--csv" in res.stderr and "cannot write" in res.stderr
     assert run("grade", EXAMPLE / "assignment.yaml", "--csv", tmp_path).exit_code == 2  # a directory
+
+
+def _big_value(kind, n):
+    return {f"key{i}": "x" * 20 for i in range(n)} if kind == "mapping" else ["x" * 20] * n
+
+
+@pytest.mark.parametrize("where", ["whole file", "answers", "an answer", "questions"])
+@pytest.mark.parametrize("kind", ["mapping", "list"])
+@pytest.mark.parametrize("n", [5, 400])
+def test_a_large_value_in_the_wrong_place_is_named_by_its_shape(run, tmp_path, where, kind, n):
+    """A schema message never copies a large misplaced value (a robot file given as a
+    submission printed the whole file on one line); it names the place and the shape."""
+    value = _big_value(kind, n)
+    doc = {"whole file": value if kind == "mapping" else {"student": "A", "answers": value},
+           "answers": {"student": "A", "answers": value},
+           "an answer": {"student": "A", "answers": {"Q1": value if kind == "mapping" else {"k": value}}},
+           "questions": {"questions": [value]}}[where]
+    if where == "whole file" and kind == "list":
+        doc = {"student": "A", "answers": {"Q1": [value]}}
+    (tmp_path / "sub.yaml").write_text(yaml.safe_dump(doc))
+    res = run("grade", "examples/grade/assignment.yaml", tmp_path / "sub.yaml")
+    assert res.exit_code in (1, 2)  # 2: the file is refused; 1: questions answered wrongly
+    for line in res.stderr.splitlines() + res.stdout.splitlines():
+        assert "x" * 20 not in line, line
+        assert len(line) < 1500, line  # five problems with a long temporary path at most
+    assert "sub.yaml" in res.stderr + res.stdout
+
+
+def test_a_robot_file_given_as_a_submission_says_what_a_submission_needs(run):
+    res = run("grade", "examples/grade/assignment.yaml", "examples/puma560.yaml")
+    assert res.exit_code == 2
+    assert "'answers' mapping (a submission)" in res.stderr
+    assert "Puma" not in res.stderr and len(res.stderr) < 600

@@ -84,7 +84,8 @@ def _submission_table(assignment: Assignment, g: Graded, precision: int):
                       f"{_points(c.points)}/{_points(c.max_points)}", err, escape(detail))
     parts = [table]
     if g.unknown:
-        parts.append(f"answers to no question: {escape(', '.join(g.unknown))}")
+        more = f" and {len(g.unknown) - 10} more" if len(g.unknown) > 10 else ""
+        parts.append(f"answers to no question: {escape(', '.join(k[:40] for k in g.unknown[:10]))}{more}")
     return Group(*parts)
 
 
