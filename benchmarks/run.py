@@ -492,6 +492,7 @@ def main() -> None:
                                        "ik"], action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
+    sys.path.insert(0, str(HERE.parent))  # this tree's jaccli, in process as in the timed commands
     import jaccli
 
     compileall.compile_dir(str(pathlib.Path(jaccli.__file__).parent), quiet=1)
