@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import compileall
+import json
 import os
 import pathlib
 import platform
@@ -361,7 +362,8 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
     throughput (jaccli: ``jaccli ik ROBOT --batch FILE --format csv``, start-up
     included, its output verified like the core's, and less its start-up: minus the
     same command on a file of one line; and ``jaccli.ik.solve`` on all N at once; RTB:
-    ik_LM in a Python loop), in CPU time (user + system: on a shared machine wall time
+    ik_LM in a Python loop; and each side from a fresh process, the CLI against a Python
+    script that imports RTB, builds the arm and runs the loop), in CPU time (user + system: on a shared machine wall time
     measures the neighbours) with wall time alongside; medians of ``rounds`` runs. RTB
     runs with joint_limits=True and tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
     from jaccli import ik
@@ -461,6 +463,38 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
             f"{net / loop:.2f}x", "> 1x", net > loop)
         row(f"ik {name}: batch throughput, core (jaccli.ik.solve)", f"{N / c_batch_core:.0f}/s",
             f"{loop:.0f}/s (ik_LM loop)", f"{N / c_batch_core / loop:.2f}x", "> 1x", N / c_batch_core > loop)
+        # each side from a fresh process, as a script or a shell runs it: the interpreter,
+        # the imports and the arm are paid by both
+        script = tmp / "rtb_ik_loop.py"
+        script.write_text(_RTB_LOOP)
+        arm = json.dumps({"modified": chain.convention == "modified", "tool": chain.tool.tolist(),
+                          "base": chain.base.tolist(),
+                          "links": [{k: r[k] for k in ("d", "a", "alpha")} | {"offset": r["offset"] or 0.0,
+                                    "qlim": list(r["limits"]) if r["limits"] else None} for r in chain.table]})
+        fresh = []
+        for _ in range(rounds):
+            c = children_cpu()
+            done = subprocess.run([PY, str(script), arm, str(path)], capture_output=True, text=True)
+            fresh.append(children_cpu() - c)
+            assert done.returncode == 0, done.stderr
+        c_fresh = statistics.median(fresh)
+        row(f"ik {name}: {N} targets from a fresh process (CPU time)", f"{c_cli:.2f} s, jaccli ik --batch",
+            f"{c_fresh:.2f} s, python: import RTB, the arm, the ik_LM loop", f"{c_fresh / c_cli:.2f}x", "> 1x",
+            c_fresh > c_cli)
+
+
+_RTB_LOOP = """import json, sys
+import numpy as np
+import roboticstoolbox as rtb
+from spatialmath import SE3
+arm = json.loads(sys.argv[1])
+cls = rtb.RevoluteMDH if arm["modified"] else rtb.RevoluteDH
+robot = rtb.DHRobot([cls(**link) for link in arm["links"]], tool=SE3(np.array(arm["tool"])),
+                    base=SE3(np.array(arm["base"])))
+ets = robot.ets()
+T = np.loadtxt(sys.argv[2]).reshape(-1, 4, 4)
+print(sum(bool(ets.ik_LM(Tk, tol=5e-21, joint_limits=True).success) for Tk in T))
+"""
 
 
 # ---------------------------------------------------------------- the report
