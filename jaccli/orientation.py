@@ -49,18 +49,6 @@ def matrix_to_rpy(R, tol: float = TOL) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([wrap(roll), pitch, wrap(yaw)], axis=-1), singular
 
 
-def rpy_to_matrix(rpy) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) from ``rpy`` (..., 3) = (roll, pitch, yaw)."""
-    a = np.asarray(rpy, dtype=float)
-    cr, cp, cy = np.cos(a[..., 0]), np.cos(a[..., 1]), np.cos(a[..., 2])
-    sr, sp, sy = np.sin(a[..., 0]), np.sin(a[..., 1]), np.sin(a[..., 2])
-    R = np.empty(a.shape[:-1] + (3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr
-    R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr
-    R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = -sp, cp * sr, cp * cr
-    return R
-
-
 def matrix_to_quaternion(R) -> np.ndarray:
     """Unit quaternions (w, x, y, z), w ≥ 0, of rotations ``R`` (..., 3, 3) (Shepperd)."""
     R = np.asarray(R, dtype=float)

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .transforms import homogeneous
+
 WHOLE = ("T", "xyz")  # forms that give the target on their own (xyz with an orientation)
 ORIENTATIONS = ("rpy", "zyz", "quat")
 FORMS = WHOLE + ORIENTATIONS
@@ -95,12 +97,6 @@ def quaternion(values: np.ndarray, where: str) -> np.ndarray:
         return quaternion_matrix(values)
     except ValueError as exc:
         raise InputError(f"{where}: {exc}") from None
-
-
-def homogeneous(R: np.ndarray, p: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, p
-    return T
 
 
 def checked_transform(values: np.ndarray, where: str) -> np.ndarray:

@@ -9,7 +9,8 @@ from conftest import check_schema, load, random_q, run_json
 
 from jaccli.kinematics import fk, jacobian
 from jaccli.orientation import (matrix_to_axis_angle, matrix_to_quaternion, matrix_to_rpy, rpy_rate_matrix,
-                                rpy_rate_matrix_inverse, rpy_to_matrix)
+                                rpy_rate_matrix_inverse)
+from jaccli.transforms import rpy_matrix
 
 Rotation = pytest.importorskip("scipy.spatial.transform").Rotation
 
@@ -27,7 +28,7 @@ def random_rotations(N, seed=0):
 def test_rpy_matches_scipy_extrinsic_xyz_and_reproduces_R():
     R = random_rotations(500)
     rpy, singular = matrix_to_rpy(R)
-    assert np.allclose(rpy_to_matrix(rpy), R, atol=1e-12)
+    assert np.allclose(rpy_matrix(rpy), R, atol=1e-12)
     assert singular.sum() == 2 and (np.abs(rpy[singular, 0]) == 0).all()  # gimbal lock: roll = 0
     regular = ~singular
     ref = Rotation.from_matrix(R[regular]).as_euler("xyz")  # lowercase: fixed axes, roll first
@@ -61,8 +62,8 @@ def test_rpy_rate_matrix_maps_angle_rates_to_omega():
     rng = np.random.default_rng(3)
     for _ in range(20):
         a, da, h = rng.uniform(-1.4, 1.4, 3), rng.normal(size=3), 1e-6
-        dR = (rpy_to_matrix(a + h * da) - rpy_to_matrix(a - h * da)) / (2 * h)
-        S = dR @ rpy_to_matrix(a).T
+        dR = (rpy_matrix(a + h * da) - rpy_matrix(a - h * da)) / (2 * h)
+        S = dR @ rpy_matrix(a).T
         w = np.array([S[2, 1], S[0, 2], S[1, 0]])
         assert np.allclose(rpy_rate_matrix(a) @ da, w, atol=1e-8)
         assert np.allclose(rpy_rate_matrix_inverse(a) @ rpy_rate_matrix(a), np.eye(3), atol=1e-12)

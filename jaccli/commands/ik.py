@@ -397,7 +397,8 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     from ..batch import _split
     from ..errors import InputError
     from ..expr import ExprError, value
-    from ..targets import angles_matrix, checked_transform, homogeneous, quaternion
+    from ..targets import angles_matrix, checked_transform, quaternion
+    from ..transforms import homogeneous
 
     where = f"line {line}"
     try:
