@@ -364,11 +364,42 @@ def schema_errors(data) -> list[tuple[list, str]]:
     out = []
     for err in sorted(validator.iter_errors(data), key=lambda e: list(map(str, e.absolute_path))):
         if err.validator == "anyOf" and "number" in str(err.schema):
-            msg = f"must be a number or an expression string, not {err.instance!r}"
+            msg = f"must be a number or an expression string, not {_shape(err.instance)}"
         else:
-            msg = err.message
+            msg = schema_message(err)
         out.append((list(err.absolute_path), msg))
     return out
+
+
+def schema_message(err) -> str:
+    """jsonschema's message for ``err`` without a copy of a large offending value.
+
+    jsonschema starts many messages with the repr of the value, which for a whole file
+    given in the wrong place (a robot file passed as a submission, a mapping of joints) is
+    the whole file on one line. A value longer than a few words is named by its shape,
+    and at most six unknown keys are listed.
+    """
+    if err.validator == "additionalProperties" and isinstance(err.instance, dict):
+        allowed = err.schema.get("properties", {})
+        extra = [k for k in err.instance if k not in allowed]
+        more = f" and {len(extra) - 6} more" if len(extra) > 6 else ""
+        return f"unknown key{'s' * (len(extra) > 1)} {', '.join(repr(str(k)[:40]) for k in extra[:6])}{more}"
+    shown = repr(err.instance)
+    if len(shown) <= 60 or not err.message.startswith(shown):
+        return err.message
+    return _shape(err.instance) + err.message[len(shown):]
+
+
+def _shape(value) -> str:
+    """``value``'s repr when short, else its shape: a mapping (keys …), a list of N items."""
+    shown = repr(value)
+    if len(shown) <= 60:
+        return shown
+    if isinstance(value, dict):
+        return f"a mapping (keys {', '.join(str(k)[:40] for k in list(value)[:6])}{', ...' * (len(value) > 6)})"
+    if isinstance(value, list):
+        return f"a list of {len(value)} items"
+    return shown[:40] + "..."
 
 
 _BUILTIN_TEXTS: set[str] = set()  # built-in robot files read so far: the tests validate them

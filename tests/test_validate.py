@@ -8,6 +8,9 @@ the report must name every fault once, at its place and line, and nothing else.
 
 import json
 
+import pytest
+import yaml
+
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -151,3 +154,21 @@ def test_a_mimic_cycle_is_named_once_and_validate_ends(tmp_path):
         f"{path}:3: joints[1].mimic: mimics 'nope', which is not a moving joint of this chain "
         "(joints: q1, q2, q3, q4)",
         f"{path}:5: joints[3].mimic: mimic joints follow each other in a cycle: q3 -> q4 -> q3"]
+
+
+@pytest.mark.parametrize("n", [3, 40, 400])
+@pytest.mark.parametrize("kind", ["mapping", "list"])
+@pytest.mark.parametrize("where", ["joints", "parameters", "a joint's a", "a joint"])
+def test_a_large_misplaced_value_is_named_by_its_shape_not_copied(run, tmp_path, where, kind, n):
+    """A schema message names where a wrong value is and its shape; it never copies a
+    large value onto the line (a mapping of joints used to be printed whole)."""
+    big = {f"key{i}": "x" * 70 for i in range(n)} if kind == "mapping" else ["x" * 70] * n
+    doc = {"joints": big} if where == "joints" else \
+        {"parameters": big if kind == "list" else {"L1": big}, "joints": [{"a": 1}]} if where == "parameters" else \
+        {"joints": [{"a": big}]} if where == "a joint's a" else {"joints": [big]}
+    f = tmp_path / "bad.yaml"
+    f.write_text(yaml.safe_dump(doc))
+    res = run("validate", f)
+    assert res.exit_code == 1 and str(f) in res.stdout + res.stderr
+    for line in (res.stdout + res.stderr).splitlines():
+        assert "x" * 60 not in line and len(line) < 400 + len(str(f)), line

@@ -112,30 +112,12 @@ def schema_problems(data) -> list[tuple[list, str]]:
 
 
 def _short_message(err) -> str:
-    """jsonschema's message for ``err`` without a copy of a large offending value.
+    """:func:`jaccli.robotfile.schema_message`, with what a whole file needs said plainly."""
+    from ..robotfile import schema_message
 
-    jsonschema starts many messages with the repr of the value, which for a whole file
-    given in the wrong place (a robot file passed as a submission) is the whole file on
-    one line. A value longer than a few words is named by its shape instead.
-    """
     if err.validator == "anyOf" and not err.path and isinstance(err.instance, dict):
         return "needs a 'questions' list (an assignment) or an 'answers' mapping (a submission)"
-    if err.validator == "additionalProperties" and isinstance(err.instance, dict):
-        allowed = err.schema.get("properties", {})
-        extra = [k for k in err.instance if k not in allowed]
-        more = f" and {len(extra) - 6} more" if len(extra) > 6 else ""
-        return f"unknown key{'s' * (len(extra) > 1)} {', '.join(repr(str(k)[:40]) for k in extra[:6])}{more}"
-    shown = repr(err.instance)
-    if len(shown) <= 60 or not err.message.startswith(shown):
-        return err.message
-    if isinstance(err.instance, dict):
-        keys = ", ".join(map(str, list(err.instance)[:6])) + (", ..." if len(err.instance) > 6 else "")
-        shape = f"a mapping (keys {keys})"
-    elif isinstance(err.instance, list):
-        shape = f"a list of {len(err.instance)} items"
-    else:
-        shape = shown[:40] + "..."
-    return shape + err.message[len(shown):]
+    return schema_message(err)
 
 
 @dataclass
