@@ -30,8 +30,8 @@ step becomes Gauss–Newton's, which converges quadratically to the 1e-10 tolera
 An attempt ends when the residual is within tolerance, after ``max_iter`` iterations,
 or when it stalls (μ above :data:`MU_MAX`, or E not down to :data:`STALL_FACTOR` of
 itself in :data:`STALL_WINDOW` iterations: a local minimum, usually against a limit).
-Attempts start from the guess (or, without one, from the middle of the ranges and the
-first :data:`SCREEN` random starts, nearest the target first), then from seeded random
+Attempts start from the guess (or, without one, from the seeded samples of the joint
+space nearest the target in task space, :func:`_nearest`), then from seeded random
 configurations within the limits, the same for every target, while the target is
 unsolved (:func:`search`); a target no attempt solves is searched again without the
 limits, and what that finds counts where it is within the limits modulo 2π. The answer
@@ -90,8 +90,9 @@ SLOTS = 512
 PARALLEL = 64
 """At most this many attempts of one target in flight at once."""
 
-SCREEN = 16
-"""Without a guess, the first this many starts are tried nearest-first (:func:`_order`)."""
+SEEDS, SEED_GROUPS = 4096, 16
+"""Without a guess, the first starts are the samples nearest the target in task space,
+one from each of SEED_GROUPS groups of SEEDS seeded samples (:func:`_nearest`)."""
 
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
@@ -334,7 +335,8 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     lin = [k for k, r in enumerate(rows) if r < 3]
     ang = [k for k, r in enumerate(rows) if r >= 3]
     Td = np.asarray(Td, dtype=float)
-    N, A, n = len(Td), len(starts), chain.dof
+    N, n = len(Td), chain.dof
+    A = len(starts) if order is None else order.shape[1]
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
     def parallel(unfinished: int) -> int:
@@ -500,8 +502,8 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     """Inverse kinematics for ``targets`` (N, 4, 4) or (4, 4) on the selected ``rows``.
 
     ``guess`` (n,): the first start and the reference for sorting; without one the first
-    start is the middle of the joint ranges and the reference zero (clamped to the
-    limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
+    starts are the samples nearest each target (:func:`_nearest`) and the reference zero
+    (clamped to the limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
     :data:`RESTARTS_ALL` with ``all_solutions``; seeded by ``seed``, the same ones for
     every target; alternately from the middle half of each range and from all of it),
     only while a target is unsolved, or all of them with ``all_solutions``.
@@ -517,8 +519,15 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     bounds = Bounds(chain)
     reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
     starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
-    order = None if guess is not None or all_solutions else _order(chain, Td, rows, bounds, starts)
-    found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions, order=order)
+    limited = len(starts)  # attempts of the limited search
+    if guess is not None or all_solutions:
+        found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
+    else:  # the nearest samples first, then the random starts
+        samples, near = _nearest(chain, Td, rows, bounds, seed)
+        order = np.concatenate([near, np.broadcast_to(np.arange(len(samples), len(samples) + restarts), (N, restarts))],
+                               axis=1)
+        limited = order.shape[1]
+        found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=order)
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
@@ -535,7 +544,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         q2 = bounds.project(q2)
         inside = within(residual(forward(chain, q2).T, Td[missing][t2], rows), tol)
         t2, k2, q2 = t2[inside], k2[inside], q2[inside]
-        k2 = k2 + len(starts)  # ranked after the limited attempts
+        k2 = k2 + limited  # ranked after the limited attempts
         first = np.full(N, np.iinfo(int).max)
         np.minimum.at(first, missing[t2], k2)
         found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
@@ -569,23 +578,38 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
                      rows=rows, tol=tuple(tol))
 
 
-def _order(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray) -> np.ndarray:
-    """Per target, the first :data:`SCREEN` starts sorted by |p_d − p|² + θ² there (θ the
-    angle of R_d Rᵀ; the chosen parts: nearest first), then the rest in turn: (N, A). One fk of N × SCREEN configurations; the
-    start nearest the target in task space usually lies in the basin of a solution
-    within the limits, so the first attempt succeeds more often."""
-    N, A = len(Td), len(starts)
-    K = min(A, SCREEN)
-    Q = bounds.project(starts[:K])
-    T = forward(chain, np.repeat(Q, N, axis=0)).T.reshape(K, N, 4, 4)
+def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The first starts of each target, from a seeded sample of the joint space: the
+    :data:`SEEDS` samples (uniform within the limits, the same for every target) are
+    cut into :data:`SEED_GROUPS` groups, and in each group the sample whose tool pose is
+    nearest the target is taken, nearest group first: ``(samples (S, n), order (N, K))``.
+
+    "Nearest" is ``|p_d − p|² / L² + (3 − tr(R_d Rᵀ))`` on the chosen parts (L half the
+    chain's length scale, :func:`length_scale`, so the ranking does not depend on the
+    length unit; ``3 − tr = 2(1 − cos θ) ≈ θ²`` for the angle θ of R_d Rᵀ). Expanded,
+    it is one matrix product of the targets' features ``[p_d / L, vec R_d]`` with the
+    samples' ``[−2p / L, −vec R]`` plus ``|p|² / L²``: a few milliseconds for a thousand
+    targets, where LM from a start near the target in task space usually converges in
+    a few steps, within the limits. The samples of each group are independent, so the
+    K starts are spread over the joint space rather than crowded round one basin."""
+    S, K = SEEDS, SEED_GROUPS
+    samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))
+    Ts = forward(chain, samples).T  # (S, 4, 4)
+    L = 0.5 * bounds.scale
     lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
-    dp = (Td[None, :, :3, 3] - T[..., :3, 3])[..., lin]
-    E = (dp * dp).sum(axis=-1)  # (K, N); for ranking, the rotation angle stands for log(R_d Rᵀ)
-    if ang:
-        cos = 0.5 * ((Td[None, :, :3, :3] * T[..., :3, :3]).sum(axis=(-2, -1)) - 1.0)
-        E = E + np.arccos(np.clip(cos, -1.0, 1.0)) ** 2
-    first = np.argsort(E, axis=0, kind="stable").T  # (N, K)
-    return np.concatenate([first, np.broadcast_to(np.arange(K, A), (N, A - K))], axis=1)
+    F = [-2.0 * Ts[:, :3, 3][:, lin] / L] + ([-Ts[:, :3, :3].reshape(S, 9)] if ang else [])
+    F = np.concatenate(F, axis=1).T  # (features, S)
+    norm = (Ts[:, :3, 3][:, lin] ** 2).sum(axis=1) / L ** 2
+    order = np.empty((len(Td), K), dtype=int)
+    for a in range(0, len(Td), 256):  # a (256, S) score matrix at a time: 8 MiB
+        T = Td[a:a + 256]
+        Fd = [T[:, :3, 3][:, lin] / L] + ([T[:, :3, :3].reshape(len(T), 9)] if ang else [])
+        score = np.concatenate(Fd, axis=1) @ F
+        score += norm
+        win = score.reshape(len(T), K, S // K).argmin(axis=2) + np.arange(K) * (S // K)
+        ranked = np.argsort(np.take_along_axis(score, win, axis=1), axis=1, kind="stable")
+        order[a:a + 256] = np.take_along_axis(win, ranked, axis=1)
+    return samples, order
 
 
 def _starts(bounds: Bounds, first: np.ndarray, restarts: int, seed: int) -> np.ndarray:

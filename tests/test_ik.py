@@ -156,12 +156,52 @@ def test_the_run_reports_its_time(run):
 
 def test_a_result_does_not_depend_on_the_batch():
     chain = load("panda")
-    _, T = random_reachable(chain, 30, seed=5)
+    _, T = random_reachable(chain, 300, seed=5)  # the starts are ranked 256 targets at a time
     whole = ik.solve(chain, T)
-    alone = [ik.solve(chain, T[k:k + 1]) for k in (0, 7, 29)]
-    for k, one in zip((0, 7, 29), alone):
+    alone = [ik.solve(chain, T[k:k + 1]) for k in (0, 7, 29, 299)]
+    for k, one in zip((0, 7, 29, 299), alone):
         assert np.abs(whole.solutions[k] - one.solutions[0]).max() < 1e-9  # the same solution, up to rounding
         assert whole.attempts[k] == one.attempts[0]
+
+
+@pytest.mark.parametrize("name, rows", [("puma560", range(6)), ("stanford", [0, 1, 2]), ("planar-3r", [0, 1, 5])])
+def test_the_first_starts_are_the_nearest_sample_of_each_group(name, rows):
+    """ik._nearest against a loop over the samples: in each group of SEEDS / SEED_GROUPS,
+    the sample minimising |p_d - p|^2 / L^2 + (1 - cos angle) * 2 on the chosen parts,
+    groups in increasing order of that distance."""
+    chain = load(name)
+    _, T = random_reachable(chain, 5, seed=13)
+    bounds = ik.Bounds(chain)
+    samples, order = ik._nearest(chain, T, list(rows), bounds, seed=4)
+    assert samples.shape == (ik.SEEDS, chain.dof) and bounds.inside(samples).all()
+    assert np.array_equal(samples, ik._nearest(chain, T[:1], list(rows), bounds, seed=4)[0])  # seeded
+    assert not np.array_equal(samples, ik._nearest(chain, T[:1], list(rows), bounds, seed=5)[0])
+    Ts = fk(chain, samples)
+    L = 0.5 * ik.length_scale(chain)
+    lin = [r for r in rows if r < 3]
+    size = ik.SEEDS // ik.SEED_GROUPS
+    for t in range(len(T)):
+        dist = []
+        for s in range(ik.SEEDS):
+            d = sum((T[t, r, 3] - Ts[s, r, 3]) ** 2 for r in lin) / L ** 2
+            if any(r >= 3 for r in rows):
+                d += 2 * (1 - 0.5 * (np.trace(T[t, :3, :3].T @ Ts[s, :3, :3]) - 1))
+            dist.append(d)
+        dist = np.array(dist)
+        best = [g * size + int(np.argmin(dist[g * size:(g + 1) * size])) for g in range(ik.SEED_GROUPS)]
+        expected = sorted(best, key=lambda k: dist[k])
+        assert np.allclose(dist[order[t]], dist[expected], rtol=0, atol=1e-12)  # the same distances (ties aside)
+
+
+def test_the_nearest_starts_solve_most_targets_at_the_first_attempt():
+    """What the seeding is for: on the Puma 560, most random targets are solved by the
+    first attempt (74% of 1 000; from the middle of the ranges and the nearest of 16 random
+    starts, 62%)."""
+    chain = load("puma560")
+    _, T = random_reachable(chain, 200, seed=17)
+    sol = ik.solve(chain, T)
+    assert sol.success.all()
+    assert (sol.attempts == 1).mean() >= 0.72  # 77.5% here, 65% before
 
 
 # ---------------------------------------------------------------- every solution: closed forms

@@ -28,8 +28,9 @@ Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
   joints wrapped into (-pi, pi]). Sugihara, IEEE T-RO 27(5) 2011; Chan &
   Lawrence, ICRA 1988; Wampler, IEEE T-SMC 16(1) 1986. An attempt ends
   within --tol, after --max-iter iterations, or when it stalls. Starts: -q,
-  or the middle of the ranges and 16 random ones nearest the target first;
-  then --restarts seeded random ones (--seed) while unsolved.
+  or the 16 nearest the target in task space of 4096 seeded samples (one
+  per group of 256); then --restarts seeded random ones (--seed) while
+  unsolved.
 \b
 A solution is reported only when fk of it, recomputed, matches the target
 within --tol on the chosen rows (position in the file's length unit,
