@@ -1,13 +1,14 @@
 """The cache of compiled URDF chains, so that the second call on a URDF starts as fast as
-a chain-form file (no lxml, no yourdfpy).
+a chain-form file (no lxml, no yourdfpy), and of parsed YAML robot files, so that the
+second call on one (a built-in robot included) does not import pyyaml (about 40 ms).
 
 A URDF's chain is kept as the chain-form document ``jaccli export`` writes
 (:func:`jaccli.chainfile.export_document`), in JSON, in one file per entry:
 
 * where: ``$XDG_CACHE_HOME/jaccli`` (an absolute ``XDG_CACHE_HOME``), else
   ``~/.cache/jaccli``;
-* key: SHA-256 of the cache format, jaccli's version, ``--base``, ``--tip`` and the
-  file's text (its content, not its name or time, so an edited file is read again);
+* key: SHA-256 of the cache format, jaccli's version, the kind of entry, ``--base``,
+  ``--tip`` and the file's text (its content, not its name or time, so an edited file is read again);
 * written atomically: a temporary file in the same directory, then ``os.replace``, so
   a reader sees a whole entry or none, and concurrent runs are safe;
 * read back through the same validation and compilation as any chain-form file
@@ -15,6 +16,10 @@ A URDF's chain is kept as the chain-form document ``jaccli export`` writes
   unreadable, another version, not valid) or with the directory (missing, read-only)
   means the URDF is read as if there were no cache. The cache never causes an error.
 * ``JACCLI_NO_CACHE=1`` (or ``--no-cache``) turns it off, reading and writing.
+
+A YAML robot file's entry is its parsed data (:func:`yaml_document`), stored only when
+JSON holds it exactly (mappings with string keys, lists, strings, finite numbers,
+booleans, null); it is validated and compiled on every call, as if just parsed.
 
 A URDF read without a cache entry is compiled, exported to that document and compiled
 back from it, so the numbers are the same whether or not the entry was there (the
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 from dataclasses import replace
 from pathlib import Path
@@ -50,10 +56,10 @@ def directory() -> Path:
     return root / "jaccli"
 
 
-def key(text: str, base: str | None, tip: str | None) -> str:
+def key(text: str, base: str | None, tip: str | None, kind: str = "urdf") -> str:
     from . import __version__
 
-    head = json.dumps([FORMAT, __version__, base, tip]).encode("utf-8")
+    head = json.dumps([FORMAT, __version__, kind, base, tip]).encode("utf-8")
     return hashlib.sha256(head + b"\0" + text.encode("utf-8", "surrogatepass")).hexdigest()
 
 
@@ -77,6 +83,45 @@ def urdf_chain(text: str, label: str, base: str | None = None, tip: str | None =
     if use:
         _write(k, entry)
     return compiled
+
+
+def yaml_document(text: str, label: str, use: bool = True) -> tuple[object, bool]:
+    """The data of a YAML robot file (:func:`jaccli.robotfile.parse_yaml`), from the cache
+    when it holds it: ``(data, from_cache)``. Data from the cache that does not compile is
+    parsed again by the caller (:func:`jaccli.robotfile.load_text`), so a damaged entry
+    never causes an error."""
+    use = use and enabled()
+    k = key(text, None, None, kind="yaml")
+    if use:
+        try:
+            with open(directory() / f"{k}.json", "rb") as fh:
+                raw = fh.read(MAX_ENTRY + 1)
+            entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
+            if isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k and "yaml" in entry:
+                return entry["yaml"], True
+        except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is parsed instead
+            pass
+    from .robotfile import parse_yaml
+
+    data = parse_yaml(text, label)
+    if use and _exact_in_json(data):
+        _write(k, {"format": FORMAT, "key": k, "yaml": data})
+    return data, False
+
+
+def _exact_in_json(data, depth: int = 0) -> bool:
+    """True when ``json.loads(json.dumps(data))`` is ``data``, types included."""
+    if depth > 100:
+        return False
+    if data is None or type(data) in (str, bool, int):
+        return True
+    if type(data) is float:
+        return math.isfinite(data)
+    if type(data) is list:
+        return all(_exact_in_json(x, depth + 1) for x in data)
+    if type(data) is dict:
+        return all(type(k) is str and _exact_in_json(v, depth + 1) for k, v in data.items())
+    return False
 
 
 def _entry(chain, k: str) -> dict:

@@ -20,91 +20,14 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from . import robots
 from .chain import PRISMATIC, REVOLUTE, Chain, Joint
 from .errors import InputError
-from .expr import ExprError, shown, value
+from .expr import ExprError, value
 from .transforms import rotx, rotz, translation, xyz_rpy
 
 MAX_BYTES = 1 << 20  # robot files are small; anything larger is refused unread
-
-
-class _Refused(yaml.MarkedYAMLError):
-    """Something the loader refuses in an otherwise well-formed YAML file, with its place."""
-
-
-MAX_FLOAT = sys.float_info.max  # about 1.8e308: an integer beyond it is no float
-
-
-class _Checks:
-    """What the loaders refuse while building data, whichever parser produced the events:
-
-    * aliases (``*ref`` would let a tiny file expand exponentially; robot files have
-      ``parameters`` for reuse);
-    * a key given twice in one mapping (YAML would keep the last one silently: a second
-      ``joints:`` replacing the first list), and merge keys (``<<``), which override
-      keys silently in the same way;
-    * integers beyond the largest float (1.8e308), including those of more than 4 300
-      digits that Python will not even convert.
-    """
-
-    def compose_node(self, parent, index):
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()
-            raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
-                           event.start_mark)
-        return super().compose_node(parent, index)
-
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    raise _Refused(None, None, "YAML merge keys (<<) are not allowed: write the keys out",
-                                   key_node.start_mark)
-                if not isinstance(key_node, yaml.ScalarNode):
-                    continue
-                key = self.construct_object(key_node)
-                try:
-                    first = seen.setdefault(key, key_node)
-                except TypeError:  # unhashable: the constructor's own error says so
-                    continue
-                if first is not key_node:
-                    a, b = first.start_mark, key_node.start_mark
-                    at = ((f"line {a.line + 1} column {a.column + 1} and column {b.column + 1}")
-                          if a.line == b.line else f"lines {a.line + 1} and {b.line + 1}")
-                    raise _Refused(None, None, f"key {shown(key)} is given twice in one mapping ({at}); "
-                                   "YAML would silently keep the last", key_node.start_mark)
-        return super().construct_mapping(node, deep)
-
-    def construct_yaml_int(self, node):
-        text = str(node.value)
-        try:
-            out = super().construct_yaml_int(node) if len(text) <= 400 else None
-        except ValueError:  # more digits than Python converts
-            out = None
-        if out is None or abs(out) > MAX_FLOAT:
-            short = text if len(text) <= 24 else f"{text[:12]}…{text[-4:]} ({len(text)} characters)"
-            raise _Refused(None, None, f"integer {short} is too large (above 1.8e308, the largest float)",
-                           node.start_mark)
-        return out
-
-
-class _Loader(_Checks, yaml.SafeLoader):
-    """YAML's safe loader with :class:`_Checks` (pure Python: messages with places)."""
-
-
-_Loader.add_constructor("tag:yaml.org,2002:int", _Checks.construct_yaml_int)
-
-if hasattr(yaml, "CSafeLoader"):
-    class _FastLoader(_Checks, yaml.CSafeLoader):
-        """The same, on libyaml's parser."""
-
-    _FastLoader.add_constructor("tag:yaml.org,2002:int", _Checks.construct_yaml_int)
-else:  # pragma: no cover - pyyaml without libyaml
-    _FastLoader = None
 
 
 def stdin_binary():
@@ -162,69 +85,22 @@ def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
     return text, label
 
 
-MAX_ENTRIES = 1000
-"""Entries in any one YAML list or mapping: what the schemas allow (1000 joints, 1000
-answers), counted in the event stream before any data is built, so a 1 MiB file of 36 000
-joints is refused at entry 1001 instead of after seconds of building and validating."""
-
-
-def _scan(text: str, loader) -> None:
-    """Refuse aliases and over-long collections from the parser's events (no data built)."""
-    stack: list[list[int]] = []  # per open collection: [entries so far, limit]
-    for event in yaml.parse(text, Loader=loader):
-        if isinstance(event, yaml.AliasEvent):
-            raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
-                           event.start_mark)
-        if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)) and stack:
-            stack[-1][0] += 1
-            if stack[-1][0] > stack[-1][1]:
-                raise _Refused(None, None, f"more than {MAX_ENTRIES} entries in one list or mapping "
-                               f"(jaccli's files have at most {MAX_ENTRIES} joints, questions or answers)",
-                               event.start_mark)
-        if isinstance(event, yaml.CollectionStartEvent):
-            stack.append([0, MAX_ENTRIES * (2 if isinstance(event, yaml.MappingStartEvent) else 1)])
-        elif isinstance(event, yaml.CollectionEndEvent):
-            stack.pop()
-
-
 def parse_yaml(text: str, label: str):
-    """Parse YAML safely (:func:`_scan`, then :class:`_Checks`); problems name the line
-    and column.
+    """The data of the YAML ``text``, parsed safely by :func:`jaccli.yamlfile.parse`
+    (imported here, so that pyyaml is loaded only when a YAML text is parsed)."""
+    from .yamlfile import parse
 
-    libyaml's parser (when pyyaml has it) does the work, about 25 times faster than the
-    pure-Python one, with the same constructor. A syntax error is reported by the
-    pure-Python parser, so messages do not depend on which parser is installed.
-    """
-    if _FastLoader is not None:
-        try:
-            _scan(text, _FastLoader)
-            return yaml.load(text, Loader=_FastLoader)  # noqa: S506 - a SafeLoader subclass
-        except _Refused as exc:
-            raise InputError(_yaml_message(exc, label)) from None
-        except (yaml.YAMLError, RecursionError):
-            pass
-    try:
-        _scan(text, _Loader)
-        return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
-    except yaml.MarkedYAMLError as exc:
-        raise InputError(_yaml_message(exc, label)) from None
-    except yaml.reader.ReaderError as exc:
-        line = text.count("\n", 0, exc.position) + 1
-        code = ord(exc.character) if isinstance(exc.character, str) else int(exc.character)
-        what = "a NUL byte" if code == 0 else f"character U+{code:04X}"
-        raise InputError(f"{label}:{line}: {what}, which YAML does not allow in text "
-                         f"(character {exc.position + 1}; a binary file?)") from None
-    except yaml.YAMLError as exc:
-        raise InputError(f"{label}: YAML error: {exc}") from None
-    except RecursionError:
-        raise InputError(f"{label}: YAML nested too deeply for a robot file") from None
+    return parse(text, label)
 
 
-def _yaml_message(exc: yaml.MarkedYAMLError, label: str) -> str:
-    mark = exc.problem_mark or exc.context_mark
-    where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
-    kind = "" if isinstance(exc, _Refused) else "YAML syntax error: "
-    return f"{label}{where}: {kind}{exc.problem or exc.context}"
+def line_of(text: str | None, path) -> int | None:
+    """The line (1-based) where ``path`` sits in the YAML ``text``, if it can be found
+    (:func:`jaccli.yamlfile.line_of`)."""
+    if not text:
+        return None
+    from .yamlfile import line_of as find
+
+    return find(text, path)
 
 
 def resolve(spec: str) -> tuple[str, str]:
@@ -276,8 +152,15 @@ def load_text(text: str, label: str, overrides: dict[str, str] | None = None, ba
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
                          "file; --base and --tip select a chain inside a URDF")
-    data = parse_yaml(text, label)
-    return compile_document(data, label, text, overrides)
+    from .cache import yaml_document
+
+    data, cached = yaml_document(text, label, use=cache)
+    try:
+        return compile_document(data, label, text, overrides)
+    except InputError:
+        if not cached:
+            raise
+    return compile_document(parse_yaml(text, label), label, text, overrides)  # the file's own error, if any
 
 
 # ---------------------------------------------------------------- places in a file
@@ -292,34 +175,6 @@ def place(path) -> str:
         else:
             out += f".{part}" if out else str(part)
     return out or "(top level)"
-
-
-def line_of(text: str | None, path) -> int | None:
-    """The line (1-based) where ``path`` sits in the YAML ``text``, if it can be found."""
-    if not text:
-        return None
-    try:
-        node = yaml.compose(text, Loader=_Loader)
-    except (yaml.YAMLError, RecursionError):
-        return None
-    line = node.start_mark.line + 1 if node is not None else None
-    for part in path:
-        if isinstance(node, yaml.MappingNode):
-            for key, val in node.value:
-                if key.value == str(part):
-                    node, line = val, key.start_mark.line + 1
-                    break
-            else:
-                return line
-        elif isinstance(node, yaml.SequenceNode):
-            try:
-                node = node.value[int(part)]
-            except (ValueError, IndexError):
-                return line
-            line = node.start_mark.line + 1
-        else:
-            return line
-    return line
 
 
 def problem(label: str, text: str | None, path, message: str) -> str:

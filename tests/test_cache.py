@@ -14,6 +14,7 @@ import pytest
 
 from jaccli import cache
 from jaccli.kinematics import fk, jacobian
+from jaccli.errors import InputError
 from jaccli.robotfile import load
 
 DATA = pathlib.Path(__file__).parent / "data" / "urdf"
@@ -180,3 +181,94 @@ def test_processes_at_once_and_a_warm_call_without_yourdfpy(xdg):
                           capture_output=True, text=True, timeout=120)
     assert warm.returncode == 0, warm.stderr
     assert warm.stdout == outs[0][0]
+
+
+# ---------------------------------------------------------------- parsed YAML robot files
+
+
+ROBOT = """name: two links
+convention: standard
+joints:
+  - {name: q1, d: 0, a: 1, alpha: 0, limits: [-3, 3]}
+  - {name: q2, d: 0, a: 0.5, alpha: 0}
+"""
+
+
+def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
+    path = tmp_path / "arm.yaml"
+    path.write_text(ROBOT)
+    cold = load(str(path))
+    (entry,) = entries(xdg)
+    assert entry.name == cache.key(ROBOT, None, None, kind="yaml") + ".json"
+    assert json.loads(entry.read_text())["yaml"]["joints"][1] == {"name": "q2", "d": 0, "a": 0.5, "alpha": 0}
+    warm = load(str(path))
+    Q = np.random.default_rng(2).uniform(-2, 2, (10, 2))
+    assert np.array_equal(fk(cold, Q), fk(warm, Q)) and cold.table == warm.table
+    path.write_text(ROBOT.replace("a: 0.5", "a: 0.25"))  # edited: parsed again, a second entry
+    assert np.allclose(fk(load(str(path)), [[0, 0]])[0, :3, 3], [1.25, 0, 0])
+    assert len(entries(xdg)) == 2
+    for damage in ('{"format": %d, "key": "%s", "yaml": {"name": 1}}' % (cache.FORMAT, entry.stem),  # invalid
+                   '{"format": %d, "key": "%s", "yaml": 3}' % (cache.FORMAT, entry.stem), "{", "[]"):
+        entry.write_text(damage)  # a damaged entry is no entry: the file is parsed again
+        path.write_text(ROBOT)
+        assert load(str(path)).table == cold.table
+    bad = tmp_path / "bad.yaml"
+    for _ in range(2):  # the file's own error, cold and warm
+        bad.write_text(ROBOT.replace("a: 1,", "a: one,"))
+        with pytest.raises(InputError, match=r"bad.yaml:4: joints\[0\]\.a"):
+            load(str(bad))
+
+
+def test_a_warm_call_on_a_builtin_robot_does_not_import_yaml(xdg):
+    env = {**os.environ, "XDG_CACHE_HOME": str(xdg)}
+    args = ["fk", "puma560", "-q", "0.1,0.2,0.3,0.4,0.5,0.6", "--json"]
+    code = ("import sys, runpy; sys.argv = ['jaccli', *sys.argv[2:]]\n"
+            "try:\n    runpy.run_module('jaccli', run_name='__main__')\nexcept SystemExit as e:\n    assert not e.code\n"
+            "print('yaml' in sys.modules, file=sys.stderr)\n")
+    runs = [subprocess.run([sys.executable, "-c", code, "-", *args], cwd=ROOT, env=env, capture_output=True,
+                           text=True, timeout=120) for _ in range(2)]
+    assert [r.stderr.strip() for r in runs] == ["True", "False"], [r.stderr for r in runs]
+    assert runs[0].stdout == runs[1].stdout and json.loads(runs[1].stdout)["robot"] == "Puma 560"
+    off = subprocess.run([sys.executable, "-c", code, "-", *args, "--no-cache"], cwd=ROOT, env=env,
+                         capture_output=True, text=True, timeout=120)
+    assert off.stderr.strip() == "True" and off.stdout == runs[0].stdout
+
+
+def test_a_yaml_entry_holds_only_what_json_holds_exactly(xdg, tmp_path):
+    """Data JSON would change (a non-string key, a date, a non-finite number) is not
+    stored: the file is parsed on every call, and what it means is the same."""
+    for extra in ("description: 2024-01-01\n", "tags: {1: one}\n", "mass: .nan\n"):
+        path = tmp_path / "odd.yaml"
+        path.write_text(ROBOT + extra)
+        first = cache.yaml_document(path.read_text(), str(path))
+        assert cache.yaml_document(path.read_text(), str(path)) == first
+    assert entries(xdg) == []
+
+
+def test_exactness_is_checked_on_generated_data():
+    hypothesis = pytest.importorskip("hypothesis")
+    from hypothesis import given, settings, strategies as st
+
+    scalars = st.none() | st.booleans() | st.integers(-10**30, 10**30) | st.floats() | st.text(max_size=5) | \
+        st.dates()
+    data = st.recursive(scalars, lambda inner: st.lists(inner, max_size=4) | st.dictionaries(
+        st.text(max_size=3) | st.integers(0, 3) | st.booleans(), inner, max_size=4), max_leaves=20)
+
+    def typed(x):
+        if isinstance(x, dict):
+            return {(type(k).__name__, k): typed(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [typed(v) for v in x]
+        return (type(x).__name__, repr(x))
+
+    @settings(max_examples=400, derandomize=True, deadline=None)
+    @given(data)
+    def check(x):
+        try:
+            back = json.loads(json.dumps(x, allow_nan=False))
+            exact = typed(back) == typed(x)
+        except (TypeError, ValueError):
+            exact = False
+        assert cache._exact_in_json(x) == exact
+
+    check()

@@ -98,7 +98,7 @@ def robot_arguments(f):
     """The click argument and options of :func:`robot_options`, without the loading:
     ``f`` gets ``robot``, ``params``, ``base``, ``tip`` and ``no_cache``."""
     f = click.option("--no-cache", is_flag=True,
-                     help="URDF only: read the file, not the cached chain, and cache nothing "
+                     help="Read the file, not its cached chain (URDF) or parsed data (YAML), and cache nothing "
                           "(also JACCLI_NO_CACHE=1; the cache is in $XDG_CACHE_HOME/jaccli or ~/.cache/jaccli).")(f)
     f = click.option("--tip", metavar="LINK",
                      help="URDF only: the chain's last link (default: the only leaf below --base).")(f)
