@@ -33,7 +33,9 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    time per solve, ``--batch`` throughput against ik_LM in a loop (target > 1x).
 
 jaccli is byte-compiled first (``compileall``), as ``pip install`` does: a run that
-compiles its sources on every start measures the compiler, not jaccli.
+compiles its sources on every start measures the compiler, not jaccli. The run sets
+OPENBLAS_NUM_THREADS=1 (unless set), as the jaccli command does (jaccli/cli.py), so the
+in-process figures of both sides are taken as the command runs.
 """
 
 from __future__ import annotations
@@ -51,7 +53,9 @@ import sys
 import tempfile
 import time
 
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as jaccli/cli.py: before numpy is imported
+
+import numpy as np  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 PANDA_URDF = HERE / "panda.urdf"
@@ -354,7 +358,7 @@ def _verified(chain, Q, T, claimed):
     return ok
 
 
-def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = None, rounds: int = 3) -> None:
+def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = None, rounds: int = 5) -> None:
     """jaccli ik against RTB's ik_LM (C++) and ikine_LM (Python) on the same N random
     reachable targets (fk of configurations uniform within the limits, seed 8) for the
     Puma 560 and the Panda: success (verified by fk within 1e-10 and the limits), median
@@ -363,9 +367,13 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
     included, its output verified like the core's, and less its start-up: minus the
     same command on a file of one line; and ``jaccli.ik.solve`` on all N at once; RTB:
     ik_LM in a Python loop; and each side from a fresh process, the CLI against a Python
-    script that imports RTB, builds the arm and runs the loop), in CPU time (user + system: on a shared machine wall time
-    measures the neighbours) with wall time alongside; medians of ``rounds`` runs. RTB
-    runs with joint_limits=True and tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10, the tolerance both are held to)."""
+    script that imports RTB, builds the arm and runs the loop), in CPU time (user +
+    system: on a shared machine wall time measures the neighbours) with wall time
+    alongside. The timed runs of both sides are interleaved, ``rounds`` rounds of each
+    in turn, and their medians compared, so that a machine whose speed drifts over the
+    minutes of the run (a virtual machine's often does, by ±20%) slows both sides alike.
+    RTB runs with joint_limits=True and tol = 5e-21 (its E = 1/2 e^T e, so |e| <= 1e-10,
+    the tolerance both are held to)."""
     from jaccli import ik
     from jaccli.kinematics import fk
     from jaccli.robotfile import load
@@ -386,98 +394,105 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
         bounds = ik.Bounds(chain)
         Q0 = bounds.random(N, np.random.default_rng(8))
         T = fk(chain, Q0)
-        core_cpu, core_wall = [], []
-        for _ in range(rounds):
+        path, one = tmp / f"{name}-targets.txt", tmp / f"{name}-one-target.txt"
+        path.write_text("".join(" ".join(map(repr, Tk.ravel().tolist())) + "\n" for Tk in T))
+        one.write_text(path.read_text().split("\n", 1)[0] + "\n")
+        cmd = jaccli_cmd() + ["ik", name, "--batch", str(path), "--format", "csv"]
+        if rtb is not None:
+            robot = _rtb_robot(chain)
+            assert np.abs(robot.fkine(Q0[0]).A - T[0]).max() < 1e-12  # the same arm
+            ets = robot.ets()
+            script = tmp / "rtb_ik_loop.py"
+            script.write_text(_RTB_LOOP)
+            arm = json.dumps({"modified": chain.convention == "modified", "tool": chain.tool.tolist(),
+                              "base": chain.base.tolist(),
+                              "links": [{k: r[k] for k in ("d", "a", "alpha")} | {"offset": r["offset"] or 0.0,
+                                        "qlim": list(r["limits"]) if r["limits"] else None} for r in chain.table]})
+
+        def rtb_loop(method, count):
+            solve = getattr(ets, method)
+            Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
+            t_loop, c_loop = time.perf_counter(), time.process_time()
+            for k in range(count):
+                t = time.process_time()
+                sol = solve(T[k], tol=5e-21, joint_limits=True)
+                times.append(time.process_time() - t)
+                Qr[k], claimed[k] = sol.q, sol.success
+            return Qr, claimed, times, time.process_time() - c_loop, time.perf_counter() - t_loop
+
+        timed = {key: [] for key in ("core", "core wall", "cli", "cli wall", "one", "ik_LM", "ik_LM wall", "fresh")}
+        for _ in range(rounds):  # both sides in turn, round after round
             t, c = time.perf_counter(), time.process_time()
             ours = ik.solve(chain, T)
-            core_wall.append(time.perf_counter() - t)
-            core_cpu.append(time.process_time() - c)
-        c_batch_core, t_batch_core = statistics.median(core_cpu), statistics.median(core_wall)
+            timed["core wall"].append(time.perf_counter() - t)
+            timed["core"].append(time.process_time() - c)
+            t, c = time.perf_counter(), children_cpu()
+            out = subprocess.run(cmd, capture_output=True, text=True).stdout
+            timed["cli wall"].append(time.perf_counter() - t)
+            timed["cli"].append(children_cpu() - c)
+            c = children_cpu()
+            subprocess.run(cmd[:-3] + [str(one)] + cmd[-2:], capture_output=True)
+            timed["one"].append(children_cpu() - c)
+            if rtb is not None:
+                Qr, claimed, times, c_loop, t_loop = rtb_loop("ik_LM", N)
+                timed["ik_LM"].append(c_loop)
+                timed["ik_LM wall"].append(t_loop)
+                c = children_cpu()
+                done = subprocess.run([PY, str(script), arm, str(path)], capture_output=True, text=True)
+                timed["fresh"].append(children_cpu() - c)
+                assert done.returncode == 0, done.stderr
+        med = {key: statistics.median(v) for key, v in timed.items() if v}
         ok = _verified(chain, ours.q, T, ours.success)
         single = []
         for k in range(min(N, 200)):
             t = time.process_time()
             ik.solve(chain, T[k])
             single.append(time.process_time() - t)
-        path, one = tmp / f"{name}-targets.txt", tmp / f"{name}-one-target.txt"
-        path.write_text("".join(" ".join(map(repr, Tk.ravel().tolist())) + "\n" for Tk in T))
-        one.write_text(path.read_text().split("\n", 1)[0] + "\n")
-        cmd = jaccli_cmd() + ["ik", name, "--batch", str(path), "--format", "csv"]
-        cli_cpu, cli_wall, one_cpu = [], [], []
-        for _ in range(rounds):
-            t, c = time.perf_counter(), children_cpu()
-            out = subprocess.run(cmd, capture_output=True, text=True).stdout
-            cli_wall.append(time.perf_counter() - t)
-            cli_cpu.append(children_cpu() - c)
-            c = children_cpu()
-            subprocess.run(cmd[:-3] + [str(one)] + cmd[-2:], capture_output=True)
-            one_cpu.append(children_cpu() - c)
-        c_cli, t_cli, c_one = statistics.median(cli_cpu), statistics.median(cli_wall), statistics.median(one_cpu)
         lines = [r.split(",") for r in out.splitlines()]
         at = [lines[0].index(v) for v in chain.variables]
         Q_cli = np.array([[float(r[i]) for i in at] for r in lines[1:]])
         ok_cli = _verified(chain, Q_cli, T, [r[1] == "true" for r in lines[1:]]) if len(Q_cli) == N else np.zeros(N, bool)
+        c_cli, c_one, c_core = med["cli"], med["one"], med["core"]
         print(f"  ik {name}: jaccli {ok.mean():.1%} verified ({ours.success.mean():.1%} claimed; CLI {ok_cli.mean():.1%} "
               f"verified), median {statistics.median(single) * 1e3:.2f} ms CPU per solve; batch: core "
-              f"{N / c_batch_core:.0f}/s CPU ({N / t_batch_core:.0f}/s wall), CLI {N / c_cli:.0f}/s CPU "
-              f"({N / t_cli:.0f}/s wall), CLI less its start-up (the same command on one line: {c_one:.2f} s CPU) "
-              f"{(N - 1) / (c_cli - c_one):.0f}/s CPU", flush=True)
+              f"{N / c_core:.0f}/s CPU ({N / med['core wall']:.0f}/s wall), CLI {N / c_cli:.0f}/s CPU "
+              f"({N / med['cli wall']:.0f}/s wall), CLI less its start-up (the same command on one line: {c_one:.2f} s CPU) "
+              f"{(N - 1) / (c_cli - c_one):.0f}/s CPU; CPU times of the rounds: core "
+              f"{', '.join(f'{x:.2f}' for x in timed['core'])} s, CLI {', '.join(f'{x:.2f}' for x in timed['cli'])} s",
+              flush=True)
         row(f"ik {name}: success with limits, {N} targets", f"{ok.mean():.1%}", "-", "-", ">= 99.5%",
             ok.mean() >= 0.995)
         if rtb is None:
             continue
-        robot = _rtb_robot(chain)
-        assert np.abs(robot.fkine(Q0[0]).A - T[0]).max() < 1e-12  # the same arm
-        ets = robot.ets()
-        results = {}
-        for method, count, repeat in (("ik_LM", N, rounds), ("ikine_LM", python_N or N, 1)):
-            solve = getattr(ets, method)
-            loops_cpu, loops_wall = [], []
-            for _ in range(repeat):  # ik_LM: as many rounds as jaccli's batch; the medians are compared
-                Qr, claimed, times = np.zeros((count, chain.dof)), np.zeros(count, dtype=bool), []
-                t_loop, c_loop = time.perf_counter(), time.process_time()
-                for k in range(count):
-                    t = time.process_time()
-                    sol = solve(T[k], tol=5e-21, joint_limits=True)
-                    times.append(time.process_time() - t)
-                    Qr[k], claimed[k] = sol.q, sol.success
-                loops_wall.append(time.perf_counter() - t_loop)
-                loops_cpu.append(time.process_time() - c_loop)
-            t_loop, c_loop = statistics.median(loops_wall), statistics.median(loops_cpu)
-            good = _verified(chain, Qr, T[:count], claimed)
-            results[method] = (good.mean(), claimed.mean(), statistics.median(times), count / c_loop, count / t_loop)
-            print(f"  ik {name}: RTB {method}: {good.mean():.1%} verified ({claimed.mean():.1%} claimed) on {count}, "
-                  f"median {statistics.median(times) * 1e3:.2f} ms CPU per solve, loop {count / c_loop:.0f}/s CPU "
-                  f"({count / t_loop:.0f}/s wall)", flush=True)
+        results = {"ik_LM": (_verified(chain, Qr, T, claimed).mean(), claimed.mean(), statistics.median(times),
+                             N / med["ik_LM"], N / med["ik_LM wall"])}
+        print(f"  ik {name}: RTB ik_LM: CPU times of the rounds {', '.join(f'{x:.2f}' for x in timed['ik_LM'])} s; "
+              f"fresh process {', '.join(f'{x:.2f}' for x in timed['fresh'])} s", flush=True)
+        count = python_N or N
+        Qp, claimed_p, times_p, c_p, t_p = rtb_loop("ikine_LM", count)  # seconds a solve: once is enough
+        results["ikine_LM"] = (_verified(chain, Qp, T[:count], claimed_p).mean(), claimed_p.mean(),
+                               statistics.median(times_p), count / c_p, count / t_p)
+        for method, r in results.items():
+            print(f"  ik {name}: RTB {method}: {r[0]:.1%} verified ({r[1]:.1%} claimed) on "
+                  f"{N if method == 'ik_LM' else count}, median {r[2] * 1e3:.2f} ms CPU per solve, loop {r[3]:.0f}/s CPU "
+                  f"({r[4]:.0f}/s wall)", flush=True)
         best_rtb = max(r[0] for r in results.values())
         row(f"ik {name}: success vs RTB (best of ik_LM, ikine_LM)", f"{ok.mean():.1%}", f"{best_rtb:.1%}",
             f"{ok.mean() - best_rtb:+.1%}", ">= RTB", ok.mean() >= best_rtb)
-        med = statistics.median(single)
-        row(f"ik {name}: median CPU time per solve", f"{med * 1e3:.2f} ms",
+        m = statistics.median(single)
+        row(f"ik {name}: median CPU time per solve", f"{m * 1e3:.2f} ms",
             f"{results['ik_LM'][2] * 1e3:.2f} ms (ik_LM), {results['ikine_LM'][2] * 1e3:.2f} ms (ikine_LM)",
-            f"{results['ik_LM'][2] / med:.2f}x", "-", True)
+            f"{results['ik_LM'][2] / m:.2f}x", "-", True)
         cli, net, loop = N / c_cli, (N - 1) / (c_cli - c_one), results["ik_LM"][3]
         row(f"ik {name}: --batch throughput, CLI with start-up (CPU time)", f"{cli:.0f}/s",
             f"{loop:.0f}/s (ik_LM loop)", f"{cli / loop:.2f}x", "> 1x", cli > loop)
         row(f"ik {name}: --batch throughput, CLI less start-up", f"{net:.0f}/s", f"{loop:.0f}/s (ik_LM loop)",
             f"{net / loop:.2f}x", "> 1x", net > loop)
-        row(f"ik {name}: batch throughput, core (jaccli.ik.solve)", f"{N / c_batch_core:.0f}/s",
-            f"{loop:.0f}/s (ik_LM loop)", f"{N / c_batch_core / loop:.2f}x", "> 1x", N / c_batch_core > loop)
+        row(f"ik {name}: batch throughput, core (jaccli.ik.solve)", f"{N / c_core:.0f}/s",
+            f"{loop:.0f}/s (ik_LM loop)", f"{N / c_core / loop:.2f}x", "> 1x", N / c_core > loop)
         # each side from a fresh process, as a script or a shell runs it: the interpreter,
         # the imports and the arm are paid by both
-        script = tmp / "rtb_ik_loop.py"
-        script.write_text(_RTB_LOOP)
-        arm = json.dumps({"modified": chain.convention == "modified", "tool": chain.tool.tolist(),
-                          "base": chain.base.tolist(),
-                          "links": [{k: r[k] for k in ("d", "a", "alpha")} | {"offset": r["offset"] or 0.0,
-                                    "qlim": list(r["limits"]) if r["limits"] else None} for r in chain.table]})
-        fresh = []
-        for _ in range(rounds):
-            c = children_cpu()
-            done = subprocess.run([PY, str(script), arm, str(path)], capture_output=True, text=True)
-            fresh.append(children_cpu() - c)
-            assert done.returncode == 0, done.stderr
-        c_fresh = statistics.median(fresh)
+        c_fresh = med["fresh"]
         row(f"ik {name}: {N} targets from a fresh process (CPU time)", f"{c_cli:.2f} s, jaccli ik --batch",
             f"{c_fresh:.2f} s, python: import RTB, the arm, the ik_LM loop", f"{c_fresh / c_cli:.2f}x", "> 1x",
             c_fresh > c_cli)

@@ -45,3 +45,25 @@ def test_table_path_loads_rich_and_a_file_is_validated(tmp_path):
     f = tmp_path / "arm.yaml"
     f.write_text("joints:\n  - {a: 1}\n")
     assert "jaccli._robot_schema" in modules_loaded("jacobian", str(f), "-q", "0", "--json")
+
+
+BLAS = """
+import json, sys
+from jaccli import cli  # sets the BLAS threads before numpy is imported
+import threadpoolctl
+print(json.dumps({i["internal_api"]: i["num_threads"] for i in threadpoolctl.threadpool_info()}))
+"""
+
+
+def test_the_command_runs_blas_on_one_thread_unless_told_otherwise():
+    """jaccli/cli.py: a second BLAS thread only spins on jaccli's small matrices."""
+    pytest.importorskip("threadpoolctl")
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    run = lambda **extra: json.loads(subprocess.run([sys.executable, "-c", BLAS], env={**env, **extra},
+                                                    capture_output=True, text=True, check=True).stdout)
+    default = run()
+    assert default and set(default.values()) == {1}, default
+    if os.cpu_count() and os.cpu_count() > 1:
+        assert set(run(OPENBLAS_NUM_THREADS="2", MKL_NUM_THREADS="2").values()) == {2}
