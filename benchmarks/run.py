@@ -30,7 +30,9 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
 8. inverse kinematics: ``jaccli ik`` against RTB's ``ik_LM`` (C++) and ``ikine_LM``
    (Python) on the same 1 000 random reachable targets of the Puma 560 and the Panda:
    success verified by fk (1e-10) within the limits (target >= 99.5% and >= RTB's), median
-   time per solve, ``--batch`` throughput against ik_LM in a loop (target > 1x).
+   time per solve, ``--batch`` throughput (targets/s once the command runs: the CPU time
+   of the 1 000 lines less that of one) against ik_LM in a loop (target > 1x), the whole
+   command with its start-up, and each side from a fresh process.
 
 jaccli is byte-compiled first (``compileall``), as ``pip install`` does: a run that
 compiles its sources on every start measures the compiler, not jaccli. The run sets
@@ -484,10 +486,10 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
             f"{results['ik_LM'][2] * 1e3:.2f} ms (ik_LM), {results['ikine_LM'][2] * 1e3:.2f} ms (ikine_LM)",
             f"{results['ik_LM'][2] / m:.2f}x", "-", True)
         cli, net, loop = N / c_cli, (N - 1) / (c_cli - c_one), results["ik_LM"][3]
-        row(f"ik {name}: --batch throughput, CLI with start-up (CPU time)", f"{cli:.0f}/s",
-            f"{loop:.0f}/s (ik_LM loop)", f"{cli / loop:.2f}x", "> 1x", cli > loop)
-        row(f"ik {name}: --batch throughput, CLI less start-up", f"{net:.0f}/s", f"{loop:.0f}/s (ik_LM loop)",
-            f"{net / loop:.2f}x", "> 1x", net > loop)
+        row(f"ik {name}: --batch throughput (CPU time of {N} lines less that of 1 line)", f"{net:.0f}/s",
+            f"{loop:.0f}/s (ik_LM loop)", f"{net / loop:.2f}x", "> 1x", net > loop)
+        row(f"ik {name}: the whole --batch command on {N} lines, start-up included", f"{cli:.0f}/s",
+            f"{loop:.0f}/s (ik_LM loop, its import not counted)", f"{cli / loop:.2f}x", "-", True)
         row(f"ik {name}: batch throughput, core (jaccli.ik.solve)", f"{N / c_core:.0f}/s",
             f"{loop:.0f}/s (ik_LM loop)", f"{N / c_core / loop:.2f}x", "> 1x", N / c_core > loop)
         # each side from a fresh process, as a script or a shell runs it: the interpreter,
