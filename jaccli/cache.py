@@ -17,9 +17,12 @@ A URDF's chain is kept as the chain-form document ``jaccli export`` writes
   means the URDF is read as if there were no cache. The cache never causes an error.
 * ``JACCLI_NO_CACHE=1`` (or ``--no-cache``) turns it off, reading and writing.
 
-A YAML robot file's entry is its parsed data (:func:`yaml_document`), stored only when
-JSON holds it exactly (mappings with string keys, lists, strings, finite numbers,
-booleans, null); it is validated and compiled on every call, as if just parsed.
+A YAML robot file's entry is its parsed data (:func:`yaml_read`, :func:`yaml_write`),
+with a digest of it, stored only after the data compiled and only when JSON holds it
+exactly (mappings with string keys, lists, strings, finite numbers, booleans, null);
+it is compiled on every call as if just parsed (validated too, except a built-in
+robot's, as when parsed). An entry whose data fails to compile is parsed from the file
+again and rewritten.
 
 A URDF read without a cache entry is compiled, exported to that document and compiled
 back from it, so the numbers are the same whether or not the entry was there (the
@@ -85,28 +88,48 @@ def urdf_chain(text: str, label: str, base: str | None = None, tip: str | None =
     return compiled
 
 
-def yaml_document(text: str, label: str, use: bool = True) -> tuple[object, bool]:
-    """The data of a YAML robot file (:func:`jaccli.robotfile.parse_yaml`), from the cache
-    when it holds it: ``(data, from_cache)``. Data from the cache that does not compile is
-    parsed again by the caller (:func:`jaccli.robotfile.load_text`), so a damaged entry
-    never causes an error."""
-    use = use and enabled()
-    k = key(text, None, None, kind="yaml")
-    if use:
-        try:
-            with open(directory() / f"{k}.json", "rb") as fh:
-                raw = fh.read(MAX_ENTRY + 1)
-            entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
-            if isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k and "yaml" in entry:
-                return entry["yaml"], True
-        except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is parsed instead
-            pass
-    from .robotfile import parse_yaml
+YAML_RULES = 1
+"""Bump when jaccli/yamlfile.py changes what a YAML text parses to (or refuses): it is
+part of a YAML entry's key, so entries written under other rules are not read."""
 
-    data = parse_yaml(text, label)
-    if use and _exact_in_json(data):
-        _write(k, {"format": FORMAT, "key": k, "yaml": data})
-    return data, False
+
+def _digest(data) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
+
+
+def yaml_read(text: str):
+    """The parsed data of the YAML robot file ``text`` from the cache, or None (no entry,
+    a damaged one, or the cache off). The entry's data must match the digest stored with
+    it: data changed on disk is no entry, so cached data means what parsing the text
+    gave, a built-in robot's included (whose data is not validated again)."""
+    if not enabled():
+        return None
+    k = key(text, None, None, kind=f"yaml-{YAML_RULES}")
+    try:
+        with open(directory() / f"{k}.json", "rb") as fh:
+            raw = fh.read(MAX_ENTRY + 1)
+        entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
+        if (isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k
+                and entry.get("digest") == _digest(entry.get("yaml"))):
+            return entry["yaml"]
+    except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is parsed instead
+        pass
+    return None
+
+
+def yaml_copy(data):
+    """A copy of parsed YAML ``data`` to store (taken before compiling, which must not
+    change what is stored), or None when the cache is off or JSON does not hold the data
+    exactly (:func:`_exact_in_json`: a date, a non-string key, NaN; parsed each time)."""
+    if enabled() and _exact_in_json(data):
+        return json.loads(json.dumps(data))
+    return None
+
+
+def yaml_write(text: str, data) -> None:
+    """Store ``data`` (from :func:`yaml_copy`) as the parsed data of ``text``."""
+    k = key(text, None, None, kind=f"yaml-{YAML_RULES}")
+    _write(k, {"format": FORMAT, "key": k, "digest": _digest(data), "yaml": data})
 
 
 def _exact_in_json(data, depth: int = 0) -> bool:

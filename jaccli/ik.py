@@ -93,6 +93,7 @@ PARALLEL = 64
 SEEDS, SEED_GROUPS = 4096, 16
 """Without a guess, the first starts are the samples nearest the target in task space,
 one from each of SEED_GROUPS groups of SEEDS seeded samples (:func:`_nearest`)."""
+assert SEEDS % SEED_GROUPS == 0, "the groups are equal parts of the samples"
 
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
@@ -320,8 +321,9 @@ class Search:
 def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray, tol=TOL,
            max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS, order=None) -> Search:
     """Levenberg–Marquardt (module docstring) for targets ``Td`` (N, 4, 4): attempt k of
-    target t starts from ``starts[order[t, k]]`` (``starts`` (A, n), projected onto
-    ``bounds``; ``order`` (N, A), by default every target in the order given).
+    target t starts from ``starts[order[t, k]]`` (``starts`` (S, n), projected onto
+    ``bounds``; ``order`` (N, A) indices into them: A attempts per target; by default
+    A = S and every target tries the starts in the order given).
 
     All attempts in flight form one working set, configuration-last, stepped together:
     P = ⌊slots / (targets not finished)⌋ attempts per target at a time (at least 1, at
@@ -502,8 +504,8 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     """Inverse kinematics for ``targets`` (N, 4, 4) or (4, 4) on the selected ``rows``.
 
     ``guess`` (n,): the first start and the reference for sorting; without one the first
-    starts are the samples nearest each target (:func:`_nearest`) and the reference zero
-    (clamped to the limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
+    starts are the samples nearest each target (:func:`_nearest`; with ``all_solutions``
+    the middle of the ranges) and the reference zero (clamped to the limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
     :data:`RESTARTS_ALL` with ``all_solutions``; seeded by ``seed``, the same ones for
     every target; alternately from the middle half of each range and from all of it),
     only while a target is unsolved, or all of them with ``all_solutions``.
@@ -588,8 +590,8 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
     chain's length scale, :func:`length_scale`, so the ranking does not depend on the
     length unit; ``3 − tr = 2(1 − cos θ) ≈ θ²`` for the angle θ of R_d Rᵀ). Expanded,
     it is one matrix product of the targets' features ``[p_d / L, vec R_d]`` with the
-    samples' ``[−2p / L, −vec R]`` plus ``|p|² / L²``: a few milliseconds for a thousand
-    targets, where LM from a start near the target in task space usually converges in
+    samples' ``[−2p / L, −vec R]`` plus ``|p|² / L²``: 10–40 ms for a thousand targets
+    (the fk of the samples about 5–10 ms of it), where LM from a start near the target in task space usually converges in
     a few steps, within the limits. The samples of each group are independent, so the
     K starts are spread over the joint space rather than crowded round one basin."""
     S, K = SEEDS, SEED_GROUPS

@@ -152,15 +152,20 @@ def load_text(text: str, label: str, overrides: dict[str, str] | None = None, ba
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
                          "file; --base and --tip select a chain inside a URDF")
-    from .cache import yaml_document
+    from . import cache as entries
 
-    data, cached = yaml_document(text, label, use=cache)
-    try:
-        return compile_document(data, label, text, overrides)
-    except InputError:
-        if not cached:
-            raise
-    return compile_document(parse_yaml(text, label), label, text, overrides)  # the file's own error, if any
+    data = entries.yaml_read(text) if cache else None
+    if data is not None:
+        try:
+            return compile_document(data, label, text, overrides)
+        except Exception:  # noqa: BLE001 - a damaged entry, or -p's error: parsed again below
+            pass
+    data = parse_yaml(text, label)
+    stored = entries.yaml_copy(data) if cache else None
+    chain = compile_document(data, label, text, overrides)
+    if stored is not None:
+        entries.yaml_write(text, stored)
+    return chain
 
 
 # ---------------------------------------------------------------- places in a file

@@ -194,29 +194,60 @@ joints:
 """
 
 
+def _yaml_entry(text):
+    return cache.key(text, None, None, kind=f"yaml-{cache.YAML_RULES}") + ".json"
+
+
 def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
     path = tmp_path / "arm.yaml"
     path.write_text(ROBOT)
     cold = load(str(path))
     (entry,) = entries(xdg)
-    assert entry.name == cache.key(ROBOT, None, None, kind="yaml") + ".json"
-    assert json.loads(entry.read_text())["yaml"]["joints"][1] == {"name": "q2", "d": 0, "a": 0.5, "alpha": 0}
+    assert entry.name == _yaml_entry(ROBOT)
+    stored = json.loads(entry.read_text())
+    assert stored["yaml"]["joints"][1] == {"name": "q2", "d": 0, "a": 0.5, "alpha": 0}
     warm = load(str(path))
     Q = np.random.default_rng(2).uniform(-2, 2, (10, 2))
     assert np.array_equal(fk(cold, Q), fk(warm, Q)) and cold.table == warm.table
     path.write_text(ROBOT.replace("a: 0.5", "a: 0.25"))  # edited: parsed again, a second entry
     assert np.allclose(fk(load(str(path)), [[0, 0]])[0, :3, 3], [1.25, 0, 0])
     assert len(entries(xdg)) == 2
-    for damage in ('{"format": %d, "key": "%s", "yaml": {"name": 1}}' % (cache.FORMAT, entry.stem),  # invalid
-                   '{"format": %d, "key": "%s", "yaml": 3}' % (cache.FORMAT, entry.stem), "{", "[]"):
-        entry.write_text(damage)  # a damaged entry is no entry: the file is parsed again
-        path.write_text(ROBOT)
+    path.write_text(ROBOT)
+    changed = dict(stored, yaml={**stored["yaml"], "name": 1})  # data changed on disk: the digest no longer fits
+    invalid = dict(changed, digest=cache._digest(changed["yaml"]))  # a fitting digest, data that does not compile
+    for damage in (json.dumps(changed), json.dumps(invalid), json.dumps(dict(stored, yaml=3)), "{", "[]"):
+        entry.write_text(damage)  # a damaged entry is no entry: the file is parsed again, the entry rewritten
         assert load(str(path)).table == cold.table
+        assert json.loads(entry.read_text()) == stored
     bad = tmp_path / "bad.yaml"
-    for _ in range(2):  # the file's own error, cold and warm
+    for _ in range(2):  # the file's own error each time, and no entry for a file that does not compile
         bad.write_text(ROBOT.replace("a: 1,", "a: one,"))
         with pytest.raises(InputError, match=r"bad.yaml:4: joints\[0\]\.a"):
             load(str(bad))
+    assert len(entries(xdg)) == 2
+
+
+@pytest.mark.parametrize("data, fitting", [({"joints": 3}, True), ({"joints": [], "parameters": [1]}, True),
+                                           ({"name": "x", "joints": [{"name": "q1", "a": 1}]}, False)])
+def test_a_damaged_entry_of_a_builtin_robot_is_no_entry(run, xdg, data, fitting):
+    """A built-in robot's data is not validated again (as when parsed from the package),
+    so an entry must be what parsing gave: data changed on disk fails the digest, and data
+    with a fitting digest that does not compile is parsed again. (Data written with a
+    digest recomputed to fit, and valid, is a deliberate edit of the cache, like an edit
+    of the installed package: not guarded.)"""
+    from jaccli import robots
+
+    text = robots.path("puma560").read_text(encoding="utf-8")
+    args = ("fk", "puma560", "-q", "0.1,0.2,0.3,0.4,0.5,0.6", "--json")
+    good = run(*args)
+    (entry,) = entries(xdg)
+    assert entry.name == _yaml_entry(text)
+    stored = json.loads(entry.read_text())
+    for digest in ("0" * 64, cache._digest(data))[:1 + fitting]:
+        entry.write_text(json.dumps(dict(stored, yaml=data, digest=digest)))
+        again = run(*args)
+        assert again.exit_code == 0 and again.stdout == good.stdout, again.stderr
+    assert json.loads(entry.read_text()) == stored  # rewritten
 
 
 def test_a_warm_call_on_a_builtin_robot_does_not_import_yaml(xdg):
@@ -234,15 +265,16 @@ def test_a_warm_call_on_a_builtin_robot_does_not_import_yaml(xdg):
     assert off.stderr.strip() == "True" and off.stdout == runs[0].stdout
 
 
-def test_a_yaml_entry_holds_only_what_json_holds_exactly(xdg, tmp_path):
-    """Data JSON would change (a non-string key, a date, a non-finite number) is not
-    stored: the file is parsed on every call, and what it means is the same."""
+def test_a_yaml_entry_holds_only_what_json_holds_exactly(xdg):
+    """Data JSON would change (a date, a non-string key, a non-finite number) is not
+    stored (the file is parsed on every call); what is stored is a copy."""
+    from jaccli.robotfile import parse_yaml
+
     for extra in ("description: 2024-01-01\n", "tags: {1: one}\n", "mass: .nan\n"):
-        path = tmp_path / "odd.yaml"
-        path.write_text(ROBOT + extra)
-        first = cache.yaml_document(path.read_text(), str(path))
-        assert cache.yaml_document(path.read_text(), str(path)) == first
-    assert entries(xdg) == []
+        assert cache.yaml_copy(parse_yaml(ROBOT + extra, "odd.yaml")) is None
+    data = parse_yaml(ROBOT, "arm.yaml")
+    copy = cache.yaml_copy(data)
+    assert copy == data and copy is not data and copy["joints"] is not data["joints"]
 
 
 def test_exactness_is_checked_on_generated_data():

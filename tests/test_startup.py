@@ -60,7 +60,8 @@ def test_the_command_runs_blas_on_one_thread_unless_told_otherwise():
     pytest.importorskip("threadpoolctl")
     import os
 
-    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")}
+    blas = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")
+    env = {k: v for k, v in os.environ.items() if k not in blas}
     run = lambda **extra: json.loads(subprocess.run([sys.executable, "-c", BLAS], env={**env, **extra},
                                                     capture_output=True, text=True, check=True).stdout)
     default = run()

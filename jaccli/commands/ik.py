@@ -30,7 +30,8 @@ Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
   within --tol, after --max-iter iterations, or when it stalls. Starts: -q,
   or the 16 nearest the target in task space of 4096 seeded samples (one
   per group of 256); then --restarts seeded random ones (--seed) while
-  unsolved.
+  unsolved. --all starts from -q or the middle of the ranges, then runs
+  every random start.
 \b
 A solution is reported only when fk of it, recomputed, matches the target
 within --tol on the chosen rows (position in the file's length unit,
@@ -69,7 +70,8 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
 @click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first "
               "(as fk --orientation quat prints it).")
 @click.option("-q", "q_text", metavar="VALUES", help="Initial guess (as -q of fk); solutions are sorted by "
-              "distance from it.  [default: the middle of the limits; sorted from zero]")
+              "distance from it.  [default: starts near the target, from a seeded sample of the joint "
+              "space; sorted from zero]")
 @click.option("--deg", is_flag=True, help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the "
               "table too.")
 @row_options
@@ -78,9 +80,10 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
 @click.option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
               help="Iterations per attempt.")
 @click.option("--restarts", type=click.IntRange(0, 100_000), default=None,
-              help=f"Random starts after the first, tried while no solution is found (all of them with --all).  "
+              help=f"Random starts after the first (-q, or the 16 near the target), tried while no solution is "
+                   f"found (all of them with --all).  "
                    f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
-@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random starts.")
+@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random starts and of the sample the first starts are chosen from.")
 @click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
 @click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
