@@ -35,6 +35,8 @@ COMMANDS = [
     ["singularities", "planar-2r", "--rows", "vx,vy", "--symbolic"],
     ["statics", "planar-2r", "--symbolic", "--wrench-frame", "tool", "--short"],
     ["jacobian", "planar-2r", "--batch", "-"],
+    ["ik", "planar-2r", "--xyz", "1,1,0", "--rows", "vx,vy", "--all"],
+    ["ik", "puma560", "--xyz", "0.4,0.2,0.3", "--rpy", "0,90,0", "--deg"],
 ]
 
 
