@@ -15,7 +15,7 @@ unconcerned inverse kinematics by the Levenberg–Marquardt method", IEEE T-RO 2
 S. K. Chan & P. D. Lawrence, "General inverse kinematics with the error damped
 pseudoinverse", ICRA 1988). Each iteration solves
 
-.. math:: (J_s^T J_s + λ_k I)\, Δq = J_s^T e, \qquad λ_k = E(q_k) + μ_k, \quad E = \tfrac12 e^T e
+.. math:: (J_s^T J_s + λ_k I)\, Δq = J_s^T e, \qquad λ_k = \min\bigl(E(q_k),\, \operatorname{tr}(J_s J_s^T)/m\bigr) + μ_k, \quad E = \tfrac12 e^T e
 
 in the equivalent smaller form ``Δq = J_sᵀ (J_s J_sᵀ + λ I)⁻¹ e`` when J_s has fewer rows
 than columns (a batched Cholesky factorisation of a k×k matrix, k = min(rows, n); the
@@ -25,7 +25,10 @@ joint limits (clamped; continuous joints wrapped into (−π, π]) and accepted 
 lowers E. ``μ`` is Levenberg's and Marquardt's adaptive part: divided by
 :data:`MU_DOWN` after an accepted step, multiplied by :data:`MU_UP` after a rejected
 one. Far from the target E dominates (short, safe steps); near it λ → μ → small and the
-step becomes Gauss–Newton's, which converges quadratically to the 1e-10 tolerance.
+step becomes Gauss–Newton's, which converges quadratically to the 1e-10 tolerance. E's
+part is capped at the mean eigenvalue of J_s J_sᵀ (m rows): E grows with the square of
+the length unit, and uncapped, a target a few units away got steps of a few per cent,
+which the stall test ends.
 
 An attempt ends when the residual is within tolerance, after ``max_iter`` iterations,
 or when it stalls (μ above :data:`MU_MAX`, or E not down to :data:`STALL_FACTOR` of
@@ -407,7 +410,8 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
             break
         J, e, E, mu, Q = S["J"], S["e"], S["E"], S["mu"], S["Q"]
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            dq = damped_step(J, e, E + mu)
+            cap = (J * J).sum(axis=(0, 1)) / len(J)  # tr(J_s J_sᵀ) / m: the mean of J_s J_sᵀ's eigenvalues
+            dq = damped_step(J, e, np.minimum(E, cap) + mu)
         finite = np.isfinite(dq).all(axis=0)
         trial = bounds.project(Q + np.where(finite, dq, 0.0).T)
         ev = _Evaluation(chain, trial, Tdc[..., S["t"]], rows)

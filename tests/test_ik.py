@@ -355,6 +355,33 @@ def test_sorted_by_distance_from_the_guess(run):
 # ---------------------------------------------------------------- honest failures
 
 
+GANTRY = """name: gantry without limits
+convention: standard
+angle_unit: deg
+joints:
+  - {name: d1, type: prismatic, theta: 0, a: 0, alpha: -90}
+  - {name: d2, type: prismatic, theta: -90, a: 0, alpha: -90}
+  - {name: d3, type: prismatic, theta: 0, a: 0, alpha: 0}
+"""
+
+
+def test_a_far_target_of_an_unlimited_gantry_is_reached(tmp_path):
+    """fk is linear in q here, so every target is reachable in one Gauss-Newton step. With
+    the damping lambda = E + mu alone, a target 6 length units away (E = 18) took steps of
+    5% and was reported out of reach; lambda's E part is capped at tr(J J^T)/m."""
+    path = tmp_path / "gantry.yaml"
+    path.write_text(GANTRY)
+    from jaccli.robotfile import load as load_file
+
+    chain = load_file(str(path))
+    rng = np.random.default_rng(23)
+    Q = np.concatenate([rng.uniform(-1, 1, (10, 3)) * 10.0 ** rng.integers(0, 5, (10, 1)), [[5, 1, -3]]])
+    sol = ik.solve(chain, fk(chain, Q), rows=[0, 1, 2])
+    assert sol.success.all(), sol.reason
+    assert np.abs(sol.q - Q).max() <= 1e-9 * np.abs(Q).max()
+    assert (sol.attempts == 1).all() and sol.iterations.max() <= 30
+
+
 def test_ten_percent_beyond_reach_fails_with_no_solution(run):
     # planar 3R: reach 3 exactly
     res = run("ik", "planar-3r", "--xyz", "3.3,0,0", "--task", "planar", "--zyz", "0,0,0", "--json")

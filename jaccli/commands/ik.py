@@ -21,7 +21,8 @@ BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 0
 
 IK_NOTES = """\b
 Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
-  (J_s^T J_s + lambda I) dq = J_s^T e,  lambda = E(q) + mu,  E = 1/2 e^T e,
+  (J_s^T J_s + lambda I) dq = J_s^T e,  E = 1/2 e^T e,
+  lambda = min(E(q), tr(J_s J_s^T)/m) + mu (m rows),
   e = [p_d - p; log(R_d R^T)] in base axes. mu adapts: /10 after a step that
   lowers E, x10 after one that does not (not taken). Each step is projected
   onto the joint limits (revolute joints as angles on a circle; continuous
