@@ -42,7 +42,7 @@ from pathlib import Path
 
 FORMAT = 1  # bump when an entry's layout changes
 MAX_ENTRY = 4 << 20  # bytes; a larger file in the cache is not an entry of ours
-MAX_ENTRIES = 256  # entries kept; the oldest go first
+MAX_ENTRIES = 256  # entries kept; the least recently used go first
 ENV = "JACCLI_NO_CACHE"
 
 
@@ -111,6 +111,7 @@ def yaml_read(text: str):
         entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
         if (isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k
                 and entry.get("digest") == _digest(entry.get("yaml"))):
+            _touch(k)
             return entry["yaml"]
     except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is parsed instead
         pass
@@ -186,9 +187,19 @@ def _read(k: str, label: str):
         entry = json.loads(raw)
         if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
             return None
-        return _compile(entry, label)
+        chain = _compile(entry, label)
+        _touch(k)
+        return chain
     except Exception:  # noqa: BLE001 - a bad entry is no entry; the URDF is read instead
         return None
+
+
+def _touch(k: str) -> None:
+    """Mark entry ``k`` as just used (:func:`_trim` keeps those used last)."""
+    try:
+        os.utime(directory() / f"{k}.json")
+    except OSError:
+        pass
 
 
 def _write(k: str, entry: dict) -> None:
@@ -216,7 +227,7 @@ def _write(k: str, entry: dict) -> None:
 
 
 def _trim(folder: Path) -> None:
-    """Keep the newest :data:`MAX_ENTRIES` entries."""
+    """Keep the :data:`MAX_ENTRIES` entries used last (written or read: :func:`_touch`)."""
     entries = list(folder.glob("*.json"))
     if len(entries) <= MAX_ENTRIES:
         return

@@ -250,6 +250,26 @@ def test_a_damaged_entry_of_a_builtin_robot_is_no_entry(run, xdg, data, fitting)
     assert json.loads(entry.read_text()) == stored  # rewritten
 
 
+def test_the_entries_used_last_are_kept(xdg, tmp_path, monkeypatch):
+    """A read marks an entry as used, so a URDF read often outlives many YAML texts."""
+    monkeypatch.setattr(cache, "MAX_ENTRIES", 2)
+    load(str(PANDA), tip="panda_hand_tcp")  # the URDF's entry
+    paths = [tmp_path / f"arm{k}.yaml" for k in range(3)]
+    for k, path in enumerate(paths):
+        path.write_text(ROBOT.replace("two links", f"arm {k}"))
+    load(str(paths[0]))
+    urdf, yaml0 = (xdg / "jaccli" / (cache.key(PANDA.read_text(), None, "panda_hand_tcp") + ".json"),
+                   xdg / "jaccli" / _yaml_entry(paths[0].read_text()))
+    os.utime(urdf, (1_000_000, 1_000_000))  # written long ago, before the YAML entry
+    load(str(PANDA), tip="panda_hand_tcp")  # read: used now
+    load(str(paths[1]))  # a third entry: the one used longest ago goes, the YAML one
+    assert urdf.exists() and not yaml0.exists() and len(entries(xdg)) == 2
+    load(str(paths[1]))
+    os.utime(xdg / "jaccli" / _yaml_entry(paths[1].read_text()), (2_000_000, 2_000_000))
+    load(str(paths[2]))
+    assert urdf.exists() and len(entries(xdg)) == 2
+
+
 def test_a_warm_call_on_a_builtin_robot_does_not_import_yaml(xdg):
     env = {**os.environ, "XDG_CACHE_HOME": str(xdg)}
     args = ["fk", "puma560", "-q", "0.1,0.2,0.3,0.4,0.5,0.6", "--json"]
