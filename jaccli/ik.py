@@ -322,11 +322,13 @@ class Search:
 
 
 def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray, tol=TOL,
-           max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS, order=None) -> Search:
-    """Levenberg–Marquardt (module docstring) for targets ``Td`` (N, 4, 4): attempt k of
-    target t starts from ``starts[order[t, k]]`` (``starts`` (S, n), projected onto
-    ``bounds``; ``order`` (N, A) indices into them: A attempts per target; by default
-    A = S and every target tries the starts in the order given).
+           max_iter: int = MAX_ITER, first_only: bool = True, slots: int = SLOTS, order=None,
+           shared: int = 0) -> Search:
+    """Levenberg–Marquardt (module docstring) for targets ``Td`` (N, 4, 4) from ``starts``
+    (S, n), projected onto ``bounds``: attempt k of target t starts from ``starts[k]``;
+    or, with ``order`` (N, K), from ``starts[order[t, k]]`` for k < K and from the shared
+    ``starts[shared + k − K]`` after, so A = K + S − shared attempts per target (nothing
+    of size N × A is stored: memory grows with the attempts run, not with A).
 
     All attempts in flight form one working set, configuration-last, stepped together:
     P = ⌊slots / (targets not finished)⌋ attempts per target at a time (at least 1, at
@@ -341,7 +343,9 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     ang = [k for k, r in enumerate(rows) if r >= 3]
     Td = np.asarray(Td, dtype=float)
     N, n = len(Td), chain.dof
-    A = len(starts) if order is None else order.shape[1]
+    K = 0 if order is None else order.shape[1]
+    offset = 0 if order is None else shared - K
+    A = len(starts) - offset
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
     def parallel(unfinished: int) -> int:
@@ -349,7 +353,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         return PARALLEL if not first_only else P
 
     P = min(A, parallel(N))
-    its_of = np.zeros((N, A), dtype=int)
+    ended_t, ended_k, ended_its = [], [], []  # every attempt that ended, with its iterations
     first = np.full(N, A)
     launched = np.zeros(N, dtype=int)
     best_score, best_k = np.full(N, np.inf), np.full(N, A)
@@ -357,7 +361,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     found_t, found_k, found_q = [], [], []
 
     def launch(t, k):
-        Q = starts[k] if order is None else starts[order[t, k]]
+        Q = starts[k] if order is None else starts[np.where(k < K, order[t, np.minimum(k, K - 1)], k + offset)]
         ev = _Evaluation(chain, Q, Tdc[..., t], rows)
         return dict(t=t, k=k, Q=Q, J=ev.J, e=ev.e, E=ev.E, mu=np.full(len(t), MU_START),
                     checkpoint=ev.E.copy(), its=np.zeros(len(t), dtype=int))
@@ -376,7 +380,9 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         if done.any():
             fin = np.flatnonzero(done)
             t, k, its = S["t"][fin], S["k"][fin], S["its"][fin]
-            its_of[t, k] = its
+            ended_t.append(t)
+            ended_k.append(k)
+            ended_its.append(its)
             ok = _converged(S["e"][:, fin], lin, ang, tol)
             if ok.any():
                 found_t.append(t[ok])
@@ -439,7 +445,8 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         mine = fk == first[ft]
         q[ft[mine]] = fq[mine]
     used = np.where(solved & first_only, first + 1, A)
-    iterations = np.where(np.arange(A) < used[:, None], its_of, 0).sum(axis=1)
+    t, k, its = (np.concatenate(a) if a else np.zeros(0, dtype=int) for a in (ended_t, ended_k, ended_its))
+    iterations = np.bincount(t, weights=np.where(k < used[t], its, 0), minlength=N).astype(int)
     return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
 
 
@@ -530,10 +537,9 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
     else:  # the nearest samples first, then the random starts
         samples, near = _nearest(chain, Td, rows, bounds, seed)
-        order = np.concatenate([near, np.broadcast_to(np.arange(len(samples), len(samples) + restarts), (N, restarts))],
-                               axis=1)
-        limited = order.shape[1]
-        found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=order)
+        limited = near.shape[1] + restarts
+        found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=near,
+                       shared=len(samples))
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts

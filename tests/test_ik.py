@@ -382,6 +382,23 @@ def test_a_far_target_of_an_unlimited_gantry_is_reached(tmp_path):
     assert (sol.attempts == 1).all() and sol.iterations.max() <= 30
 
 
+def test_memory_grows_with_the_attempts_run_not_with_restarts():
+    """--restarts up to 100 000 on a chunk of targets: nothing of size targets x attempts is
+    stored (that was 2 x 0.4 GB here), so easy targets cost what they run."""
+    import tracemalloc
+
+    chain = load("puma560")
+    _, T = random_reachable(chain, 500, seed=29)
+    tracemalloc.start()
+    try:
+        sol = ik.solve(chain, T, restarts=100_000)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert sol.success.all()
+    assert peak < 60e6, peak  # the 100 000 restarts themselves: 100 000 x 6 floats, 4.8 MB
+
+
 def test_ten_percent_beyond_reach_fails_with_no_solution(run):
     # planar 3R: reach 3 exactly
     res = run("ik", "planar-3r", "--xyz", "3.3,0,0", "--task", "planar", "--zyz", "0,0,0", "--json")
