@@ -97,6 +97,10 @@ def _digest(data) -> str:
     return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
 
 
+def _yaml_key(text: str) -> str:
+    return key(text, None, None, kind=f"yaml-{YAML_RULES}")
+
+
 def yaml_read(text: str):
     """The parsed data of the YAML robot file ``text`` from the cache, or None (no entry,
     a damaged one, or the cache off). The entry's data must match the digest stored with
@@ -104,13 +108,10 @@ def yaml_read(text: str):
     gave, a built-in robot's included (whose data is not validated again)."""
     if not enabled():
         return None
-    k = key(text, None, None, kind=f"yaml-{YAML_RULES}")
+    k = _yaml_key(text)
     try:
-        with open(directory() / f"{k}.json", "rb") as fh:
-            raw = fh.read(MAX_ENTRY + 1)
-        entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
-        if (isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k
-                and entry.get("digest") == _digest(entry.get("yaml"))):
+        entry = _load(k)
+        if entry is not None and entry.get("digest") == _digest(entry.get("yaml")):
             _touch(k)
             return entry["yaml"]
     except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is parsed instead
@@ -129,7 +130,7 @@ def yaml_copy(data):
 
 def yaml_write(text: str, data) -> None:
     """Store ``data`` (from :func:`yaml_copy`) as the parsed data of ``text``."""
-    k = key(text, None, None, kind=f"yaml-{YAML_RULES}")
+    k = _yaml_key(text)
     _write(k, {"format": FORMAT, "key": k, "digest": _digest(data), "yaml": data})
 
 
@@ -177,15 +178,19 @@ def _compile(entry: dict, label: str):
                    warnings=tuple(str(w) for w in entry["warnings"]))
 
 
+def _load(k: str):
+    """The entry stored under key ``k`` as a dict (its format and key checked), or None."""
+    with open(directory() / f"{k}.json", "rb") as fh:
+        raw = fh.read(MAX_ENTRY + 1)
+    entry = json.loads(raw) if len(raw) <= MAX_ENTRY else None
+    return entry if isinstance(entry, dict) and entry.get("format") == FORMAT and entry.get("key") == k else None
+
+
 def _read(k: str, label: str):
     """The cached chain for key ``k``, or None for anything short of a good entry."""
     try:
-        with open(directory() / f"{k}.json", "rb") as fh:
-            raw = fh.read(MAX_ENTRY + 1)
-        if len(raw) > MAX_ENTRY:
-            return None
-        entry = json.loads(raw)
-        if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
+        entry = _load(k)
+        if entry is None:
             return None
         chain = _compile(entry, label)
         _touch(k)

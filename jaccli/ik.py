@@ -516,8 +516,9 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
 
     ``guess`` (n,): the first start and the reference for sorting; without one the first
     starts are the samples nearest each target (:func:`_nearest`; with ``all_solutions``
-    the middle of the ranges) and the reference zero (clamped to the limits). Up to ``restarts`` random starts follow (:data:`RESTARTS`, or
-    :data:`RESTARTS_ALL` with ``all_solutions``; seeded by ``seed``, the same ones for
+    the middle of the ranges) and the reference zero (clamped to the limits). Up to
+    ``restarts`` random starts follow (:data:`RESTARTS`, or :data:`RESTARTS_ALL` with
+    ``all_solutions``; seeded by ``seed``, the same ones for
     every target; alternately from the middle half of each range and from all of it),
     only while a target is unsolved, or all of them with ``all_solutions``.
     ``diagnose``: work out a reason for each target without a solution (extra solves:
@@ -600,9 +601,9 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
     chain's length scale, :func:`length_scale`, so the ranking does not depend on the
     length unit; ``3 − tr = 2(1 − cos θ) ≈ θ²`` for the angle θ of R_d Rᵀ). Expanded,
     it is one matrix product of the targets' features ``[p_d / L, vec R_d]`` with the
-    samples' ``[−2p / L, −vec R]`` plus ``|p|² / L²``: 10–40 ms for a thousand targets
-    (the fk of the samples about 5–10 ms of it), where LM from a start near the target in task space usually converges in
-    a few steps, within the limits. The samples of each group are independent, so the
+    samples' ``[−2p / L, −vec R]`` plus ``|p|² / L²`` (its time for a thousand targets:
+    ``python benchmarks/run.py --only ik``); LM from a start near the target in task
+    space usually converges in a few steps, within the limits. The samples of each group are independent, so the
     K starts are spread over the joint space rather than crowded round one basin."""
     S, K = SEEDS, SEED_GROUPS
     samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))

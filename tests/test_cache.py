@@ -160,6 +160,12 @@ def test_no_cache_option_and_environment(run, xdg, monkeypatch):
     assert json.loads(warm.stdout) == json.loads(res.stdout)
 
 
+RUN_JACCLI = ("import sys, runpy; sys.argv = ['jaccli', *sys.argv[2:]]\n"
+              "try:\n    runpy.run_module('jaccli', run_name='__main__')\nexcept SystemExit as e:\n"
+              "    assert not e.code\n")
+"""Python code that runs jaccli with the arguments after ``-c CODE -`` in the process, then goes on."""
+
+
 def _jaccli(args, env):
     return subprocess.Popen([sys.executable, "-m", "jaccli", *map(str, args)], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -174,10 +180,8 @@ def test_processes_at_once_and_a_warm_call_without_yourdfpy(xdg):
     assert len({o[0] for o in outs}) == 1
     (entry,) = entries(xdg)  # one entry, whole, no temporary files
     assert json.loads(entry.read_text())["format"] == cache.FORMAT
-    code = ("import sys, runpy; sys.argv = ['jaccli', *sys.argv[1:]]\n"
-            "try:\n    runpy.run_module('jaccli', run_name='__main__')\nexcept SystemExit as e:\n    assert not e.code\n"
-            "bad = [m for m in ('yourdfpy', 'trimesh', 'lxml') if m in sys.modules]\nassert not bad, bad\n")
-    warm = subprocess.run([sys.executable, "-c", code, *map(str, args)], cwd=ROOT, env=env,
+    code = RUN_JACCLI + "bad = [m for m in ('yourdfpy', 'trimesh', 'lxml') if m in sys.modules]\nassert not bad, bad\n"
+    warm = subprocess.run([sys.executable, "-c", code, "-", *map(str, args)], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=120)
     assert warm.returncode == 0, warm.stderr
     assert warm.stdout == outs[0][0]
@@ -195,7 +199,7 @@ joints:
 
 
 def _yaml_entry(text):
-    return cache.key(text, None, None, kind=f"yaml-{cache.YAML_RULES}") + ".json"
+    return cache._yaml_key(text) + ".json"
 
 
 def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
@@ -273,9 +277,7 @@ def test_the_entries_used_last_are_kept(xdg, tmp_path, monkeypatch):
 def test_a_warm_call_on_a_builtin_robot_does_not_import_yaml(xdg):
     env = {**os.environ, "XDG_CACHE_HOME": str(xdg)}
     args = ["fk", "puma560", "-q", "0.1,0.2,0.3,0.4,0.5,0.6", "--json"]
-    code = ("import sys, runpy; sys.argv = ['jaccli', *sys.argv[2:]]\n"
-            "try:\n    runpy.run_module('jaccli', run_name='__main__')\nexcept SystemExit as e:\n    assert not e.code\n"
-            "print('yaml' in sys.modules, file=sys.stderr)\n")
+    code = RUN_JACCLI + "print('yaml' in sys.modules, file=sys.stderr)\n"
     runs = [subprocess.run([sys.executable, "-c", code, "-", *args], cwd=ROOT, env=env, capture_output=True,
                            text=True, timeout=120) for _ in range(2)]
     assert [r.stderr.strip() for r in runs] == ["True", "False"], [r.stderr for r in runs]

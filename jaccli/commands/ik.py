@@ -84,7 +84,8 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
               help=f"Random starts after the first (-q, or the 16 near the target), tried while no solution is "
                    f"found (all of them with --all).  "
                    f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
-@click.option("--seed", type=SEED, default=0, show_default=True, help="Seed of the random starts and of the sample the first starts are chosen from.")
+@click.option("--seed", type=SEED, default=0, show_default=True,
+              help="Seed of the random starts and of the sample the first starts are chosen from.")
 @click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
 @click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
