@@ -37,7 +37,9 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
 jaccli is byte-compiled first (``compileall``), as ``pip install`` does: a run that
 compiles its sources on every start measures the compiler, not jaccli. The run sets
 OPENBLAS_NUM_THREADS=1 (unless set), as the jaccli command does (jaccli/cli.py), so the
-in-process figures of both sides are taken as the command runs.
+in-process figures of both sides are taken as the command runs; run it with
+OPENBLAS_NUM_THREADS=2 to see what a second BLAS thread costs (both settings reach the
+command too).
 """
 
 from __future__ import annotations
@@ -445,6 +447,11 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
                 assert done.returncode == 0, done.stderr
         med = {key: statistics.median(v) for key, v in timed.items() if v}
         ok = _verified(chain, ours.q, T, ours.success)
+        ranking = []
+        for _ in range(rounds):  # the first starts' ranking alone (fk of the samples included)
+            c = time.process_time()
+            ik._nearest(chain, T, list(range(6)), bounds, 0)
+            ranking.append(time.process_time() - c)
         single = []
         for k in range(min(N, 200)):
             t = time.process_time()
@@ -464,6 +471,9 @@ def inverse_kinematics(tmp: pathlib.Path, N: int = 1000, python_N: int | None = 
               flush=True)
         row(f"ik {name}: success with limits, {N} targets", f"{ok.mean():.1%}", "-", "-", ">= 99.5%",
             ok.mean() >= 0.995)
+        row(f"ik {name}: LM iterations a target (mean); solved by the first attempt; ranking the first starts",
+            f"{ours.iterations.mean():.1f}; {(ours.attempts == 1).mean():.1%}; "
+            f"{statistics.median(ranking) * 1e3:.0f} ms CPU", "-", "-", "-", True)
         if rtb is None:
             continue
         results = {"ik_LM": (_verified(chain, Qr, T, claimed).mean(), claimed.mean(), statistics.median(times),

@@ -1,6 +1,6 @@
 """The cache of compiled URDF chains, so that the second call on a URDF starts as fast as
 a chain-form file (no lxml, no yourdfpy), and of parsed YAML robot files, so that the
-second call on one (a built-in robot included) does not import pyyaml (about 40 ms).
+second call on one (a built-in robot included) does not import pyyaml.
 
 A URDF's chain is kept as the chain-form document ``jaccli export`` writes
 (:func:`jaccli.chainfile.export_document`), in JSON, in one file per entry:

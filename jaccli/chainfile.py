@@ -162,8 +162,6 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
             continue
         if known(s.axis):
             s.axis = unit_axis(s.axis, lambda msg: fail(k, "axis", msg))
-        if s.limits is not None and known(s.limits) and not s.limits[0] < s.limits[1]:
-            fail(k, "limits", f"lower limit must be below the upper one, got [{s.limits[0]:g}, {s.limits[1]:g}]")
         if s.mimic is not None and known(s.offset) and s.offset != 0:
             fail(k, "offset", "a mimic joint's offset goes in its mimic entry")
         s.parent = links[-1].spec.child if links else specs[0].parent  # what pre is measured from
@@ -173,10 +171,14 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
     if not links:
         fail(None, "joints", "the chain has no moving joints (only fixed ones)")
     tool_T = acc @ (np.eye(4) if tool is None else tool)
+    clean, upto = True, []  # upto[k]: no nan in the origins and posts of specs[:k + 1]
+    for s in specs:
+        clean = clean and known(s.origin, s.post)
+        upto.append(clean)
     for link in links:
-        if known([(s.origin, s.post) for s in specs[:link.k + 1]]) and not _finite([link.pre]):
+        if upto[link.k] and not _finite([link.pre]):
             fail(link.k, "origin", "the transforms up to this joint overflow to infinity (numbers too large)")
-    if known([(s.origin, s.post) for s in specs], tool) and not _finite([tool_T]):
+    if clean and known(tool) and not _finite([tool_T]):
         fail(None, "joints", "the transform after the last joint overflows to infinity (numbers too large)")
 
     # mimic joints: resolve θ = m θ_src + o down to an independent variable
@@ -191,7 +193,7 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
         s = link.spec
         root, mult, off = roots[i]
         mass, com = lump(link.parts)
-        if known(link.parts, [(s.origin, s.post) for s in specs[:link.k + 1]]) and not _finite([mass, com]):
+        if upto[link.k] and known(link.parts) and not _finite([mass, com]):
             fail(link.k, "mass", "the centre of mass of this joint's link overflows (numbers too large)")
         rev = s.type != PRISMATIC
         joints.append(Joint(

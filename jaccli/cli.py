@@ -13,10 +13,9 @@ import sys
 
 # One BLAS thread, unless the user's environment says otherwise; set before numpy is
 # imported, which is when OpenBLAS reads it. jaccli's arrays are stacks of small
-# matrices (3×4, 6×n): a second BLAS thread has nothing to share and spins instead,
-# and on 2 cores it made a thousand Puma IK targets take 0.42 s of CPU for 0.26 s of
-# wall time, against 0.18 s of both on one thread (a 10^5-configuration Jacobian batch:
-# 0.12 s against 0.09 s). Measure with `python benchmarks/run.py`.
+# matrices (3×4, 6×n): a second BLAS thread has nothing to share and spins, costing CPU
+# time. Compare `python benchmarks/run.py --only ik` with the same under
+# OPENBLAS_NUM_THREADS=2 (docs/ik.md gives both).
 for _blas in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "VECLIB_MAXIMUM_THREADS"):
     os.environ.setdefault(_blas, "1")
 

@@ -27,7 +27,7 @@ the chain is folded by the rule of sympy's ``TR10i`` (Fu et al.: c1 c2 − s1 s2
 cos(q1 + q2)), so that sums of joint angles appear as they do in the lecture (c12, s23),
 with sin² + cos² = 1 where squares remain. The arithmetic and the folding are
 :mod:`jaccli.trigpoly`'s (polynomials as dicts, the fold by table look-up), which gives
-the forms ``TR10i`` gave, ten to thirty times faster; the frames are built once per
+the forms ``TR10i`` gives (tests/test_trigpoly.py), in a fraction of sympy's time; the frames are built once per
 model and shared by fk and every column of J (see :data:`MAX_JOINTS` for times).
 sympy is imported only here, and only when a function is called.
 
@@ -137,7 +137,7 @@ class Model:
     parameters kept as symbols, with their file values; ``links``: per joint
     ``(pre_i, M_i(θ_i), post_i, type)``, each transform a list of elementary motions
     (``[("tz", d), ("tx", a), ("rx", α)]``, see :func:`product`), as are ``base`` and
-    ``tool``; ``axis``: the joint axis (z of DH frames).
+    ``tool``.
     """
 
     name: str
@@ -150,10 +150,6 @@ class Model:
     tool: object
     substituted: dict = field(default_factory=dict)  # joint name -> exact value given with -q
     cache: dict = field(default_factory=dict, repr=False, compare=False)  # the frames, once built
-
-    @property
-    def axis(self):
-        return sympy().Matrix([0, 0, 1])
 
     def symbols(self) -> dict:
         """What each free symbol means, for JSON ``symbols``."""
@@ -377,10 +373,9 @@ def _cross(a, b):
 
 MAX_JOINTS = 12
 """--symbolic refuses longer chains unless forced: the closed forms grow about twofold
-with every joint, and so does the time. Measured on one core of a 2-core Xeon (fk, J in
-base axes, J in tool axes, each with its printed form): a 6-joint arm well under a
-second each, 12 spatial joints (α = ±90°, 0) 1.6, 5.5 and 3.1 s, 14 joints 3 to 14 s,
-16 joints 8 to 36 s and pages of output."""
+with every joint, and so does the time (by hand, once, on one core of a 2-core Xeon:
+12 spatial joints about 2 to 6 s for fk and J, 16 joints half a minute and pages of
+output; the built-in arms are timed by ``python benchmarks/run.py --only symbolic``)."""
 
 progress = None
 """While set (a command on a terminal sets it), ``progress(message)`` is called as each
@@ -402,8 +397,12 @@ def check_size(model: Model, force: bool = False) -> None:
 
 
 def _frames(model: Model) -> tuple[list, list, list]:
-    """:func:`frames` as matrices of :mod:`jaccli.trigpoly` polynomials, built once per
-    model (fk and every column of J share them)."""
+    """``(joint_frames, link_frames, T)`` as matrices of :mod:`jaccli.trigpoly`
+    polynomials, built once per model (fk and every column of J share them): per joint
+    the frame after ``pre_i`` (z is the joint axis, the origin on it: z_{i-1}, O_{i-1}
+    in standard DH) and the link frame T_0^i after ``post_i``; and T = base → tool.
+    Simplified after every factor: each link's transform once, then each product with
+    the frame before it."""
     from . import trigpoly
 
     if "frames" not in model.cache:
@@ -417,17 +416,6 @@ def _frames(model: Model) -> tuple[list, list, list]:
             link_frames.append(T)
         model.cache["frames"] = joint_frames, link_frames, _then(T, _link(model.tool))
     return model.cache["frames"]
-
-
-def frames(model: Model) -> tuple[list, list, object]:
-    """``(joint_frames, link_frames, T)``: per joint the frame after ``pre_i`` (z is the
-    joint axis, the origin on it: z_{i-1}, O_{i-1} in standard DH) and the link frame
-    T_0^i after ``post_i``; and T = base → tool. Simplified after every factor: each
-    link's transform once, then each product with the frame before it."""
-    from .trigpoly import to_matrix
-
-    joint_frames, link_frames, T = _frames(model)
-    return [to_matrix(F) for F in joint_frames], [to_matrix(F) for F in link_frames], to_matrix(T)
 
 
 def symbolic_fk(robot, all_frames: bool = False):

@@ -4,19 +4,21 @@ pyyaml's safe loader, with what :class:`_Checks` refuses (aliases, keys given tw
 merge keys, integers beyond the largest float) and a count of entries per collection
 taken from the event stream before any data is built (:func:`_scan`). Problems name the
 line and column. In a module of its own, imported only when a YAML text is parsed:
-importing pyyaml costs about 40 ms of start-up (its reader and resolver compile large
+importing pyyaml costs tens of milliseconds of start-up (its reader and resolver compile large
 regular expressions), which a built-in robot read from the cache of parsed documents
 (:func:`jaccli.cache.yaml_read`) does without.
 """
 
 from __future__ import annotations
 
+import functools
 import sys
 
 import yaml
 
 from .errors import InputError
 from .expr import shown
+
 
 class _Refused(yaml.MarkedYAMLError):
     """Something the loader refuses in an otherwise well-formed YAML file, with its place."""
@@ -159,11 +161,20 @@ def _yaml_message(exc: yaml.MarkedYAMLError, label: str) -> str:
     return f"{label}{where}: {kind}{exc.problem or exc.context}"
 
 
+@functools.lru_cache(maxsize=1)
+def _composed(text: str):
+    """The node tree of ``text`` (None when it does not compose), kept for the last text:
+    a file with many problems is composed once, not once per problem."""
+    try:
+        return yaml.compose(text, Loader=_Loader), True
+    except (yaml.YAMLError, RecursionError):
+        return None, False
+
+
 def line_of(text: str, path) -> int | None:
     """The line (1-based) where ``path`` sits in the YAML ``text``, if it can be found."""
-    try:
-        node = yaml.compose(text, Loader=_Loader)
-    except (yaml.YAMLError, RecursionError):
+    node, ok = _composed(text)
+    if not ok:
         return None
     line = node.start_mark.line + 1 if node is not None else None
     for part in path:

@@ -502,7 +502,7 @@ def test_symbolic_refuses_a_long_chain_without_force(tmp_path):
 
 
 def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
-    from jaccli.singular import families as singular
+    from jaccli.singular import families as singular, measure
 
     path = tmp_path / "long.yaml"
     path.write_text("joints:\n" + "  - {a: 1}\n" * (singular.MAX_SEARCH_JOINTS + 1))
@@ -510,10 +510,11 @@ def test_the_search_refuses_a_long_chain_and_works_in_bounded_chunks(tmp_path):
     # the chunk size keeps every batch of Jacobians within CHUNK_BYTES, whatever n
     chain = pytest.importorskip("conftest").load("puma560")
     sig = singular._Sigma(chain, range(6), "base", 6)
-    assert sig.rows_per_chunk(7) * 7 * chain.dof * 160 <= singular.CHUNK_BYTES
-    Q = np.random.default_rng(0).uniform(-3, 3, size=(3 * sig.rows_per_chunk(7) + 5, 6))
+    step = measure.chunk_rows(chain, 7)
+    assert step * 7 * chain.dof * 160 <= measure.CHUNK_BYTES
+    Q = np.random.default_rng(0).uniform(-3, 3, size=(3 * step + 5, 6))
     s, s1, grad = sig.with_gradient(Q, list(range(6)))
-    k = sig.rows_per_chunk(7) + 3  # a row inside the second chunk, against a batch of one
+    k = step + 3  # a row inside the second chunk, against a batch of one
     s_k, s1_k, grad_k = sig.with_gradient(Q[k:k + 1], list(range(6)))
     assert np.allclose(s[k], s_k[0]) and np.allclose(grad[k], grad_k[0])
 

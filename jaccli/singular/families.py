@@ -17,7 +17,7 @@ import numpy as np
 
 from ..chain import REVOLUTE, Chain
 from ..rows import names as row_names
-from .measure import (CHUNK_BYTES, DEFAULT_TOL, _wrap, chunk_rows, combination, joint_ranges, row_indices,
+from .measure import (DEFAULT_TOL, _wrap, chunk_rows, combination, joint_ranges, row_indices,
                       selected_jacobian)
 
 
@@ -83,8 +83,8 @@ CHECKS = 4  # random settings of the uninvolved joints tried per singular point
 
 MAX_SEARCH_JOINTS = 12
 """``search`` refuses longer chains at once: its work grows as samples · n³ (a Jacobian of
-n joints at each of n + 1 points per Newton step: 2000 samples take about 2 s of CPU on
-the Puma, 9 s on 12 joints, and would take minutes at 50), and a random search finds
+n joints at each of n + 1 points per Newton step; the Puma's 2000 samples are timed by
+``python benchmarks/run.py --only search``), and a random search finds
 little in so many dimensions. A map of two chosen joints (:func:`grid_map`) has no cap."""
 
 
@@ -94,13 +94,9 @@ class _Sigma:
     def __init__(self, chain, rows, frame, g):
         self.chain, self.rows, self.frame, self.g = chain, list(rows), frame, g
 
-    def rows_per_chunk(self, configurations_per_row: int = 1) -> int:
-        """:func:`jaccli.singular.measure.chunk_rows` (memory within :data:`CHUNK_BYTES`)."""
-        return chunk_rows(self.chain, configurations_per_row)
-
     def ratio(self, Q):
         """σ_g / σ_1 at each row of Q (0 when J_s = 0), in chunks of bounded memory."""
-        step = self.rows_per_chunk()
+        step = chunk_rows(self.chain)
         if len(Q) > step:
             return np.concatenate([self.ratio(Q[i:i + step]) for i in range(0, len(Q), step)])
         S = np.linalg.svd(selected_jacobian(self.chain, Q, self.rows, self.frame), compute_uv=False)
@@ -111,7 +107,7 @@ class _Sigma:
         """σ_g, σ_1 and ∂σ_g/∂q_k = u_gᵀ (∂J_s/∂q_k) v_g for k in ``free`` (forward
         differences of J_s; zero for the other joints): (N,), (N,), (N, n). Computed in
         chunks of Q, so memory stays bounded however many samples and joints."""
-        step = self.rows_per_chunk(len(free) + 1)
+        step = chunk_rows(self.chain, len(free) + 1)
         if len(Q) > step:
             parts = [self.with_gradient(Q[i:i + step], free, h) for i in range(0, len(Q), step)]
             return tuple(np.concatenate(p) for p in zip(*parts))
@@ -266,7 +262,7 @@ def _angle_text(v: float) -> str:
 
 
 def value_text(chain: Chain, k: int, v: float) -> str:
-    """``q2 = 0``, ``q2 = ±180°``, ``q3 = -87.3081°``, ``d3 = 0.1``."""
+    """``q2 = 0``, ``q2 = ±180°``, ``q3 = -87.3084°``, ``d3 = 0.1``."""
     j = chain.variable_joints[k]
     return f"{j.name} = {_angle_text(v) if j.type == REVOLUTE else f'{v:.6g}'}"
 
@@ -345,7 +341,7 @@ def search(chain: Chain, rows=range(6), samples: int = 2000, seed: int = 0, fram
     lo, hi, periodic = ranges
     n = chain.dof
     Q0 = rng.uniform(lo, hi, size=(samples, n))
-    step = _Sigma(chain, rows, frame, 1).rows_per_chunk()
+    step = chunk_rows(chain)
     S = np.concatenate([np.linalg.svd(selected_jacobian(chain, Q0[i:i + step], rows, frame), compute_uv=False)
                         for i in range(0, samples, step)])
     g = int((S > tol * S[:, :1]).sum(axis=1).max()) if S.size and S[:, 0].max() > 0 else 0
