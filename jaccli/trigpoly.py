@@ -361,6 +361,10 @@ def count_ops(p: dict) -> int:
     terms are negative."""
     if len(p) == 1 and () in p and not p[()].is_Rational:
         return 0  # a float alone: no NEG
+    if not all(c.is_Rational for c in p.values()):
+        # sympy takes the sign out of a numeric factor only, not out of a coefficient such
+        # as -sqrt(2) - 1: count such rare sums as sympy does, by sympy
+        return sp.count_ops(to_expr(p))
     total, negative = 0, 0
     for m, c in p.items():
         total += _term_ops(m, -c if _negative(c) else c)
