@@ -13,6 +13,8 @@ YAML's safe loader with aliases refused (no billion-laughs), validated against
 
 from __future__ import annotations
 
+import hashlib
+import json
 import math
 import os
 import stat
@@ -21,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import cache as store
 from . import robots
 from .chain import PRISMATIC, REVOLUTE, Chain, Joint
 from .errors import InputError
@@ -145,27 +148,146 @@ def load_text(text: str, label: str, overrides: dict[str, str] | None = None, ba
     if is_urdf(label, text):
         if overrides:
             raise InputError(_no_parameters(overrides, label))
-        from .cache import urdf_chain
-
-        return urdf_chain(text, label, base=base, tip=tip, use=cache)
+        return _through_cache(urdf_key(text, base, tip), cache, lambda entry: _urdf_from_entry(entry, label),
+                              lambda: _urdf_read(text, label, base, tip))
     if base is not None or tip is not None:
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
                          "file; --base and --tip select a chain inside a URDF")
-    from . import cache as entries
+    return _through_cache(yaml_key(text), cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
+                          lambda: _yaml_read(text, label, overrides))
 
-    data = entries.yaml_read(text) if cache else None
-    if data is not None:
+
+# ---------------------------------------------------------------- cached chains
+# What the cache (:mod:`jaccli.cache`, a store of JSON entries by key) holds for a robot
+# file, and how a chain comes back from it.
+#
+# A URDF's entry is its chain as the chain-form document ``jaccli export`` writes
+# (:func:`jaccli.chainfile.export_document`), with what the chain form does not hold (the
+# convention, the fixed joints folded into each origin, notes, the tip link, warnings)
+# beside it; it is read back through the same validation and compilation as any
+# chain-form file. A URDF read without an entry is compiled, exported to that document and
+# compiled back from it, so the numbers are the same whether or not the entry was there
+# (the document's numbers round-trip exactly; they agree with the URDF's own chain to
+# about 1e-15). Key: the text, ``--base`` and ``--tip``.
+#
+# A YAML robot file's entry is its parsed data with a digest of it, stored only after the
+# data compiled and only when JSON holds it exactly (mappings with string keys, lists,
+# strings, finite numbers, booleans, null); it is compiled on every call as if just parsed
+# (validated too, except a built-in robot's, as when parsed). The data must match the
+# digest, so cached data means what parsing the text gave; a warm call does not import
+# pyyaml. Key: the text and :data:`YAML_RULES`.
+
+YAML_RULES = 1
+"""Bump when jaccli/yamlfile.py changes what a YAML text parses to (or refuses): it is
+part of a YAML entry's key, so entries written under other rules are not read."""
+
+
+def urdf_key(text: str, base: str | None, tip: str | None) -> str:
+    return store.key(text, "urdf", base, tip)
+
+
+def yaml_key(text: str) -> str:
+    return store.key(text, f"yaml-{YAML_RULES}")
+
+
+def _through_cache(key: str, use: bool, from_entry, build) -> Chain:
+    """The chain of the entry under ``key`` (``from_entry(entry)``), or else of
+    ``build()`` -> (chain, entry to store or None), its entry then stored.
+
+    This is where an entry is a hit: any failure of ``from_entry`` (a damaged entry, data
+    that no longer compiles, a ``-p`` that does not fit) is no entry, so the file is read
+    again, its own errors raised, and the entry rewritten. ``use`` False (``--no-cache``)
+    neither reads nor writes.
+    """
+    entry = store.get(key) if use else None
+    if entry is not None:
         try:
-            return compile_document(data, label, text, overrides)
-        except Exception:  # noqa: BLE001 - a damaged entry, or -p's error: parsed again below
+            return from_entry(entry)
+        except Exception:  # noqa: BLE001 - a bad entry is no entry; the file is read instead
             pass
-    data = parse_yaml(text, label)
-    stored = entries.yaml_copy(data) if cache else None
-    chain = compile_document(data, label, text, overrides)
-    if stored is not None:
-        entries.yaml_write(text, stored)
+    chain, entry = build()
+    if use and entry is not None:
+        store.put(key, entry)
     return chain
+
+
+def _urdf_read(text: str, label: str, base: str | None, tip: str | None):
+    """(chain, entry) of a URDF read: the chain compiled back from its entry, or, for a
+    chain the chain form cannot hold, the chain as it is and no entry."""
+    from .chainfile import export_document
+    from .urdf import load_urdf
+
+    chain = load_urdf(text, label, base=base, tip=tip)
+    entry = {"convention": chain.convention, "warnings": list(chain.warnings),
+             "rows": [{"folded": r.get("folded", []), "note": r.get("note"), "tip": r.get("tip")}
+                      for r in chain.table],
+             "robot": export_document(chain)}
+    try:
+        return _urdf_from_entry(entry, label), entry
+    except InputError:
+        return chain, None
+
+
+def _urdf_from_entry(entry: dict, label: str) -> Chain:
+    """The chain of a URDF's entry: its document validated and compiled as a chain-form
+    file, then the convention, folded joints, notes, tip and warnings put back."""
+    from dataclasses import replace
+
+    chain = compile_document(entry["robot"], label)
+    rows = entry["rows"]
+    if len(rows) != len(chain.table):
+        raise ValueError("rows do not match the chain")
+    table = []
+    for row, extra in zip(chain.table, rows):
+        row = {**row, "folded": list(extra["folded"]), "note": extra["note"]}
+        row.pop("tip", None)
+        if extra.get("tip"):
+            row["tip"] = str(extra["tip"])
+        table.append(row)
+    return replace(chain, convention=str(entry["convention"]), table=tuple(table),
+                   warnings=tuple(str(w) for w in entry["warnings"]))
+
+
+def _yaml_read(text: str, label: str, overrides) -> tuple[Chain, dict | None]:
+    """(chain, entry) of a YAML robot file parsed: no entry when JSON does not hold its data
+    exactly (the copy is taken before compiling, which must not change what is stored)."""
+    data = parse_yaml(text, label)
+    stored = yaml_copy(data)
+    chain = compile_document(data, label, text, overrides)
+    return chain, None if stored is None else {"digest": _digest(stored), "yaml": stored}
+
+
+def _yaml_from_entry(entry: dict, label: str, text: str, overrides) -> Chain:
+    """The chain of a YAML file's entry: its data, if it matches the digest, compiled."""
+    if entry["digest"] != _digest(entry["yaml"]):
+        raise ValueError("the data does not match its digest")
+    return compile_document(entry["yaml"], label, text, overrides)
+
+
+def _digest(data) -> str:
+    return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode("utf-8")).hexdigest()
+
+
+def yaml_copy(data):
+    """A copy of parsed YAML ``data`` to store, or None when JSON does not hold the data
+    exactly (:func:`_exact_in_json`: a date, a non-string key, NaN; parsed each time)."""
+    return json.loads(json.dumps(data)) if _exact_in_json(data) else None
+
+
+def _exact_in_json(data, depth: int = 0) -> bool:
+    """True when ``json.loads(json.dumps(data))`` is ``data``, types included."""
+    if depth > 100:
+        return False
+    if data is None or type(data) in (str, bool, int):
+        return True
+    if type(data) is float:
+        return math.isfinite(data)
+    if type(data) is list:
+        return all(_exact_in_json(x, depth + 1) for x in data)
+    if type(data) is dict:
+        return all(type(k) is str and _exact_in_json(v, depth + 1) for k, v in data.items())
+    return False
 
 
 # ---------------------------------------------------------------- places in a file

@@ -6,7 +6,7 @@ taken from the event stream before any data is built (:func:`_scan`). Problems n
 line and column. In a module of its own, imported only when a YAML text is parsed:
 importing pyyaml costs tens of milliseconds of start-up (its reader and resolver compile large
 regular expressions), which a built-in robot read from the cache of parsed documents
-(:func:`jaccli.cache.yaml_read`) does without.
+(:func:`jaccli.robotfile.load_text`) does without.
 """
 
 from __future__ import annotations

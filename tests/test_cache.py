@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from jaccli import cache
+from jaccli import cache, robotfile
 from jaccli.kinematics import fk, jacobian
 from jaccli.errors import InputError
 from jaccli.robotfile import load
@@ -48,7 +48,7 @@ def same(a, b):
 def test_warm_equals_cold_and_differs_by_content_base_and_tip(xdg, tmp_path):
     cold = load(str(PANDA), tip="panda_rightfinger")
     (entry,) = entries(xdg)
-    assert entry.suffix == ".json" and entry.name == cache.key(PANDA.read_text(), None, "panda_rightfinger") + ".json"
+    assert entry.suffix == ".json" and entry.name == robotfile.urdf_key(PANDA.read_text(), None, "panda_rightfinger") + ".json"
     warm = load(str(PANDA), tip="panda_rightfinger")
     same(cold, warm)
     assert warm.variables[-1] == "panda_finger_joint1"  # the off-chain finger, kept in the entry
@@ -115,7 +115,7 @@ def test_a_damaged_entry_is_read_as_no_entry(xdg, damage):
     again = load(str(PANDA), tip="panda_hand_tcp")
     same(good, again)
     if damage != "directory":  # rewritten whole
-        assert json.loads(entry.read_text())["key"] == cache.key(PANDA.read_text(), None, "panda_hand_tcp")
+        assert json.loads(entry.read_text())["key"] == robotfile.urdf_key(PANDA.read_text(), None, "panda_hand_tcp")
     assert [p.name for p in entries(xdg)] == [entry.name]  # no temporary file left behind
 
 
@@ -199,7 +199,7 @@ joints:
 
 
 def _yaml_entry(text):
-    return cache._yaml_key(text) + ".json"
+    return robotfile.yaml_key(text) + ".json"
 
 
 def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
@@ -218,7 +218,7 @@ def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
     assert len(entries(xdg)) == 2
     path.write_text(ROBOT)
     changed = dict(stored, yaml={**stored["yaml"], "name": 1})  # data changed on disk: the digest no longer fits
-    invalid = dict(changed, digest=cache._digest(changed["yaml"]))  # a fitting digest, data that does not compile
+    invalid = dict(changed, digest=robotfile._digest(changed["yaml"]))  # a fitting digest, data that does not compile
     for damage in (json.dumps(changed), json.dumps(invalid), json.dumps(dict(stored, yaml=3)), "{", "[]"):
         entry.write_text(damage)  # a damaged entry is no entry: the file is parsed again, the entry rewritten
         assert load(str(path)).table == cold.table
@@ -229,6 +229,21 @@ def test_a_yaml_robot_is_parsed_once_and_read_again_when_edited(xdg, tmp_path):
         with pytest.raises(InputError, match=r"bad.yaml:4: joints\[0\]\.a"):
             load(str(bad))
     assert len(entries(xdg)) == 2
+
+
+def test_another_version_or_other_parser_rules_read_no_entry(xdg, tmp_path, monkeypatch):
+    """jaccli's version and the YAML parser's rules are in the key: an entry written under
+    others is not read (the file is parsed again and stored under its own key)."""
+    path = tmp_path / "arm.yaml"
+    path.write_text(ROBOT)
+    load(str(path))
+    urdf = robotfile.urdf_key(PANDA.read_text(), None, "panda_hand_tcp")
+    monkeypatch.setattr(cache, "__version__", "0.0.1")
+    assert robotfile.urdf_key(PANDA.read_text(), None, "panda_hand_tcp") != urdf
+    load(str(path))
+    monkeypatch.setattr(robotfile, "YAML_RULES", robotfile.YAML_RULES + 1)
+    load(str(path))
+    assert len({json.loads(p.read_text())["key"] for p in entries(xdg)}) == 3
 
 
 @pytest.mark.parametrize("data, fitting", [({"joints": 3}, True), ({"joints": [], "parameters": [1]}, True),
@@ -247,7 +262,7 @@ def test_a_damaged_entry_of_a_builtin_robot_is_no_entry(run, xdg, data, fitting)
     (entry,) = entries(xdg)
     assert entry.name == _yaml_entry(text)
     stored = json.loads(entry.read_text())
-    for digest in ("0" * 64, cache._digest(data))[:1 + fitting]:
+    for digest in ("0" * 64, robotfile._digest(data))[:1 + fitting]:
         entry.write_text(json.dumps(dict(stored, yaml=data, digest=digest)))
         again = run(*args)
         assert again.exit_code == 0 and again.stdout == good.stdout, again.stderr
@@ -262,7 +277,7 @@ def test_the_entries_used_last_are_kept(xdg, tmp_path, monkeypatch):
     for k, path in enumerate(paths):
         path.write_text(ROBOT.replace("two links", f"arm {k}"))
     load(str(paths[0]))
-    urdf, yaml0 = (xdg / "jaccli" / (cache.key(PANDA.read_text(), None, "panda_hand_tcp") + ".json"),
+    urdf, yaml0 = (xdg / "jaccli" / (robotfile.urdf_key(PANDA.read_text(), None, "panda_hand_tcp") + ".json"),
                    xdg / "jaccli" / _yaml_entry(paths[0].read_text()))
     os.utime(urdf, (1_000_000, 1_000_000))  # written long ago, before the YAML entry
     load(str(PANDA), tip="panda_hand_tcp")  # read: used now
@@ -293,9 +308,9 @@ def test_a_yaml_entry_holds_only_what_json_holds_exactly(xdg):
     from jaccli.robotfile import parse_yaml
 
     for extra in ("description: 2024-01-01\n", "tags: {1: one}\n", "mass: .nan\n"):
-        assert cache.yaml_copy(parse_yaml(ROBOT + extra, "odd.yaml")) is None
+        assert robotfile.yaml_copy(parse_yaml(ROBOT + extra, "odd.yaml")) is None
     data = parse_yaml(ROBOT, "arm.yaml")
-    copy = cache.yaml_copy(data)
+    copy = robotfile.yaml_copy(data)
     assert copy == data and copy is not data and copy["joints"] is not data["joints"]
 
 
@@ -323,6 +338,6 @@ def test_exactness_is_checked_on_generated_data():
             exact = typed(back) == typed(x)
         except (TypeError, ValueError):
             exact = False
-        assert cache._exact_in_json(x) == exact
+        assert robotfile._exact_in_json(x) == exact
 
     check()
