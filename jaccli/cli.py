@@ -23,6 +23,7 @@ import click  # noqa: E402
 import numpy as np  # noqa: E402
 
 from . import __version__
+from .errors import InputError, JaccliError
 from .commands.dh import dh
 from .commands.euler_zyz import euler_zyz
 from .commands.draw import draw
@@ -60,19 +61,27 @@ def _usage_error(exc: click.UsageError, command_path: str):
     command) as the project's one line ``Error: … (see 'jaccli fk --help')``, exit 2:
     click would print the usage line and a "Try …" line before it. ``command_path``:
     the command's, for the errors click raises without their context."""
-    from .errors import InputError
-
     path = exc.ctx.command_path if exc.ctx is not None else command_path
     return InputError(f"{exc.format_message().rstrip('.')} (see '{path} --help')")
 
 
 class _Group(click.Group):
-    """Catches a closed output pipe before click does (click would exit 1), both while
-    parsing (--help) and while a command writes; click's usage errors as one ``Error:``
-    line (:func:`_usage_error`), for the group's own options and every command's; a
-    linear-algebra breakdown (an SVD that does not converge on values near 1e300) as bad
-    input; and numpy's floating-point warnings (overflow, invalid) as one plain warning
-    line instead of numpy's own."""
+    """The one place where jaccli's exceptions (:mod:`jaccli.errors`) become the
+    ``Error: …`` line on stderr and their exit status (:meth:`main`). Catches a closed
+    output pipe before click does (click would exit 1), both while parsing (--help) and
+    while a command writes; click's usage errors as an InputError (:func:`_usage_error`),
+    for the group's own options and every command's; a linear-algebra breakdown (an SVD
+    that does not converge on values near 1e300) as bad input; and numpy's floating-point
+    warnings (overflow, invalid) as one plain warning line instead of numpy's own."""
+
+    def main(self, *args, **kwargs):
+        try:
+            return super().main(*args, **kwargs)
+        except JaccliError as exc:
+            if not kwargs.get("standalone_mode", True):
+                raise
+            stderr(f"Error: {exc.message}")
+            sys.exit(exc.exit_code)
 
     def make_context(self, *args, **kwargs):
         try:
@@ -91,7 +100,7 @@ class _Group(click.Group):
                 previous = np.seterrcall(lambda kind, flag: trouble.append(kind))
                 try:
                     return super().invoke(ctx)
-                except click.ClickException:
+                except (JaccliError, click.ClickException):
                     trouble.clear()  # the error says what went wrong; no warning beside it
                     raise
                 finally:
@@ -107,8 +116,6 @@ class _Group(click.Group):
             path = " ".join(filter(None, [ctx.command_path, ctx.invoked_subcommand]))
             raise _usage_error(exc, path) from None
         except np.linalg.LinAlgError as exc:  # inputs so extreme that an SVD breaks down
-            from .errors import InputError
-
             raise InputError(f"the computation broke down ({exc}); are the input values "
                              "of a sensible size?") from None
 

@@ -1,8 +1,15 @@
-"""The one error class for bad input: printed as ``Error: …`` on stderr, exit status 2."""
+"""jaccli's exceptions: plain Python exceptions, so the library stands without the command line.
+
+The readers and the numeric modules raise them; only :mod:`jaccli.cli` turns one into the
+``Error: …`` line on stderr and the exit status :attr:`JaccliError.exit_code`. From Python::
+
+    try:
+        chain = jaccli.load(path)
+    except jaccli.InputError as exc:
+        print(exc.message)
+"""
 
 import re
-
-import click
 
 _CONTROL = re.compile(r"[\x00-\x1f\x7f]")
 
@@ -14,10 +21,18 @@ def one_line(message: str) -> str:
     return _CONTROL.sub(lambda m: " " if m.group() in "\n\r\t" else f"\\x{ord(m.group()):02x}", message)
 
 
-class InputError(click.ClickException):
-    """Bad input or usage: a missing or malformed file, a bad value, a wrong count."""
+class JaccliError(Exception):
+    """What jaccli refuses to do. ``message`` (also ``str(exc)``) is one line
+    (:func:`one_line`); ``exit_code`` is the command's exit status for it."""
 
-    exit_code = 2
+    exit_code = 1
 
     def __init__(self, message: str):
-        super().__init__(one_line(str(message)))
+        self.message = one_line(str(message))
+        super().__init__(self.message)
+
+
+class InputError(JaccliError):
+    """Bad input or usage: a missing or malformed file, a bad value, a wrong count. Exit status 2."""
+
+    exit_code = 2
