@@ -328,8 +328,9 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     first :data:`MAX_WARNINGS`, then a count). Returns the exit status: 0; 1 when lines
     were skipped or a result failed (a warning marked failed, such as an unreachable twist).
 
-    ``progress``: a :class:`jaccli.progress.Progress` (default: one on stderr, shown when
-    stderr is a terminal, stdout is not, and the run takes more than 2 s). ``header``:
+    ``progress``: shown as the lines are read, an object with ``update(done=, fraction=)``
+    and ``close()`` such as the command's :class:`jaccli.commands.progress.Progress`
+    (default: none). ``header``:
     False leaves out the csv header line (rows only, for joining parallel runs).
     """
     from .streams import batch_writer
@@ -338,16 +339,13 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     out = out or sys.stdout
     writer = batch_writer(fmt, chain, out, precision, header)
     stream, close = _open(source)
-    if progress is None:
-        from .progress import Progress
-
-        progress = Progress("configurations", unit="lines", enabled=sys.stderr.isatty() and not _isatty(out))
     total = _size(stream)
     seen = [0]
 
     def on_block(nbytes, lines_read):
         seen[0] += nbytes
-        progress.update(done=lines_read, fraction=seen[0] / total if total else None)
+        if progress is not None:
+            progress.update(done=lines_read, fraction=seen[0] / total if total else None)
 
     lo = np.array([j.limits[0] if j.limits else -np.inf for j in chain.variable_joints]) - 1e-12
     hi = np.array([j.limits[1] if j.limits else np.inf for j in chain.variable_joints]) + 1e-12
@@ -380,7 +378,8 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
             skipped += len(bad)
         writer.close(lambda: compute(np.zeros((1, chain.dof))))
     finally:
-        progress.close()
+        if progress is not None:
+            progress.close()
         if warned > MAX_WARNINGS:
             err(f"Warning: {warned - MAX_WARNINGS} more warnings not shown ({warned} in all)")
         if first_outside is not None:
@@ -395,7 +394,3 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     if skipped:
         err(f"Error: {skipped} bad line{'s' if skipped > 1 else ''} skipped")
     return 1 if skipped or failed else 0
-
-
-def _isatty(stream) -> bool:
-    return bool(getattr(stream, "isatty", lambda: False)())

@@ -509,7 +509,7 @@ class _Terminal(io.StringIO):
 
 def test_progress_line_shows_lines_and_rate_only_when_asked_for(tmp_path):
     from jaccli.batch import run as run_batch
-    from jaccli.progress import Progress
+    from jaccli.commands.progress import Progress
 
     chain = load("planar-2r")
     path_text = "".join(f"{k / 1000},{k / 2000}\n" for k in range(3000))

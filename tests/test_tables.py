@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from rich.cells import cell_len
 
-from jaccli.output import column_blocks, fmt_number, wrap_expression, wrap_line
+from jaccli.commands.tables import column_blocks, wrap_expression, wrap_line
+from jaccli.output import fmt_number
 
 ROBOT_12 = "\n".join(["name: Twelve links with long joint names", "joints:"] + [
     f"  - {{name: a_rather_long_joint_name_{k:02d}, a: 0.{k + 1}, alpha: {90 if k % 2 else -90}, d: 0.05,"

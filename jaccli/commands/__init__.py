@@ -18,3 +18,5 @@ configuration):
 * in ``jaccli/cli.py``: ``from .commands.NAME import NAME`` and NAME in the tuple passed to
   ``main.add_command``.
 """
+
+from . import tables  # noqa: F401 - registers the table format in jaccli.output.WRITERS

@@ -63,7 +63,10 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
 
     task = grading.load_assignment(assignment, rtol, atol, allow_paths)
     graded = grading.grade_files(task, list(submissions), seed)
-    write(grading.report(task, graded, seed, precision), "json" if as_json else "table")
+    report = grading.report(task, graded, seed)
+    if not as_json:
+        report.footer = _tables(task, graded, precision)
+    write(report, "json" if as_json else "table")
     for g in graded:
         if g.error:
             stderr(f"Error: {g.error} (not graded)")
@@ -78,3 +81,66 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
 
             raise InputError(f"--csv {csv_path}: cannot write: {exc.strerror or exc}") from None
     sys.exit(grading.exit_status(graded))
+
+
+def _tables(task, graded, precision: int) -> list:
+    """The table report: a table per submission (a line for one not graded), then a
+    summary table when there are several."""
+    from ..output import escape_markup
+
+    out: list = []
+    for g in graded:
+        if g.error:
+            out.append(f"[bold]{escape_markup(g.name)}[/bold]: not graded: {escape_markup(g.error)}")
+        else:
+            out.append(lambda g=g: _submission_table(task, g, precision))
+    if len(graded) > 1:
+        out.append(lambda: _summary_table(task, graded))
+    return out
+
+
+_STYLE = {"correct": "green", "wrong": "red", "missing": "yellow", "invalid": "red"}
+
+
+def _submission_table(task, g, precision: int):
+    from rich.console import Group
+    from rich.markup import escape
+    from rich.table import Table
+
+    from ..grade.report import compact, points_text
+
+    who = f" ({g.student})" if g.student else ""
+    total = sum(q.points for q in task.questions)
+    table = Table(title=escape(f"{g.name}{who}: {points_text(g.points)} / {points_text(total)} points"),
+                  title_justify="left")
+    for col, just in (("id", "left"), ("verdict", "left"), ("points", "right"), ("max error", "right"),
+                      ("detail", "left")):
+        table.add_column(col, justify=just)
+    for c in g.checks:
+        detail = c.message
+        if c.verdict == "wrong" and c.expected is not None:
+            detail += f"\nexpected {compact(c.expected, precision)}\ngiven    {compact(c.given, precision)}"
+        err = "" if c.max_error is None else f"{c.max_error:.2g}"
+        table.add_row(escape(c.id), f"[{_STYLE[c.verdict]}]{c.verdict}[/]",
+                      f"{points_text(c.points)}/{points_text(c.max_points)}", err, escape(detail))
+    parts = [table]
+    if g.unknown:
+        more = f" and {len(g.unknown) - 10} more" if len(g.unknown) > 10 else ""
+        parts.append(f"answers to no question: {escape(', '.join(k[:40] for k in g.unknown[:10]))}{more}")
+    return Group(*parts)
+
+
+def _summary_table(task, graded):
+    from rich.markup import escape
+    from rich.table import Table
+
+    from ..grade.report import scores, summary_line
+
+    table = Table(title=f"Summary: {summary_line(graded)}", title_justify="left")
+    table.add_column("file")
+    for q in task.questions:
+        table.add_column(escape(q.id), justify="right")
+    table.add_column("total", justify="right")
+    for g in graded:
+        table.add_row(*map(escape, [g.name] + scores(task, g)))
+    return table

@@ -13,8 +13,7 @@ import sys
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, SEED, chosen_format, format_options, robot_options, stderr
+from .options import CONVENTIONS, SEED, chosen_format, format_options, robot_options, stderr, row_options
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers

@@ -150,6 +150,23 @@ def parse_params(params) -> dict[str, str]:
     return overrides
 
 
+def row_options(f):
+    """``--rows`` and ``--task``; the command receives ``rows``: a sorted list of indices
+    (:func:`jaccli.rows.select`)."""
+    from ..rows import TASKS, select
+
+    @click.option("--rows", "rows_text", metavar="ROWS",
+                  help="Rows of J to use, from vx,vy,vz,wx,wy,wz (e.g. --rows vx,vy).")
+    @click.option("--task", type=click.Choice(list(TASKS)), default=None,
+                  help="Row shorthand: full (all 6), position (vx,vy,vz), "
+                       "orientation (wx,wy,wz), planar (vx,vy,wz).  [default: full]")
+    @functools.wraps(f)
+    def wrapper(rows_text, task, **kw):
+        return f(rows=select(rows_text, task), **kw)
+
+    return wrapper
+
+
 def format_options(f):
     """The click options ``--format``, ``--json`` and ``--precision`` (no wrapper)."""
     f = click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
@@ -250,9 +267,11 @@ def per_configuration(f):
         if q_text is not None:
             raise InputError("give the configuration with -q or many with --batch FILE, not both")
         from ..batch import run
+        from .progress import Progress
 
+        progress = Progress("configurations", unit="lines", enabled=sys.stderr.isatty() and not sys.stdout.isatty())
         status = run(chain, batch, deg, lambda Q: finite(f(chain=chain, Q=Q, **kw)), fmt, precision,
-                     keep_going, err=stderr, header=not no_header)
+                     keep_going, err=stderr, progress=progress, header=not no_header)
         if status:
             sys.exit(status)
 
@@ -335,7 +354,7 @@ def symbolic_options(builder):
                 model = sym.substitute(model, sym.parse_q(q_text, model, deg))
             as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
             fmt = chosen_format(fmt, as_json)
-            from ..progress import Progress
+            from .progress import Progress
 
             with Progress("symbolic", delay=1.0, count=False) as bar:
                 if bar.enabled:  # a progress line on a terminal once it takes more than a second

@@ -10,8 +10,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING
+from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING, row_options
 
 
 @click.command(epilog=CONVENTIONS)

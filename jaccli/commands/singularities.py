@@ -14,9 +14,8 @@ import math
 import click
 import numpy as np
 
-from ..rows import row_options
 from .options import (CONVENTIONS, SEED, Number, chosen_format, robot_options, output_options, per_configuration,
-                      symbolic_options)
+                      row_options, symbolic_options)
 
 
 SINGULARITY_NOTES = """\b
@@ -214,7 +213,7 @@ def _search_report(chain, rows, frame, tol, samples, seed, table):
     from ..output import Block, Report, escape_markup
     from ..singular import SearchTooLarge, search
 
-    from ..progress import Progress
+    from .progress import Progress
 
     with Progress("searching", delay=0.5, count=False) as bar:
         def start(total):

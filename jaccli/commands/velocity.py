@@ -10,8 +10,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, per_configuration, DAMPING
+from .options import CONVENTIONS, per_configuration, DAMPING, row_options
 
 
 def _rate_warnings(rates, xi, rows, i):

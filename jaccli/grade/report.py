@@ -1,9 +1,9 @@
-"""The grading report (table or JSON), the CSV rows and the exit status.
+"""The grading report's data, the CSV rows and the exit status.
 
 In: the :class:`Assignment` and the :class:`Graded` submissions. Out: a
 :class:`jaccli.output.Report` (``schemas/grade.schema.json``), CSV rows (name, file, each
 question's points, total, status), and the exit status (0 all correct, 1 otherwise, 2 a file
-that could not be graded).
+that could not be graded). The tables are the command's (:mod:`jaccli.commands.grade`).
 """
 
 from __future__ import annotations
@@ -14,9 +14,11 @@ from .files import Assignment
 from .submissions import Graded
 
 
-def report(assignment: Assignment, graded: list[Graded], seed: int, precision: int = 4):
-    """The :class:`jaccli.output.Report` of a grading run (``schemas/grade.schema.json``)."""
-    from ..output import Report, escape_markup
+def report(assignment: Assignment, graded: list[Graded], seed: int):
+    """The :class:`jaccli.output.Report` of a grading run: its ``data``
+    (``schemas/grade.schema.json``); the table's footer is the command's
+    (:mod:`jaccli.commands.grade`)."""
+    from ..output import Report
 
     data = {"assignment": assignment.path, "seed": seed,
             "questions": [{"id": q.id, "quantity": q.quantity, "robot": q.robot, "points": q.points,
@@ -27,15 +29,7 @@ def report(assignment: Assignment, graded: list[Graded], seed: int, precision: i
                         "not_graded": sum(g.error is not None for g in graded),
                         "errors": sum(g.error is not None for g in graded),
                         "max_points": sum(q.points for q in assignment.questions)}}
-    out = Report(data)
-    for g in graded:
-        if g.error:
-            out.footer.append(f"[bold]{escape_markup(g.name)}[/bold]: not graded: {escape_markup(g.error)}")
-        else:
-            out.footer.append(lambda g=g: _submission_table(assignment, g, precision))
-    if len(graded) > 1:
-        out.footer.append(lambda: _summary_table(assignment, graded))
-    return out
+    return Report(data)
 
 
 def _num(x: float, precision: int) -> str:
@@ -56,51 +50,9 @@ def compact(x, precision: int = 4) -> str:
     return "[" + ", ".join(compact(v, precision) for v in a) + "]"
 
 
-_STYLE = {"correct": "green", "wrong": "red", "missing": "yellow", "invalid": "red"}
-
-
-def _points(x: float) -> str:
+def points_text(x: float) -> str:
+    """Points as written in the tables and the CSV: ``3``, ``1.5``."""
     return f"{x:g}"
-
-
-def _submission_table(assignment: Assignment, g: Graded, precision: int):
-    from rich.console import Group
-    from rich.markup import escape
-    from rich.table import Table
-
-    who = f" ({g.student})" if g.student else ""
-    total = sum(q.points for q in assignment.questions)
-    table = Table(title=escape(f"{g.name}{who}: {_points(g.points)} / {_points(total)} points"),
-                  title_justify="left")
-    for col, just in (("id", "left"), ("verdict", "left"), ("points", "right"), ("max error", "right"),
-                      ("detail", "left")):
-        table.add_column(col, justify=just)
-    for c in g.checks:
-        detail = c.message
-        if c.verdict == "wrong" and c.expected is not None:
-            detail += f"\nexpected {compact(c.expected, precision)}\ngiven    {compact(c.given, precision)}"
-        err = "" if c.max_error is None else f"{c.max_error:.2g}"
-        table.add_row(escape(c.id), f"[{_STYLE[c.verdict]}]{c.verdict}[/]",
-                      f"{_points(c.points)}/{_points(c.max_points)}", err, escape(detail))
-    parts = [table]
-    if g.unknown:
-        more = f" and {len(g.unknown) - 10} more" if len(g.unknown) > 10 else ""
-        parts.append(f"answers to no question: {escape(', '.join(k[:40] for k in g.unknown[:10]))}{more}")
-    return Group(*parts)
-
-
-def _summary_table(assignment: Assignment, graded: list[Graded]):
-    from rich.markup import escape
-    from rich.table import Table
-
-    table = Table(title=f"Summary: {summary_line(graded)}", title_justify="left")
-    table.add_column("file")
-    for q in assignment.questions:
-        table.add_column(escape(q.id), justify="right")
-    table.add_column("total", justify="right")
-    for g in graded:
-        table.add_row(*map(escape, [g.name] + _scores(assignment, g)))
-    return table
 
 
 def summary_line(graded: list[Graded]) -> str:
@@ -109,11 +61,11 @@ def summary_line(graded: list[Graded]) -> str:
     return f"{len(graded)} submissions: {len(graded) - bad} graded, {bad} not graded"
 
 
-def _scores(assignment: Assignment, g: Graded) -> list[str]:
+def scores(assignment: Assignment, g: Graded) -> list[str]:
     """Each question's points and the total (empty cells for a submission not graded)."""
     if g.error:
         return [""] * (len(assignment.questions) + 1)
-    return [_points(c.points) for c in g.checks] + [_points(g.points)]
+    return [points_text(c.points) for c in g.checks] + [points_text(g.points)]
 
 
 def csv_rows(assignment: Assignment, graded: list[Graded]) -> list[list[str]]:
@@ -123,7 +75,7 @@ def csv_rows(assignment: Assignment, graded: list[Graded]) -> list[list[str]]:
     rows = [["name", "file"] + [q.id for q in assignment.questions] + ["total", "status"]]
     for g in graded:
         status = f"not graded: {g.error}" if g.error else "graded"
-        rows.append([g.student or g.name, g.name] + _scores(assignment, g) + [status])
+        rows.append([g.student or g.name, g.name] + scores(assignment, g) + [status])
     return rows
 
 
