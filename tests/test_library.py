@@ -1,6 +1,7 @@
 """The library stands without the command line: ``import jaccli`` computes fk, J and IK
 with neither click nor rich loaded, raises jaccli's own exceptions, and no module outside
-jaccli/cli.py and jaccli/commands/ imports click or rich, even inside a function."""
+jaccli/cli.py and jaccli/commands/ (and ``python -m jaccli``) imports click, rich or
+those two, even inside a function."""
 
 import ast
 import importlib
@@ -21,32 +22,47 @@ ROOT = PACKAGE.parent
 CLI_ONLY = ("click", "rich")
 
 
-def _imports(tree: ast.AST):
-    """(line, top-level module) of every import in ``tree``, at any depth."""
+def _imports(tree: ast.AST, package: str = "jaccli"):
+    """(line, absolute module name) of every import in ``tree``, at any depth; ``package``:
+    the package the file is in, for relative imports."""
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
-                yield node.lineno, alias.name.split(".")[0]
-        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            yield node.lineno, node.module.split(".")[0]
+                yield node.lineno, alias.name
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")[:len(package.split(".")) - node.level + 1] if node.level else []
+            module = ".".join(base + ([node.module] if node.module else []))
+            yield node.lineno, module
+            for alias in node.names:  # `from . import cli`: a module, maybe
+                yield node.lineno, f"{module}.{alias.name}"
+
+
+def _offences(name: str) -> bool:
+    """Click or rich, or jaccli's command line (which imports click)."""
+    return name.split(".")[0] in CLI_ONLY or name in ("jaccli.cli", "jaccli.commands") or \
+        name.startswith("jaccli.commands.")
 
 
 def test_only_the_command_line_imports_click_or_rich():
     offenders, seen = [], 0
     for path in sorted(PACKAGE.rglob("*.py")):
         rel = path.relative_to(PACKAGE).as_posix()
-        if rel == "cli.py" or rel.startswith("commands/"):
+        if rel in ("cli.py", "__main__.py") or rel.startswith("commands/"):
             continue
         seen += 1
-        for line, module in _imports(ast.parse(path.read_text(encoding="utf-8"), str(path))):
-            if module in CLI_ONLY:
+        package = ".".join(["jaccli", *path.relative_to(PACKAGE).parent.parts])
+        for line, module in _imports(ast.parse(path.read_text(encoding="utf-8"), str(path)), package):
+            if _offences(module):
                 offenders.append(f"jaccli/{rel}:{line}: imports {module}")
     assert seen > 20 and not offenders, offenders
 
 
 def test_the_walk_would_see_an_import_inside_a_function():
-    tree = ast.parse("def f():\n    if True:\n        from rich.table import Table\n    import click.testing\n")
-    assert sorted(m for _, m in _imports(tree)) == ["click", "rich"]
+    tree = ast.parse("def f():\n    if True:\n        from rich.table import Table\n    import click.testing\n"
+                     "from ..commands import tables\nfrom .. import cli\nfrom .. import rows\n")
+    found = {m for _, m in _imports(tree, "jaccli.grade") if _offences(m)}
+    assert found == {"rich.table.Table", "rich.table", "click.testing", "jaccli.commands", "jaccli.commands.tables",
+                     "jaccli.cli"}
 
 
 PROBE = """
