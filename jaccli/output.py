@@ -312,5 +312,6 @@ WRITERS = {"json": write_json, "csv": write_csv, "latex": write_latex, "yaml": w
 
 
 def write(report: Report, fmt: str, precision: int = 6, out=None) -> None:
-    """Write ``report`` in ``fmt`` (one of :data:`FORMATS`) to ``out`` (stdout)."""
+    """Write ``report`` in ``fmt`` (one of :data:`WRITERS`: ``table`` once
+    :mod:`jaccli.commands.tables` is imported) to ``out`` (stdout)."""
     WRITERS[fmt](report, out or sys.stdout, precision)
