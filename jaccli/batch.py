@@ -1,13 +1,24 @@
-"""Many configurations at once: ``--batch FILE`` on every per-configuration command.
+"""The streaming engine of every command that reads many lines: ``--batch FILE`` on every
+per-configuration command, ``ik --batch``, ``euler-zyz -`` (JSON Lines), ``draw --batch``.
 
-The input has one configuration per line, in the chain's variable order (as ``-q``):
+Three parts, each used by all of them: the chunker (:func:`read_blocks`, :func:`chunks`:
+blocks of whole lines of bounded size, as they arrive), a parser per row layout
+(:class:`Layout`, :class:`Parser`: line numbers, the bad lines and their messages), and
+the error policy (:func:`drive`: a bad line stops the run after the lines before it are
+written, or with ``--keep-going`` is reported and skipped). The writers are
+:mod:`jaccli.streams`. A per-line command is a function from a chunk of parsed rows to a
+:class:`jaccli.output.Result` and a :class:`Layout` (:func:`run`).
+
+The input of :func:`run` has one configuration per line, in the chain's variable order
+(as ``-q``), or as many blocks of them as the :class:`Layout` names:
 
 * comma-separated (``0.1, 0.2, pi/2``; values may be expressions with spaces), or
   whitespace-separated when the line has no comma outside parentheses (``0.1 0.2 0``);
 * a JSON array (``[0.1, 0.2, "pi/2"]``) or object (``{"q1": 0.1, "q2": 0.2}``);
 * ``NAME=VALUE`` pairs (``q2=45, q1=30``);
+* for a layout of several blocks, a JSON object naming them (``{"q": [...], "qdot": [...]}``);
 * blank lines and ``#`` comments (to the end of the line) are skipped, and so is a first
-  line that is exactly the joint names (a csv header).
+  line that is exactly the layout's column names (a csv header: the joint names).
 
 ``--deg`` applies as with ``-q``. The input is read in chunks of at most
 :data:`CHUNK_BYTES` (fewer when a pipe has less ready), parsed, computed and written
@@ -97,14 +108,49 @@ def _too_long(line: int) -> InputError:
     return InputError(f"line {line}: longer than {MAX_LINE // 1024} KiB; one configuration per line expected")
 
 
-class _Parser:
-    """Turns blocks of lines into (line numbers, Q, bad lines); keeps the line count."""
+class Layout:
+    """What one input line holds: ``blocks``, named, of the chain's n joint values each.
 
-    def __init__(self, chain, deg: bool):
-        self.chain, self.deg, self.n = chain, deg, chain.dof
+    ``Layout(chain)``: a configuration q (n values). ``Layout(chain, ("q", "qdot"))``: q
+    then q-dot (2n values); ``("q", "qdot", "qddot")``: 3n. A line gives them all in
+    order (comma- or whitespace-separated, or a JSON array) or, with several blocks, as
+    a JSON object naming each (``{"q": [...], "qdot": [...]}``). ``columns``, the csv
+    header: the joint names for the first block, ``NAME_BLOCK`` (``q1_qdot``) for the
+    others. ``--deg`` converts the revolute entries of every block (degrees, degrees/s,
+    ... to radians). Rows are parsed as one (k, width) array; :meth:`split` gives the
+    blocks, (k, n) each.
+    """
+
+    def __init__(self, chain, blocks=("q",)):
+        self.chain, self.blocks, self.n = chain, tuple(blocks), chain.dof
+        self.width = self.n * len(self.blocks)
+        self.columns = [v if b == 0 else f"{v}_{name}" for b, name in enumerate(self.blocks) for v in chain.variables]
+
+    def split(self, X: np.ndarray) -> tuple:
+        """The blocks of rows ``X`` (k, width): a tuple of (k, n) arrays."""
+        if len(self.blocks) == 1:
+            return (X,)
+        return tuple(X[:, b * self.n:(b + 1) * self.n] for b in range(len(self.blocks)))
+
+    def named(self, X: np.ndarray) -> dict:
+        return dict(zip(self.blocks, self.split(X)))
+
+    def first(self, X: np.ndarray) -> np.ndarray:
+        """The first block (the configurations q) of rows, or of one row."""
+        return X if len(self.blocks) == 1 else X[..., :self.n]
+
+
+class Parser:
+    """Turns blocks of lines into (line numbers, rows (k, width), bad lines) for a
+    :class:`Layout`; keeps the line count (``line``)."""
+
+    def __init__(self, chain, deg: bool, layout: Layout | None = None):
+        self.layout = layout or Layout(chain)
+        self.chain, self.deg, self.n = chain, deg, self.layout.width
         self.line = 0  # lines consumed so far
         self.data_seen = False  # a csv header is only allowed before the first data line
-        self.revolute = np.array([j.type == REVOLUTE for j in chain.variable_joints], dtype=bool)
+        revolute = np.array([j.type == REVOLUTE for j in chain.variable_joints], dtype=bool)
+        self.revolute = np.tile(revolute, len(self.layout.blocks))
 
     def parse(self, block: bytes):
         first = self.line + 1
@@ -171,11 +217,14 @@ class _Parser:
         s = raw.split("#", 1)[0].strip()
         if not s:
             return None
-        if s[0] in "[{":
+        blocks = self.layout.blocks
+        if s[0] == "{" and len(blocks) > 1:
+            items = _block_items(parse_json(s, where), blocks, self.chain.dof, where)
+        elif s[0] in "[{":
             items = _json_items(s, where)
         else:
             items = _split(s, where)
-        if not self.data_seen and items == self.chain.variables:
+        if not self.data_seen and items == self.layout.columns:
             self.data_seen = True
             return None  # a header line
         self.data_seen = True
@@ -186,7 +235,13 @@ class _Parser:
                 q = None
             if q is not None and np.isfinite(q).all():
                 return self._to_radians(q[None, :])[0]
-        return parse_q(", ".join(items), self.chain, self.deg, where=where)
+        if len(blocks) == 1:
+            return parse_q(", ".join(items), self.chain, self.deg, where=where)
+        n = self.chain.dof
+        if len(items) != self.n:
+            raise InputError(f"{where}: expected {self.n} values ({', '.join(blocks)}: {n} each), got {len(items)}")
+        return np.concatenate([parse_q(", ".join(items[b * n:(b + 1) * n]), self.chain, self.deg,
+                                       where=f"{where}: {name}") for b, name in enumerate(blocks)])
 
 
 def _split(s: str, where: str) -> list[str]:
@@ -234,6 +289,19 @@ def _json_items(s: str, where: str) -> list[str]:
     raise InputError(f"{where}: expected a JSON array or object, got {_short_json(doc)}")
 
 
+def _block_items(doc, blocks: tuple, n: int, where: str) -> list[str]:
+    """The values of a JSON object naming each block (``{"q": [...], "qdot": [...]}``), in order."""
+    if not isinstance(doc, dict) or set(doc) != set(blocks):
+        raise InputError(f"{where}: expected a JSON array, or an object with {', '.join(map(repr, blocks))}")
+    items = []
+    for name in blocks:
+        values = doc[name]
+        if not isinstance(values, list) or len(values) != n:
+            raise InputError(f"{where}: {name!r} must be a list of {n} values")
+        items += _json_items(json.dumps(values), f"{where}: {name}")
+    return items
+
+
 def _short_json(v) -> str:
     """A JSON value for a message: nested lists and objects by their kind only."""
     if isinstance(v, list):
@@ -243,22 +311,33 @@ def _short_json(v) -> str:
     return json.dumps(v)
 
 
-def read_configurations(stream, chain, deg: bool = False, size: int = CHUNK_BYTES, on_block=None):
-    """Parse the binary ``stream`` chunk by chunk: yields ``(lines, Q, bad)``.
-
-    ``lines`` (k,) are the 1-based line numbers of the k configurations ``Q`` (k, n),
-    in radians and length units; ``bad`` lists ``(line, message)`` for lines that do
-    not parse, in order. Lines before a bad one in the same chunk are in ``Q``, and so
-    are those after it (the caller decides whether to stop). ``on_block(nbytes, lines)``,
-    when given, is told the size of each block read and the lines read so far.
+def chunks(stream, parser, size: int = CHUNK_BYTES, on_block=None):
+    """The chunker: the binary ``stream`` in blocks of whole lines (:func:`read_blocks`),
+    each parsed by ``parser.parse(block)`` into ``(lines, rows, bad)``; yields those that
+    hold a row or a bad line. ``lines`` (k,) are the 1-based line numbers of the k
+    ``rows``; ``bad`` lists ``(line, message)`` for lines that do not parse, in order.
+    ``parser.line`` counts the lines read. ``on_block(nbytes, lines)``, when given, is
+    told the size of each block read and the lines read so far.
     """
-    parser = _Parser(chain, deg)
     for block in read_blocks(stream, size):
-        lines, Q, bad = parser.parse(block)
+        lines, rows, bad = parser.parse(block)
         if on_block is not None:
             on_block(len(block), parser.line)
-        if len(Q) or bad:
-            yield lines, Q, bad
+        if len(rows) or bad:
+            yield lines, rows, bad
+
+
+def read_configurations(stream, chain, deg: bool = False, size: int = CHUNK_BYTES, on_block=None,
+                        layout: Layout | None = None):
+    """Parse the binary ``stream`` chunk by chunk: yields ``(lines, Q, bad)``.
+
+    ``lines`` (k,) are the 1-based line numbers of the k configurations ``Q`` (k, n)
+    (k, width for a ``layout`` of several blocks), in radians and length units; ``bad``
+    lists ``(line, message)`` for lines that do not parse, in order. Lines before a bad
+    one in the same chunk are in ``Q``, and so are those after it (the caller decides
+    whether to stop; :func:`drive` does). ``on_block``: see :func:`chunks`.
+    """
+    return chunks(stream, Parser(chain, deg, layout), size, on_block)
 
 
 # ---------------------------------------------------------------- the batch run
@@ -301,6 +380,37 @@ def _compute(compute, Q: np.ndarray, lines: np.ndarray, keep_going: bool):
     return (compute(Q) if len(Q) else None), lines, Q, refused
 
 
+def drive(parsed, compute, write, keep_going: bool = False, err=None, refine: bool = True) -> int:
+    """The error policy of every many-line command, over ``parsed`` chunks ``(lines,
+    rows, bad)`` (:func:`chunks`): ``write(compute(rows), rows, lines)`` per chunk, then
+    its bad lines. Returns the number of bad lines skipped.
+
+    A bad line stops the run with ``InputError("line N: …")`` (its message) after the
+    lines before it are written; with ``keep_going`` it is reported on ``err`` (``Error:
+    line N: … (skipped)``) and skipped. With ``refine``, a chunk ``compute`` refuses with
+    an InputError is searched for the rows it refuses, which become bad lines
+    (:func:`_compute`); without, its error ends the run.
+    """
+    skipped = 0
+    for lines, rows, bad in parsed:
+        if bad and not keep_going:
+            keep = lines < bad[0][0]
+            lines, rows = lines[keep], rows[keep]
+        if refine:
+            result, lines, rows, refused = _compute(compute, rows, lines, keep_going)
+        else:
+            result, refused = (compute(rows) if len(rows) else None), []
+        bad = sorted(bad + refused) if refused else bad
+        if len(rows):
+            write(result, rows, lines)
+        if bad and not keep_going:
+            raise InputError(bad[0][1])
+        for _, message in bad:
+            err(f"Error: {message} (skipped)")
+        skipped += len(bad)
+    return skipped
+
+
 MAX_WARNINGS = 20  # warnings about single lines shown; the rest are counted
 
 
@@ -317,16 +427,19 @@ def _size(stream) -> int | None:
 
 
 def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, keep_going: bool = False,
-        out=None, err=None, size: int = CHUNK_BYTES, progress=None, header: bool = True) -> int:
+        out=None, err=None, size: int = CHUNK_BYTES, progress=None, header: bool = True,
+        layout: Layout | None = None) -> int:
     """Compute ``compute(Q)`` (a :class:`jaccli.output.Result`) for every configuration
-    of ``source`` (a path, ``-`` for stdin) and write it in ``fmt`` as it goes.
+    of ``source`` (a path, ``-`` for stdin) and write it in ``fmt`` as it goes. With a
+    ``layout`` of several blocks, ``compute(Q, Qdot, …)`` gets each block (k, n).
 
     A bad line (one that does not parse, or a configuration ``compute`` refuses with an
     InputError) stops the run with ``InputError("line N: …")`` after the lines before it
-    are written; with ``keep_going`` it is reported on ``err`` and skipped. The Result's
-    warnings are written on ``err`` with their input line (``Warning: line N: …``, the
-    first :data:`MAX_WARNINGS`, then a count). Returns the exit status: 0; 1 when lines
-    were skipped or a result failed (a warning marked failed, such as an unreachable twist).
+    are written; with ``keep_going`` it is reported on ``err`` and skipped (:func:`drive`).
+    The Result's warnings are written on ``err`` with their input line (``Warning: line
+    N: …``, the first :data:`MAX_WARNINGS`, then a count). Returns the exit status: 0; 1
+    when lines were skipped or a result failed (a warning marked failed, such as an
+    unreachable twist).
 
     ``progress``: a :class:`jaccli.progress.Progress` (default: one on stderr, shown when
     stderr is a terminal, stdout is not, and the run takes more than 2 s). ``header``:
@@ -334,9 +447,10 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
     """
     from .streams import batch_writer
 
+    layout = layout or Layout(chain)
     err = err or (lambda message: print(message, file=sys.stderr))
     out = out or sys.stdout
-    writer = batch_writer(fmt, chain, out, precision, header)
+    writer = batch_writer(fmt, chain, out, precision, header, layout)
     stream, close = _open(source)
     if progress is None:
         from .progress import Progress
@@ -351,34 +465,32 @@ def run(chain, source: str, deg: bool, compute, fmt: str, precision: int = 6, ke
 
     lo = np.array([j.limits[0] if j.limits else -np.inf for j in chain.variable_joints]) - 1e-12
     hi = np.array([j.limits[1] if j.limits else np.inf for j in chain.variable_joints]) + 1e-12
-    outside, first_outside, skipped = 0, None, 0
+    outside, first_outside = 0, None
     warned, failed = 0, 0
+
+    def write(result, X, lines):  # the limits and the warnings, then the chunk
+        nonlocal outside, first_outside, warned, failed
+        Q = layout.first(X)
+        off = ((Q < lo) | (Q > hi)).any(axis=1)
+        if off.any():
+            outside += int(off.sum())
+            if first_outside is None:
+                k = int(np.argmax(off))
+                first_outside = (int(lines[k]), limit_warnings(chain, Q[k])[0])
+        for i, message, fails in result.warnings:
+            failed += bool(fails)
+            warned += 1
+            if warned <= MAX_WARNINGS:
+                err(f"Warning: line {lines[i]}: {message}")
+        writer.write(result, X, lines)
+
+    def computed(X):
+        return compute(*layout.split(X))
+
     try:
-        for lines, Q, bad in read_configurations(stream, chain, deg, size, on_block):
-            if bad and not keep_going:
-                keep = lines < bad[0][0]
-                lines, Q = lines[keep], Q[keep]
-            result, lines, Q, refused = _compute(compute, Q, lines, keep_going)
-            bad = sorted(bad + refused)
-            off = ((Q < lo) | (Q > hi)).any(axis=1)
-            if off.any():
-                outside += int(off.sum())
-                if first_outside is None:
-                    k = int(np.argmax(off))
-                    first_outside = (int(lines[k]), limit_warnings(chain, Q[k])[0])
-            for i, message, fails in (result.warnings if result is not None else []):
-                failed += bool(fails)
-                warned += 1
-                if warned <= MAX_WARNINGS:
-                    err(f"Warning: line {lines[i]}: {message}")
-            if len(Q):
-                writer.write(result, Q, lines)
-            if bad and not keep_going:
-                raise InputError(bad[0][1])
-            for _, message in bad:
-                err(f"Error: {message} (skipped)")
-            skipped += len(bad)
-        writer.close(lambda: compute(np.zeros((1, chain.dof))))
+        skipped = drive(read_configurations(stream, chain, deg, size, on_block, layout), computed, write,
+                        keep_going, err)
+        writer.close(lambda: computed(np.zeros((1, layout.width))))
     finally:
         progress.close()
         if warned > MAX_WARNINGS:

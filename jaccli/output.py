@@ -190,8 +190,16 @@ def fmt_number(x: float, precision: int) -> str:
     return s
 
 
+def json_text(obj, ensure_ascii: bool = True) -> str:
+    """jaccli's one JSON text of a value: ``json.dumps`` of :func:`to_jsonable` (arrays as
+    lists, non-finite numbers as null), on one line, ``", "`` and ``": "`` separators,
+    floats as Python's ``repr``. Every JSON jaccli writes is this text (JSON Lines are one
+    per line; :class:`jaccli.streams.JsonLinesWriter` makes the same text a chunk at a time)."""
+    return json.dumps(to_jsonable(obj), allow_nan=False, ensure_ascii=ensure_ascii)
+
+
 def write_json(report: Report, out, precision: int) -> None:
-    out.write(json.dumps(to_jsonable(report.data), allow_nan=False) + "\n")
+    out.write(json_text(report.data) + "\n")
 
 
 def _csv_cell(v) -> str:

@@ -1,21 +1,34 @@
-"""Writers for ``--batch``: a result per chunk of configurations, streamed.
+"""The writer registry of every many-line command: a result per chunk of input lines, streamed.
 
-:func:`batch_writer` maps a format to a :class:`BatchWriter`: JSON Lines (one object per
-configuration, the fields of ``Result.report``), CSV rows (one header, then one row per
-configuration, ASCII column names from :func:`csv_labels`), or, for ``table`` and
-``latex``, one report after another through :data:`jaccli.output.WRITERS`. Numbers are
+:data:`WRITERS` maps a format to a :class:`BatchWriter` class: JSON Lines, CSV rows, or,
+for ``table`` and ``latex``, one report after another through
+:data:`jaccli.output.WRITERS`. A writer gets ``write(result, rows, lines)`` per chunk
+(the chunk's computed result, its parsed rows, their input line numbers) and ``close()``
+at the end; :func:`jaccli.batch.drive` calls them.
+
+* :class:`JsonLinesWriter`: a :class:`jaccli.output.Result` of configurations, one
+  object per line (the fields of ``Result.report``), made a chunk at a time;
+  :class:`JsonObjectsWriter`: any command's objects, one :func:`jaccli.output.json_text`
+  per line.
+* :class:`CsvBatchWriter`: a header (the row layout's columns, then every shown entry,
+  ASCII names from :func:`csv_labels`; ``--no-header`` leaves it out), one row per line;
+  :class:`CsvRowsWriter`: a fixed header and a command's own rows.
+* :class:`ReportsWriter`: each line's Report as on its own, a blank line between.
+
+:func:`batch_writer` chooses among them for a Result of configurations. Numbers are
 written as Python's ``repr`` (shortest round-trip digits), through orjson when it is
 installed. The one-report writers are :mod:`jaccli.output`.
 """
 
 from __future__ import annotations
 
-import json
 import sys
 
 import numpy as np
 
-from .output import WRITERS, Field, Result, _no_matrix, to_jsonable, write_latex
+from .output import WRITERS as REPORT_WRITERS
+from .output import Field, Result, _no_matrix, json_text, write_latex
+
 
 def _orjson():
     try:
@@ -49,23 +62,23 @@ def number_texts(flat: np.ndarray) -> list[str]:
 
 
 class BatchWriter:
-    """Writes a batch chunk by chunk: ``write(result, Q, lines)`` per chunk of
-    configurations (``Q`` (k, n), ``lines`` their input line numbers), ``close()`` at the
+    """Writes a run chunk by chunk: ``write(result, rows, lines)`` per chunk of input
+    lines (``rows`` their parsed values, ``lines`` their line numbers), ``close()`` at the
     end. Each chunk goes out in one write and is flushed, so a reader of the output
     always sees whole lines and sees them before the input ends."""
 
-    def __init__(self, chain, out, precision: int):
-        self.chain, self.out, self.precision = chain, out, precision
+    def __init__(self, out, precision: int):
+        self.out, self.precision = out, precision
         self.count = 0
 
-    def write(self, result: Result, Q: np.ndarray, lines) -> None:
-        text = self.text(result, Q, lines)
+    def write(self, result, rows, lines) -> None:
+        text = self.text(result, rows, lines)
         if text:
             self.out.write(text)
             self.out.flush()
-        self.count += len(Q)
+        self.count += len(rows)
 
-    def text(self, result: Result, Q: np.ndarray, lines) -> str:  # pragma: no cover - abstract
+    def text(self, result, rows, lines) -> str:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def close(self, result_for_header=None) -> None:
@@ -73,26 +86,33 @@ class BatchWriter:
 
 
 class JsonLinesWriter(BatchWriter):
-    """JSON Lines: each line exactly the single-configuration ``--json`` object.
+    """JSON Lines of a :class:`jaccli.output.Result` of configurations: each line exactly
+    the single-configuration ``--json`` object (``robot``, ``joints``, the row layout's
+    blocks, ``q`` first, then the Result's fields and constants).
 
-    The text is made as ``json.dumps`` makes it (``", "`` and ``": "`` separators, floats
-    as ``repr``, non-finite numbers as null), but a chunk at a time: numeric fields fill
-    a per-line template, the rest go through ``json.dumps`` per configuration.
+    The text is :func:`jaccli.output.json_text`'s (``", "`` and ``": "`` separators, floats
+    as ``repr``, non-finite numbers as null), but made a chunk at a time: numeric fields
+    fill a per-line template, the rest go through ``json_text`` per configuration.
     """
+
+    def __init__(self, chain, out, precision: int, layout=None):
+        super().__init__(out, precision)
+        self.chain, self.layout = chain, layout
 
     def text(self, result: Result, Q: np.ndarray, lines) -> str:
         k = len(Q)
         # The keys in the order Result.report puts them; constants win over fields.
-        values = {"robot": self.chain.name, "joints": self.chain.variables, "q": Q}
+        blocks = self.layout.named(Q) if self.layout is not None else {"q": Q}
+        values = {"robot": self.chain.name, "joints": self.chain.variables, **blocks}
         values.update(result.fields)
         values.update(result.constants)
-        varying = {"q"} | (set(result.fields) - set(result.constants))
+        varying = set(blocks) | (set(result.fields) - set(result.constants))
         template, numeric, groups = [], [], []  # groups: per line, ("n", offset, width) or ("o", texts)
         width = 0
         for n, (key, v) in enumerate(values.items()):
-            template.append((("{" if n == 0 else ", ") + json.dumps(key) + ": ").replace("%", "%%"))
+            template.append((("{" if n == 0 else ", ") + json_text(key) + ": ").replace("%", "%%"))
             if key not in varying:
-                template.append(json.dumps(to_jsonable(v), allow_nan=False).replace("%", "%%"))
+                template.append(json_text(v).replace("%", "%%"))
             elif isinstance(v, np.ndarray) and v.dtype.kind == "f":
                 block = v.reshape(k, -1)
                 numeric.append(block)
@@ -100,12 +120,12 @@ class JsonLinesWriter(BatchWriter):
                 width += block.shape[1]
                 template.append(_skeleton(v.shape[1:]))
             else:
-                groups.append(("o", [json.dumps(to_jsonable(v[i]), allow_nan=False) for i in range(k)]))
+                groups.append(("o", [json_text(v[i]) for i in range(k)]))
                 template.append("%s")
         template = "".join(template) + "}\n"
         flat = np.concatenate(numeric, axis=1).ravel()
         texts = number_texts(flat)
-        if not np.isfinite(flat).all():  # to_jsonable writes them as null
+        if not np.isfinite(flat).all():  # json_text writes them as null
             for j in np.flatnonzero(~np.isfinite(flat)).tolist():
                 texts[j] = "null"
         if all(g[0] == "n" for g in groups):  # one formatting operation for the chunk
@@ -122,6 +142,17 @@ class JsonLinesWriter(BatchWriter):
         return "".join(out)
 
 
+class JsonObjectsWriter(BatchWriter):
+    """JSON Lines of any command: ``objects(result, rows, lines)`` gives one JSON-able
+    object per input line of the chunk, each written as :func:`jaccli.output.json_text`."""
+
+    def __init__(self, out, precision: int, objects, ensure_ascii: bool = True):
+        super().__init__(out, precision)
+        self.objects, self.ensure_ascii = objects, ensure_ascii
+
+    def text(self, result, rows, lines) -> str:
+        return "".join(json_text(obj, self.ensure_ascii) + "\n" for obj in self.objects(result, rows, lines))
+
 def _skeleton(shape: tuple) -> str:
     """``[[%s, %s], [%s, %s]]`` for shape (2, 2): where json.dumps puts each number."""
     if not shape:
@@ -131,27 +162,30 @@ def _skeleton(shape: tuple) -> str:
 
 
 class CsvBatchWriter(BatchWriter):
-    """A header (joint names, then every shown entry, ``J_vx_q1``), one row per
-    configuration: the joint values, then the single-configuration csv matrices
-    flattened row by row. Full precision (Python's ``repr`` of each double)."""
+    """A header (``columns``, the row layout's names such as the joint names, then every
+    shown entry, ``J_vx_q1``), one row per input line: ``lead(rows)`` (k, len(columns)),
+    by default the rows themselves, then the Result's csv (or shown) fields flattened row
+    by row. Full precision (Python's ``repr`` of each double). ``header`` False: rows only
+    (``--no-header``)."""
 
-    def __init__(self, chain, out, precision: int):
-        super().__init__(chain, out, precision)
+    def __init__(self, columns, out, precision: int, lead=None, header: bool = True):
+        super().__init__(out, precision)
+        self.columns, self.lead = list(columns), lead
         self.header = None
-        self.write_header = True  # False: rows only (--no-header)
+        self.write_header = header
 
     def _start(self, result: Result) -> str:
         if not (result.csv or result.show):
             raise _no_matrix()
-        labels = list(self.chain.variables)
+        labels = list(self.columns)
         for f in result.csv or result.show:
             labels += csv_labels(f, np.atleast_2d(result.matrix(f.name, 0)).shape)
         self.header = ",".join(labels)
         return self.header + "\n" if self.write_header else ""
 
-    def text(self, result: Result, Q: np.ndarray, lines) -> str:
+    def text(self, result: Result, rows, lines) -> str:
         head = "" if self.header is not None else self._start(result)
-        k = len(Q)
+        k = len(rows)
         try:
             blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.csv or result.show]
         except (TypeError, ValueError):
@@ -159,7 +193,8 @@ class CsvBatchWriter(BatchWriter):
 
             raise InputError("--batch --format csv writes numbers, and this result is not all numbers; "
                              "use --format json") from None
-        table = np.concatenate([Q] + blocks, axis=1)
+        lead = rows if self.lead is None else self.lead(rows)
+        table = np.concatenate([lead] + blocks, axis=1)
         return head + csv_rows(table)
 
     def close(self, result_for_header=None) -> None:
@@ -167,6 +202,19 @@ class CsvBatchWriter(BatchWriter):
             self.out.write(self._start(result_for_header()))
             self.out.flush()
 
+
+class CsvRowsWriter(BatchWriter):
+    """CSV of a command with its own columns: the header line ``columns`` at once (unless
+    not ``header``), then ``rows_text(result, rows, lines)``, the chunk's csv lines."""
+
+    def __init__(self, columns, out, precision: int, rows_text, header: bool = True):
+        super().__init__(out, precision)
+        self.rows_text = rows_text
+        if header:
+            out.write(",".join(columns) + "\n")
+
+    def text(self, result, rows, lines) -> str:
+        return self.rows_text(result, rows, lines)
 
 def csv_rows(table: np.ndarray) -> str:
     """Rows of ``table`` (k, c) as csv lines, each number as Python's ``repr``."""
@@ -228,33 +276,43 @@ def csv_labels(f: Field, shape: tuple) -> list[str]:
 
 
 class ReportsWriter(BatchWriter):
-    """Table or latex: each configuration written as on its own, a blank line between."""
+    """Table or latex: each input line's Report written as on its own, a blank line
+    between. ``report(result, i, row, line)`` is the Report of the chunk's i-th line
+    (default: a Result of configurations' ``result.report(i, chain, row)``). Latex
+    says amsmath once (``preamble_once``) or before every report."""
 
-    def __init__(self, chain, out, precision: int, fmt: str):
-        super().__init__(chain, out, precision)
-        self.fmt = fmt
+    def __init__(self, out, precision: int, fmt: str, report, preamble_once: bool = True):
+        super().__init__(out, precision)
+        self.fmt, self.report, self.preamble_once = fmt, report, preamble_once
 
-    def write(self, result: Result, Q: np.ndarray, lines) -> None:
-        for i, q in enumerate(Q):
+    def write(self, result, rows, lines) -> None:
+        for i, row in enumerate(rows):
             if self.count:
                 self.out.write("\n")
-            report = result.report(i, self.chain, q)
-            if self.fmt == "latex":  # one align* per configuration; amsmath said once
-                write_latex(report, self.out, self.precision, preamble=not self.count)
+            report = self.report(result, i, row, lines[i])
+            if self.fmt == "latex":  # one align* per line
+                write_latex(report, self.out, self.precision, preamble=not (self.count and self.preamble_once))
             else:
-                WRITERS[self.fmt](report, self.out, self.precision)
+                REPORT_WRITERS[self.fmt](report, self.out, self.precision)
             self.count += 1
         self.out.flush()
 
 
-def batch_writer(fmt: str, chain, out=None, precision: int = 6, header: bool = True) -> BatchWriter:
-    """The :class:`BatchWriter` for ``fmt`` (json: JSON Lines; csv: a header, unless not
-    ``header``, and rows; table/latex: one report per configuration)."""
+#: The writers of a Result of configurations, by format (see :func:`batch_writer`).
+WRITERS = {"json": JsonLinesWriter, "csv": CsvBatchWriter, "table": ReportsWriter, "latex": ReportsWriter}
+
+
+def batch_writer(fmt: str, chain, out=None, precision: int = 6, header: bool = True, layout=None) -> BatchWriter:
+    """The :class:`BatchWriter` of a Result of configurations for ``fmt`` (json: JSON Lines;
+    csv: a header, unless not ``header``, and rows; table/latex: one report per
+    configuration). ``layout``: the rows' :class:`jaccli.batch.Layout` (default: one
+    configuration a line)."""
     out = out or sys.stdout
     if fmt == "json":
-        return JsonLinesWriter(chain, out, precision)
+        return JsonLinesWriter(chain, out, precision, layout)
     if fmt == "csv":
-        writer = CsvBatchWriter(chain, out, precision)
-        writer.write_header = header
-        return writer
-    return ReportsWriter(chain, out, precision, fmt)
+        return CsvBatchWriter(layout.columns if layout is not None else chain.variables, out, precision,
+                              header=header)
+    first = layout.first if layout is not None else None
+    return ReportsWriter(out, precision, fmt,
+                         lambda result, i, row, line: result.report(i, chain, row if first is None else first(row)))
