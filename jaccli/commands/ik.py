@@ -281,66 +281,44 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
 def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
                precision: int, keep_going: bool = False) -> int:
     """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
-    writing each chunk's output before reading on. A bad line stops the run (InputError,
-    exit 2) after the lines before it are written; with ``keep_going`` it is reported on
-    stderr (``Error: line N: … (skipped)``) and skipped, as in :func:`jaccli.batch.run`.
-    Returns the exit status: 1 when a target has no solution or a line was skipped."""
-    import json
-
+    writing each chunk's output before reading on, through :func:`jaccli.batch.drive`: a
+    bad line stops the run (InputError, exit 2) after the lines before it are written;
+    with ``keep_going`` it is reported on stderr (``Error: line N: … (skipped)``) and
+    skipped. Returns the exit status: 1 when a target has no solution or a line was skipped."""
     from .. import ik as core
-    from ..batch import _open, read_blocks
-    from ..errors import InputError
-    from ..output import to_jsonable, write
-    from ..streams import number_texts
+    from ..batch import _open, chunks, drive
+    from ..streams import CsvRowsWriter, JsonObjectsWriter, ReportsWriter
 
+    every = options["all_solutions"]
     stream, close = _open(source)
-    failed, first_failed, count, skipped = 0, None, 0, 0
     out = sys.stdout
-    if fmt == "csv":
-        out.write(",".join(["line", "success", "residual_position", "residual_rotation", "iterations"]
-                           + chain.variables) + "\n")
-    line = 0
+    if fmt == "json":
+        writer = JsonObjectsWriter(out, precision, lambda result, Td, lines: [
+            _data(chain, result, k, Td[k], every) for k in range(len(Td))])
+    elif fmt == "csv":
+        writer = CsvRowsWriter(["line", "success", "residual_position", "residual_rotation", "iterations"]
+                               + chain.variables, out, precision, _csv_rows)
+    else:
+        writer = ReportsWriter(out, precision, fmt, preamble_once=False,
+                               report=lambda result, k, T, line: _report(chain, result, k, T, deg, every, fmt))
+    failed, first_failed = 0, None
+
+    def write(result, Td, lines):
+        nonlocal failed, first_failed
+        bad = np.flatnonzero(~result.success)
+        if len(bad):
+            failed += len(bad)
+            if first_failed is None:
+                first_failed = (lines[bad[0]], result.reason[bad[0]])
+        writer.write(result, Td, lines)
+
     try:
-        for block in read_blocks(stream, BATCH_BYTES):
-            lines, Td, errors = _batch_block(block, line, deg, orientation, angular, keep_going)
-            line += block.count(b"\n")
-            if not len(Td):
-                _bad_lines(errors, keep_going)
-                skipped += len(errors)
-                continue
-            result = core.solve(chain, Td, **options)
-            bad = np.flatnonzero(~result.success)
-            if len(bad):
-                failed += len(bad)
-                if first_failed is None:
-                    first_failed = (lines[bad[0]], result.reason[bad[0]])
-            if fmt == "json":
-                out.write("".join(json.dumps(to_jsonable(_data(chain, result, k, Td[k], options["all_solutions"])),
-                                             allow_nan=False) + "\n" for k in range(len(Td))))
-            elif fmt == "csv":
-                table = np.column_stack([np.array(lines, dtype=float), result.success.astype(float),
-                                         result.residual, result.iterations.astype(float), result.q])
-                texts = number_texts(table.ravel())
-                width = table.shape[1]
-                rows_ = []
-                for k in range(len(Td)):
-                    cells = texts[k * width:(k + 1) * width]
-                    cells[0], cells[1], cells[4] = str(lines[k]), "true" if result.success[k] else "false", \
-                        str(int(result.iterations[k]))
-                    rows_.append(",".join("" if c == "nan" else c for c in cells))
-                out.write("\n".join(rows_) + "\n")
-            else:
-                for k in range(len(Td)):
-                    if count + k:
-                        out.write("\n")
-                    write(_report(chain, result, k, Td[k], deg, options["all_solutions"], fmt), fmt, precision)
-            count += len(Td)
-            out.flush()
-            _bad_lines(errors, keep_going)  # after the lines before them are written
-            skipped += len(errors)
+        skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going), BATCH_BYTES),
+                        lambda Td: core.solve(chain, Td, **options), write, keep_going, stderr, refine=False)
     finally:
         if close:
             stream.close()
+    count = writer.count
     if failed:
         stderr(f"Error: {failed} of {count} target{'s' if count != 1 else ''} without a solution "
                f"(first: line {first_failed[0]}: {first_failed[1]})")
@@ -349,18 +327,41 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     return 1 if failed or skipped else 0
 
 
-def _bad_lines(errors: list, keep_going: bool) -> None:
-    """The InputErrors of a chunk's bad lines: the first raised, or with ``keep_going``
-    each reported as skipped."""
-    if errors and not keep_going:
-        raise errors[0]
-    for exc in errors:
-        stderr(f"Error: {exc.message} (skipped)")
+def _csv_rows(result, Td, lines) -> str:
+    """The csv lines of a chunk: line, success, residuals, iterations, the first solution
+    (or best attempt); an empty cell for a residual not computed."""
+    from ..streams import number_texts
+
+    table = np.column_stack([np.array(lines, dtype=float), result.success.astype(float),
+                             result.residual, result.iterations.astype(float), result.q])
+    texts = number_texts(table.ravel())
+    width = table.shape[1]
+    rows = []
+    for k in range(len(Td)):
+        cells = texts[k * width:(k + 1) * width]
+        cells[0], cells[1], cells[4] = str(lines[k]), "true" if result.success[k] else "false", \
+            str(int(result.iterations[k]))
+        rows.append(",".join("" if c == "nan" else c for c in cells))
+    return "\n".join(rows) + "\n"
+
+
+class _Targets:
+    """The parser of ``ik --batch`` for :func:`jaccli.batch.chunks`: blocks of lines to
+    (line numbers, targets (k, 4, 4), bad lines); ``line`` counts the lines read."""
+
+    def __init__(self, deg: bool, orientation: str, angular: bool, keep_going: bool):
+        self.deg, self.orientation, self.angular, self.keep_going = deg, orientation, angular, keep_going
+        self.line = 0
+
+    def parse(self, block: bytes):
+        parsed = _batch_block(block, self.line, self.deg, self.orientation, self.angular, self.keep_going)
+        self.line += block.count(b"\n")
+        return parsed
 
 
 def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False):
     """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
-    errors)``, ``errors`` the InputErrors of the bad lines: every one with ``keep_going``
+    errors)``, ``errors`` ``(line, message)`` of the bad lines: every one with ``keep_going``
     (the good lines all kept), else the first (the targets before it kept). A block of
     plain numbers, 16 a line, is read in one pass."""
     from ..errors import InputError
@@ -386,7 +387,7 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
         try:
             T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
         except InputError as exc:
-            errors.append(exc)
+            errors.append((line + k + 1, exc.message))
             if keep_going:
                 continue
             break
