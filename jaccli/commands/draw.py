@@ -160,21 +160,23 @@ def _unit(chain) -> str | None:
 
 
 def _write_json(chain, Q, all_frames, kind, ell_rows, planar) -> None:
-    """One JSON object per configuration (JSON Lines), computed in chunks."""
-    import json
+    """One JSON object per configuration (JSON Lines, :class:`jaccli.streams.JsonObjectsWriter`),
+    computed in chunks of :data:`JSON_CHUNK`."""
     import sys
 
     from .. import drawing
-    from ..output import to_jsonable
+    from ..streams import JsonObjectsWriter
 
-    out = sys.stdout
+    def objects(drawn, block, lines):
+        sk, ell = drawn
+        return [drawing.as_dict(chain, q, sk, i, ell, planar) for i, q in enumerate(block)]
+
+    writer = JsonObjectsWriter(sys.stdout, 6, objects, ensure_ascii=False)
     for s in range(0, len(Q), JSON_CHUNK):
         block = Q[s:s + JSON_CHUNK]
         sk = drawing.skeleton(chain, block, frames=all_frames)
         ell = drawing.ellipsoid(chain, block, kind, ell_rows) if kind else None
-        for i, q in enumerate(block):
-            out.write(json.dumps(to_jsonable(drawing.as_dict(chain, q, sk, i, ell, planar)), ensure_ascii=False,
-                                 allow_nan=False) + "\n")
+        writer.write((sk, ell), block, None)
 
 
 def _batch_configurations(chain, source: str, deg: bool) -> np.ndarray:

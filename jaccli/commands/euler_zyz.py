@@ -187,28 +187,37 @@ def _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision):
         return write(result.report_with(0, {}, header=["R from stdin"]), chosen_format(fmt, as_json), precision)
 
     fmt = chosen_format(fmt, as_json, batch=True)
-    csv = None
-    if fmt == "csv":
-        from types import SimpleNamespace
-
-        from ..streams import CsvBatchWriter
-
-        csv = CsvBatchWriter(SimpleNamespace(variables=()), sys.stdout, precision)
     import itertools
 
-    for k, (number, line, _) in enumerate(itertools.chain([(number, head, None), following], read)):
-        where = f"stdin line {number}"
-        if len(line) > MAX_LINE:
-            raise InputError(f"{where}: longer than {MAX_LINE // 1024} KiB; one JSON document per line expected")
-        R = _rotation_of(first if k == 0 else parse_json(line, where), where)
-        result = _euler_inverse(_one_rotation(R[None], orthonormalize, where), tol, deg)
-        if csv is not None:
-            csv.write(result, np.zeros((1, 0)), [number])
-            continue
-        if k and fmt != "json":
-            sys.stdout.write("\n")
-        write(result.report_with(0, {}, header=[f"R from {where}"]), fmt, precision)
-        sys.stdout.flush()
+    from ..batch import drive
+    from ..streams import CsvBatchWriter, JsonObjectsWriter, ReportsWriter
+
+    out = sys.stdout
+    if fmt == "csv":  # no input columns: the angles only
+        writer = CsvBatchWriter((), out, precision, lead=lambda R: np.zeros((len(R), 0)))
+    elif fmt == "json":
+        writer = JsonObjectsWriter(out, precision, lambda result, R, numbers: [
+            result.report_with(i, {}, []).data for i in range(len(R))])
+    else:
+        writer = ReportsWriter(out, precision, fmt, preamble_once=False,
+                               report=lambda result, i, R, number: result.report_with(
+                                   i, {}, header=[f"R from stdin line {number}"]))
+
+    def parsed():  # one chunk a line, so each is answered as it is read
+        for k, (lineno, line, _) in enumerate(itertools.chain([(number, head, None), following], read)):
+            where = f"stdin line {lineno}"
+            try:
+                if len(line) > MAX_LINE:
+                    raise InputError(f"{where}: longer than {MAX_LINE // 1024} KiB; one JSON document per line "
+                                     "expected")
+                R = _rotation_of(first if k == 0 else parse_json(line, where), where)
+                R = _one_rotation(R[None], orthonormalize, where)
+            except InputError as exc:
+                yield np.zeros(0, dtype=int), np.zeros((0, 3, 3)), [(lineno, exc.message)]
+                return
+            yield np.array([lineno]), R, []
+
+    drive(parsed(), lambda R: _euler_inverse(R, tol, deg), writer.write, refine=False)
 
 
 def _rotation_of(doc, where):

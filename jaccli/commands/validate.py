@@ -27,16 +27,15 @@ def validate(files, params, as_json):
       jaccli validate examples/*.yaml
       jaccli validate examples/planar-2r.yaml -p L1=0.5 --json
     """
-    import json
-
     from ..robotfile import problems
     from .options import parse_params
 
     overrides = parse_params(params)
     results = {f: problems(f, overrides) for f in files}
     if as_json:
-        click.echo(json.dumps({"files": [{"file": f, "valid": not p, "problems": p}
-                                         for f, p in results.items()]}))
+        from ..output import json_text
+
+        click.echo(json_text({"files": [{"file": f, "valid": not p, "problems": p} for f, p in results.items()]}))
     else:
         for f, found in results.items():
             if found:
