@@ -275,7 +275,11 @@ def _top_level_comma(s: str) -> bool:
 
 
 def _json_items(s: str, where: str) -> list[str]:
-    doc = parse_json(s, where)
+    return _doc_items(parse_json(s, where), where)
+
+
+def _doc_items(doc, where: str) -> list[str]:
+    """The values of a line's JSON array, or the ``NAME=VALUE`` pairs of its object, as texts."""
 
     def item(v, label):
         if isinstance(v, bool) or not isinstance(v, (float, str)):
@@ -298,7 +302,7 @@ def _block_items(doc, blocks: tuple, n: int, where: str) -> list[str]:
         values = doc[name]
         if not isinstance(values, list) or len(values) != n:
             raise InputError(f"{where}: {name!r} must be a list of {n} values")
-        items += _json_items(json.dumps(values), f"{where}: {name}")
+        items += _doc_items(values, f"{where}: {name}")
     return items
 
 
