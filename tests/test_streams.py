@@ -38,7 +38,7 @@ def test_layout_columns_and_split(chain):
     assert layout.width == 9
     assert layout.columns == ["q1", "q2", "q3", "q1_qdot", "q2_qdot", "q3_qdot", "q1_qddot", "q2_qddot", "q3_qddot"]
     X = np.arange(18.0).reshape(2, 9)
-    Q, Qd, Qdd = layout.split(X)
+    Q, _, Qdd = layout.split(X)
     assert Q.tolist() == [[0, 1, 2], [9, 10, 11]] and Qdd.tolist() == [[6, 7, 8], [15, 16, 17]]
     assert list(layout.named(X)) == ["q", "qdot", "qddot"]
     assert batch.Layout(chain).columns == chain.variables
