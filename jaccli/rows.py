@@ -6,10 +6,6 @@ mean anything: the planar 2R arm's ``det J_v`` is the det of rows vx, vy.
 
 from __future__ import annotations
 
-import functools
-
-import click
-
 from .errors import InputError
 
 ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -40,17 +36,3 @@ def names(rows: list[int]) -> list[str]:
     """The names of row indices: ``[0, 1]`` → ``["vx", "vy"]``."""
     return [ROWS[r] for r in rows]
 
-
-def row_options(f):
-    """``--rows`` and ``--task``; the command receives ``rows``: a sorted list of indices."""
-
-    @click.option("--rows", "rows_text", metavar="ROWS",
-                  help="Rows of J to use, from vx,vy,vz,wx,wy,wz (e.g. --rows vx,vy).")
-    @click.option("--task", type=click.Choice(list(TASKS)), default=None,
-                  help="Row shorthand: full (all 6), position (vx,vy,vz), "
-                       "orientation (wx,wy,wz), planar (vx,vy,wz).  [default: full]")
-    @functools.wraps(f)
-    def wrapper(rows_text, task, **kw):
-        return f(rows=select(rows_text, task), **kw)
-
-    return wrapper

@@ -13,7 +13,7 @@ import sys
 import click
 import numpy as np
 
-from .options import Number, chosen_format, stderr, format_options, per_configuration
+from .options import Number, PerConfiguration, chosen_format, configurations, format_options, stderr
 
 
 EULER_CONVENTIONS = """\b
@@ -101,9 +101,10 @@ def euler_zyz(source, matrix_text, angles_text, q_text, params, deg, tol, orthon
             raise InputError("--orthonormalize applies to an input rotation, not to --angles")
         return write(_euler_forward(angles_text, deg, homogeneous), chosen_format(fmt, as_json), precision)
     if robot:
-        return _euler_of_robot(robot=source, params=params, base=base, tip=tip, q_text=q_text, deg=deg,
-                               batch=batch, keep_going=keep_going, fmt=chosen_format(fmt, as_json, batch is not None), as_json=as_json,
-                               precision=precision, tol=tol, orthonormalize=orthonormalize, out_deg=deg)
+        # the ROBOT -q / --batch form, through the same machinery as fk (loading, -q, --batch, writing)
+        o = PerConfiguration(robot=source, params=params, base=base, tip=tip, q_text=q_text, deg=deg, batch=batch,
+                             keep_going=keep_going, fmt=fmt, as_json=as_json, precision=precision)
+        return configurations(o, lambda chain, Q: _euler_of_chain(chain, Q, tol, orthonormalize, deg))
     if matrix_text is None:
         return _euler_of_stdin(tol, orthonormalize, deg, fmt, as_json, precision)
     R = _matrix_option(matrix_text)
@@ -120,10 +121,6 @@ def _euler_of_chain(chain, Q, tol, orthonormalize, out_deg):
     result = _euler_inverse(R, tol, out_deg)
     result.warnings = [(i, note, False) for i, note in notes]  # --batch names each one's input line
     return result
-
-
-#: The ROBOT -q / --batch form, through the same machinery as fk (loading, -q, --batch, writing).
-_euler_of_robot = per_configuration(_euler_of_chain)
 
 
 def _matrix_option(text):

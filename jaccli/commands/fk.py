@@ -6,9 +6,11 @@ and its table fields. With --symbolic: :func:`fk_report`, the closed form.
 
 from __future__ import annotations
 
+import dataclasses
+
 import click
 
-from .options import CONVENTIONS, per_configuration, symbolic_options
+from .options import CONVENTIONS, PerConfiguration, Symbolic, option, per_configuration
 
 
 ORIENTATIONS = ("matrix", "rpy", "quat", "zyz", "axis-angle")
@@ -34,13 +36,17 @@ def fk_report(model, fmt: str, short: bool, all_frames: bool = False):
     return rep
 
 
-@click.command(epilog=CONVENTIONS)
-@click.option("--all", "all_frames", is_flag=True, help="Also give every link frame T_0^i.")
-@click.option("--orientation", type=click.Choice(ORIENTATIONS), default="matrix", show_default=True,
-              help="Also give the tool orientation as roll-pitch-yaw, a quaternion, Z-Y-Z angles or "
-                   "axis-angle (radians; see Orientation below).")
-@symbolic_options(fk_report)
-@per_configuration
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class FkOptions(PerConfiguration, Symbolic):
+    all_frames: bool = option("--all", is_flag=True, group="Forward kinematics",
+                              help="Also give every link frame T_0^i.")
+    orientation: str = option("--orientation", type=click.Choice(ORIENTATIONS), default="matrix", show_default=True,
+                              group="Forward kinematics",
+                              help="Also give the tool orientation as roll-pitch-yaw, a quaternion, Z-Y-Z angles "
+                                   "or axis-angle (radians; see Orientation below).")
+
+
+@per_configuration(FkOptions, symbolic=fk_report, epilog=CONVENTIONS)
 def fk(chain, Q, all_frames, orientation):
     """Forward kinematics: the 4x4 transform base -> tool.
 

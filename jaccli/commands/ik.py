@@ -8,13 +8,13 @@ from :func:`jaccli.ik.solve`.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, SEED, chosen_format, format_options, robot_options, stderr
+from .options import CONVENTIONS, ROWS, SEED, Output, Robot, Rows, argument, command, option, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
@@ -59,41 +59,56 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
 """
 
 
-@click.command(epilog=IK_NOTES + "\n" + CONVENTIONS)
-@robot_options
-@click.argument("target", required=False, metavar="[-]")
-@click.option("--T", "matrix_text", metavar="16 VALUES", help="Target transform, a 4x4 matrix row by row.")
-@click.option("--xyz", "xyz_text", metavar="X,Y,Z", help="Target position (base frame, length units).")
-@click.option("--rpy", "rpy_text", metavar="R,P,Y", help="Target orientation as URDF roll, pitch, yaw: "
-              "R = Rz(y) Ry(p) Rx(r).")
-@click.option("--zyz", "zyz_text", metavar="PHI,THETA,PSI", help="Target orientation as ZYZ Euler angles: "
-              "R = Rz(phi) Ry(theta) Rz(psi).")
-@click.option("--quat", "quat_text", metavar="W,X,Y,Z", help="Target orientation as a quaternion, scalar first "
-              "(as fk --orientation quat prints it).")
-@click.option("-q", "q_text", metavar="VALUES", help="Initial guess (as -q of fk); solutions are sorted by "
-              "distance from it.  [default: starts near the target, from a seeded sample of the joint "
-              "space; sorted from zero]")
-@click.option("--deg", is_flag=True, help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the "
-              "table too.")
-@row_options
-@click.option("--tol", "tol_text", metavar="POS[,ROT]", default="1e-10", show_default=True,
-              help="Largest residual accepted: position (length units) and rotation (rad); one value for both.")
-@click.option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
-              help="Iterations per attempt.")
-@click.option("--restarts", type=click.IntRange(0, 100_000), default=None,
-              help=f"Random starts after the first (-q, or the 16 near the target), tried while no solution is "
-                   f"found (all of them with --all).  "
-                   f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
-@click.option("--seed", type=SEED, default=0, show_default=True,
-              help="Seed of the random starts and of the sample the first starts are chosen from.")
-@click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
-@click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
-@click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
-              help="With --batch: how a line of 6 numbers gives the orientation.")
-@click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
-@format_options
-def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_text, deg, rows, tol_text, max_iter,
-       restarts, seed, all_solutions, batch, orientation, keep_going, fmt, as_json, precision):
+TARGET, SOLVER, BATCH = "Target", "Solver", "Batch"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class IkOptions(Robot, Rows, Output):
+    """The options of ``jaccli ik``: the target (one, or --batch), the rows, the solver."""
+
+    sections = (TARGET, ROWS, SOLVER, BATCH)
+
+    target: str | None = argument(required=False, metavar="[-]")
+    matrix_text: str | None = option("--T", metavar="16 VALUES", group=TARGET,
+                                     help="Target transform, a 4x4 matrix row by row.")
+    xyz_text: str | None = option("--xyz", metavar="X,Y,Z", group=TARGET,
+                                  help="Target position (base frame, length units).")
+    rpy_text: str | None = option("--rpy", metavar="R,P,Y", group=TARGET,
+                                  help="Target orientation as URDF roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r).")
+    zyz_text: str | None = option("--zyz", metavar="PHI,THETA,PSI", group=TARGET,
+                                  help="Target orientation as ZYZ Euler angles: R = Rz(phi) Ry(theta) Rz(psi).")
+    quat_text: str | None = option("--quat", metavar="W,X,Y,Z", group=TARGET,
+                                   help="Target orientation as a quaternion, scalar first (as fk --orientation "
+                                        "quat prints it).")
+    deg: bool = option("--deg", is_flag=True, group=TARGET,
+                       help="Angles (-q, --rpy, --zyz, batch lines) are degrees; solutions in the table too.")
+    batch: str | None = option("--batch", metavar="FILE", group=BATCH,
+                               help="Many targets, one per line ('-' for stdin); see Batch below.")
+    orientation: str = option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
+                              group=BATCH, help="With --batch: how a line of 6 numbers gives the orientation.")
+    keep_going: bool = option("--keep-going", is_flag=True, group=BATCH,
+                              help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    q_text: str | None = option("-q", metavar="VALUES", group=SOLVER,
+                                help="Initial guess (as -q of fk); solutions are sorted by distance from it.  "
+                                     "[default: starts near the target, from a seeded sample of the joint space; "
+                                     "sorted from zero]")
+    tol_text: str = option("--tol", metavar="POS[,ROT]", default="1e-10", show_default=True, group=SOLVER,
+                           help="Largest residual accepted: position (length units) and rotation (rad); one "
+                                "value for both.")
+    max_iter: int = option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
+                           group=SOLVER, help="Iterations per attempt.")
+    restarts: int | None = option("--restarts", type=click.IntRange(0, 100_000), group=SOLVER,
+                                  help=f"Random starts after the first (-q, or the 16 near the target), tried "
+                                       f"while no solution is found (all of them with --all).  "
+                                       f"[default: {RESTARTS}; {RESTARTS_ALL} with --all]")
+    seed: int = option("--seed", type=SEED, default=0, show_default=True, group=SOLVER,
+                       help="Seed of the random starts and of the sample the first starts are chosen from.")
+    all_solutions: bool = option("--all", is_flag=True, group=SOLVER,
+                                 help="Every distinct solution found, nearest to -q first.")
+
+
+@command(IkOptions, epilog=IK_NOTES + "\n" + CONVENTIONS)
+def ik(o: IkOptions):
     """Inverse kinematics: joint values that put the tool at a target pose.
 
     Give the target as --T (16 values), as --xyz with one of --rpy, --zyz or
@@ -115,29 +130,32 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     from ..errors import InputError
     from ..inputs import parse_q
 
-    fmt = chosen_format(fmt, as_json, batch is not None)
-    tol = _tolerance(tol_text)
-    guess = parse_q(q_text, chain, deg) if q_text is not None else None
+    chain = o.chain()
+    fmt = o.output_format(o.batch is not None)
+    rows = o.rows
+    tol = _tolerance(o.tol_text)
+    guess = parse_q(o.q_text, chain, o.deg) if o.q_text is not None else None
     angular = any(r >= 3 for r in rows)
-    given = [name for name, v in (("TARGET", target), ("--T", matrix_text), ("--xyz", xyz_text)) if v is not None]
-    options = dict(rows=rows, guess=guess, tol=tol, max_iter=max_iter, restarts=restarts, seed=seed,
-                   all_solutions=all_solutions)
-    if batch is not None:
-        if given or rpy_text or zyz_text or quat_text:
+    given = [name for name, v in (("TARGET", o.target), ("--T", o.matrix_text), ("--xyz", o.xyz_text))
+             if v is not None]
+    options = dict(rows=rows, guess=guess, tol=tol, max_iter=o.max_iter, restarts=o.restarts, seed=o.seed,
+                   all_solutions=o.all_solutions)
+    if o.batch is not None:
+        if given or o.rpy_text or o.zyz_text or o.quat_text:
             raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
-        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision, keep_going)
+        status = _run_batch(chain, o.batch, o.deg, o.orientation, angular, options, fmt, o.precision, o.keep_going)
         if status:
             sys.exit(status)
         return
-    if orientation != "rpy":
+    if o.orientation != "rpy":
         raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
-    if keep_going:
+    if o.keep_going:
         raise InputError("--keep-going goes with --batch FILE")
-    Td = _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular)
+    Td = _target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg, angular)
     result = core.solve(chain, Td[None], **options)
     from ..output import write
 
-    write(_report(chain, result, 0, Td, deg, all_solutions, fmt), fmt, precision)
+    write(_report(chain, result, 0, Td, o.deg, o.all_solutions, fmt), fmt, o.precision)
     if not result.success[0]:
         sys.exit(1)
 

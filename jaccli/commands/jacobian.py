@@ -7,10 +7,12 @@ angles) and the fields its table shows. Numbers from :mod:`jaccli.kinematics` an
 
 from __future__ import annotations
 
+import dataclasses
+
 import click
 import numpy as np
 
-from .options import CONVENTIONS, per_configuration, symbolic_options
+from .options import CONVENTIONS, PerConfiguration, Symbolic, option, per_configuration
 
 
 def jacobian_report(model, fmt: str, short: bool, frame: str = "base"):
@@ -24,16 +26,18 @@ def jacobian_report(model, fmt: str, short: bool, frame: str = "base"):
                   fmt, short, {"frame": frame})
 
 
-@click.command(epilog=CONVENTIONS)
-@click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
-              help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
-@click.option("--analytic", type=click.Choice(["zyz", "rpy"]), default=None,
-              help="Also the analytic Jacobian J_a = blkdiag(I, B^-1) J for the tool's Z-Y-Z angles "
-                   "(rows vx vy vz phi_dot theta_dot psi_dot; first solution, see `jaccli euler-zyz "
-                   "--help`) or its roll-pitch-yaw (rows vx vy vz roll_dot pitch_dot yaw_dot; as "
-                   "fk --orientation rpy). Base frame only.")
-@symbolic_options(jacobian_report)
-@per_configuration
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class JacobianOptions(PerConfiguration, Symbolic):
+    frame: str = option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
+                        group="Jacobian", help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
+    analytic: str | None = option("--analytic", type=click.Choice(["zyz", "rpy"]), group="Jacobian",
+                                  help="Also the analytic Jacobian J_a = blkdiag(I, B^-1) J for the tool's Z-Y-Z "
+                                       "angles (rows vx vy vz phi_dot theta_dot psi_dot; first solution, see "
+                                       "`jaccli euler-zyz --help`) or its roll-pitch-yaw (rows vx vy vz roll_dot "
+                                       "pitch_dot yaw_dot; as fk --orientation rpy). Base frame only.")
+
+
+@per_configuration(JacobianOptions, symbolic=jacobian_report, epilog=CONVENTIONS)
 def jacobian(chain, Q, frame, analytic):
     """The 6xn geometric Jacobian of the tool origin.
 

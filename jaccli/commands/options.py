@@ -9,11 +9,19 @@ function gets ``chain`` and ``Q`` (N, n) and returns a :class:`jaccli.output.Res
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import inspect
 import re
 import sys
+from typing import Any, ClassVar
 
 import click
+from click.core import ParameterSource
+
+from ..rows import TASKS
+
+DEFAULT = ParameterSource.DEFAULT
 
 
 CONVENTIONS = """\b
@@ -91,31 +99,238 @@ class Number(click.ParamType):
 SEED = click.IntRange(min=0)
 
 
+# ---------------------------------------------------------------- declaring options
+#
+# A command's options are the fields of one frozen dataclass: each field is declared
+# once, with :func:`option` (or :func:`argument`), and its name is the Python name of
+# the click parameter. :func:`command` builds the click command from the class and
+# calls the command function with one instance of it; the shared groups (Robot,
+# Configuration, Rows, Output, Symbolic) are classes a command's class inherits from.
+# Adding an option to a command is one field in its class (and its use).
+
+#: Help sections: Robot and Configuration first, Output last, the others in the order of
+#: the options class's ``sections`` (else of their first option).
+ROBOT, CONFIGURATION, ROWS, OUTPUT = "Robot", "Configuration", "Row selection", "Output"
+
+
+class Option(click.Option):
+    """A click option listed under the help section ``group``."""
+
+    def __init__(self, *args, group: str | None = None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.group = group
+
+
+class Command(click.Command):
+    """A click command whose ``--help`` lists its options under headings, one section
+    per ``group`` of :class:`Option` (``Robot options:``, ..., ``Output options:``,
+    then ``--help``), the description column aligned across sections. ``sections``: the
+    order of the command's own sections."""
+
+    def __init__(self, *args, sections: tuple[str, ...] = (), **kwargs):
+        super().__init__(*args, **kwargs)
+        self.sections = sections
+
+    def format_options(self, ctx, formatter):
+        sections: dict[str | None, list[tuple[str, str]]] = {}
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is not None:
+                sections.setdefault(getattr(param, "group", None), []).append(record)
+        first, last = (ROBOT, CONFIGURATION), (OUTPUT, None)
+        order = [*first, *self.sections, *(g for g in sections if g not in first + last + self.sections), *last]
+        width = min(30, max((len(term) for rows in sections.values() for term, _ in rows), default=0))
+        for group in (g for g in order if g in sections):
+            with formatter.section(f"{group} options" if group else "Other options"):
+                formatter.write_dl([(term.ljust(width), text) for term, text in sections[group]])
+
+
+def option(*decls: str, group: str, feeds: str | None = None, **kwargs) -> Any:
+    """A dataclass field that is a click option: ``decls`` and ``kwargs`` as for
+    ``click.option`` (the field's name is the parameter's name), listed in --help under
+    ``group``. ``feeds``: the property computed from it (``--rows`` and ``--task`` feed
+    ``rows``), for :meth:`Options.given_except`."""
+    default = kwargs.get("default", False if kwargs.get("is_flag") else () if kwargs.get("multiple") else None)
+    return dataclasses.field(default=default, metadata={"click": (Option, decls, {"group": group, **kwargs}),
+                                                        "feeds": feeds})
+
+
+def argument(**kwargs) -> Any:
+    """A dataclass field that is a click argument (``kwargs`` as for ``click.argument``)."""
+    return dataclasses.field(default=None, metadata={"click": (click.Argument, (), kwargs), "feeds": None})
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Options:
+    """The options of one command line; ``given``: the names of those given on it (not
+    left at their defaults). ``sections``: the order of the help sections (:class:`Command`)."""
+
+    given: frozenset[str] = dataclasses.field(default=frozenset(), repr=False)
+    sections: ClassVar[tuple[str, ...]] = ()
+
+    @classmethod
+    def click_params(cls) -> list[click.Parameter]:
+        """The click parameters of the fields, in field order."""
+        out = []
+        for f in dataclasses.fields(cls):
+            if "click" in f.metadata:
+                kind, decls, kwargs = f.metadata["click"]
+                out.append(kind([*decls, f.name], **kwargs))
+        return out
+
+    @classmethod
+    def decorate(cls, f):
+        """``f`` with the click parameters of the fields, as if stacked as click decorators."""
+        for f_ in reversed(dataclasses.fields(cls)):
+            if "click" in f_.metadata:
+                kind, decls, kwargs = f_.metadata["click"]
+                make = click.option if kind is Option else click.argument
+                f = make(*decls, f_.name, cls=kind, **kwargs)(f)
+        return f
+
+    def given_except(self, allowed) -> list[str]:
+        """The options given whose name (or the property they feed) is not in ``allowed``,
+        as written on the command line (``--batch``, ``-p``)."""
+        return [f.metadata["click"][1][0] if f.metadata["click"][1] else f.name.upper()
+                for f in dataclasses.fields(self)
+                if f.name in self.given and f.name not in allowed and f.metadata.get("feeds") not in allowed]
+
+
+def command(options: type, name: str | None = None, cls: type = Command, **attrs):
+    """The click command of ``f(o)``, ``o`` an instance of the dataclass ``options`` made
+    from the command line; the help is ``f``'s docstring, ``attrs`` as for click.command."""
+
+    def decorate(f):
+        def callback(**values):
+            ctx = click.get_current_context()
+            given = frozenset(k for k in values if ctx.get_parameter_source(k) not in (None, DEFAULT))
+            return f(options(**values, given=given))
+
+        functools.update_wrapper(callback, f)
+        attrs.setdefault("help", f.__doc__)
+        return cls(name or f.__name__.replace("_", "-"), callback=callback, params=options.click_params(),
+                   sections=options.sections, **attrs)
+
+    return decorate
+
+
 # ---------------------------------------------------------------- shared options
 
 
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Robot(Options):
+    """ROBOT, ``-p/--param`` overrides, ``--base``/``--tip`` for URDFs and ``--no-cache``."""
+
+    robot: str = argument()
+    params: tuple[str, ...] = option("-p", "--param", multiple=True, metavar="NAME=VALUE", group=ROBOT,
+                                     help="Override a parameter of the robot file (repeatable).")
+    base: str | None = option("--base", metavar="LINK", group=ROBOT,
+                              help="URDF only: the chain's first link (default: the root).")
+    tip: str | None = option("--tip", metavar="LINK", group=ROBOT,
+                             help="URDF only: the chain's last link (default: the only leaf below --base).")
+    no_cache: bool = option("--no-cache", is_flag=True, group=ROBOT,
+                            help="Read the file, not its cached chain (URDF) or parsed data (YAML), and cache "
+                                 "nothing (also JACCLI_NO_CACHE=1; the cache is in $XDG_CACHE_HOME/jaccli or "
+                                 "~/.cache/jaccli).")
+
+    def chain(self):
+        """The loaded chain (:func:`load_robot`)."""
+        return load_robot(self.robot, self.params, self.base, self.tip, self.no_cache)
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Rows(Options):
+    """``--rows`` and ``--task``; :attr:`rows` the selected rows, a sorted list of indices."""
+
+    rows_text: str | None = option("--rows", metavar="ROWS", group=ROWS, feeds="rows",
+                                   help="Rows of J to use, from vx,vy,vz,wx,wy,wz (e.g. --rows vx,vy).")
+    task: str | None = option("--task", type=click.Choice(list(TASKS)),
+                              group=ROWS, feeds="rows",
+                              help="Row shorthand: full (all 6), position (vx,vy,vz), orientation (wx,wy,wz), "
+                                   "planar (vx,vy,wz).  [default: full]")
+
+    @functools.cached_property
+    def rows(self) -> list[int]:
+        from ..rows import select
+
+        return select(self.rows_text, self.task)
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Output(Options):
+    """``--format``, ``--json`` and ``--precision``."""
+
+    fmt: str | None = option("--format", type=click.Choice(["table", "json", "csv", "latex"]), group=OUTPUT,
+                             help="Output format.  [default: table; with --batch: json, JSON Lines]")
+    as_json: bool = option("--json", is_flag=True, group=OUTPUT, help="Shorthand for --format json.")
+    precision: int = option("--precision", type=click.IntRange(0, 17), default=6, show_default=True, group=OUTPUT,
+                            help="Decimals in table and latex output.")
+
+    def output_format(self, batch: bool = False) -> str:
+        """:func:`chosen_format`."""
+        return chosen_format(self.fmt, self.as_json, batch)
+
+    def write(self, report) -> None:
+        """Write the Report; exit with its status."""
+        from ..output import write
+
+        write(report, self.output_format(), self.precision)
+        if report.status:
+            sys.exit(report.status)
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Configuration(Options):
+    """``-q`` or ``--batch`` (with ``--keep-going``, ``--no-header``) and ``--deg``."""
+
+    q_text: str | None = option("-q", metavar="VALUES", group=CONFIGURATION,
+                                help="Joint values in chain order, comma-separated (or NAME=VALUE,...). "
+                                     "Expressions allowed: pi/2, 90deg, 0.1+0.05.")
+    deg: bool = option("--deg", is_flag=True, group=CONFIGURATION,
+                       help="Revolute values are degrees (prismatic are lengths).")
+    batch: str | None = option("--batch", metavar="FILE", group=CONFIGURATION,
+                               help="Many configurations, one per line ('-' for stdin); see Batch below.")
+    keep_going: bool = option("--keep-going", is_flag=True, group=CONFIGURATION,
+                              help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    no_header: bool = option("--no-header", is_flag=True, group=CONFIGURATION,
+                             help="With --batch --format csv: rows only, no header line (to join the outputs "
+                                  "of parallel runs).")
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class PerConfiguration(Robot, Configuration, Output):
+    """The options of a command computed per configuration (:func:`per_configuration`)."""
+
+
 def robot_arguments(f):
-    """The click argument and options of :func:`robot_options`, without the loading:
-    ``f`` gets ``robot``, ``params``, ``base``, ``tip`` and ``no_cache``."""
-    f = click.option("--no-cache", is_flag=True,
-                     help="Read the file, not its cached chain (URDF) or parsed data (YAML), and cache nothing "
-                          "(also JACCLI_NO_CACHE=1; the cache is in $XDG_CACHE_HOME/jaccli or ~/.cache/jaccli).")(f)
-    f = click.option("--tip", metavar="LINK",
-                     help="URDF only: the chain's last link (default: the only leaf below --base).")(f)
-    f = click.option("--base", metavar="LINK", help="URDF only: the chain's first link (default: the root).")(f)
-    f = click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
-                     help="Override a parameter of the robot file (repeatable).")(f)
-    return click.argument("robot")(f)
+    """The click argument and options of :class:`Robot`, without the loading: ``f``
+    gets ``robot``, ``params``, ``base``, ``tip`` and ``no_cache``."""
+    return Robot.decorate(f)
 
 
 def robot_options(f):
-    """ROBOT argument, ``-p/--param`` overrides, ``--base``/``--tip`` for URDFs and
-    ``--no-cache``; ``f`` gets the loaded ``chain``."""
+    """The options of :class:`Robot`; ``f`` gets the loaded ``chain``."""
 
     @robot_arguments
     @functools.wraps(f)
     def wrapper(robot, params, base=None, tip=None, no_cache=False, **kw):
         return f(chain=load_robot(robot, params, base, tip, no_cache), **kw)
+
+    return wrapper
+
+
+def format_options(f):
+    """The click options of :class:`Output` (no wrapper)."""
+    return Output.decorate(f)
+
+
+def output_options(f):
+    """The options of :class:`Output`; the command returns a Report."""
+
+    @format_options
+    @functools.wraps(f)
+    def wrapper(fmt, as_json, precision, **kw):
+        Output(fmt=fmt, as_json=as_json, precision=precision).write(f(**kw))
 
     return wrapper
 
@@ -150,37 +365,12 @@ def parse_params(params) -> dict[str, str]:
     return overrides
 
 
-def format_options(f):
-    """The click options ``--format``, ``--json`` and ``--precision`` (no wrapper)."""
-    f = click.option("--precision", type=click.IntRange(0, 17), default=6, show_default=True,
-                     help="Decimals in table and latex output.")(f)
-    f = click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")(f)
-    return click.option("--format", "fmt", type=click.Choice(["table", "json", "csv", "latex"]), default=None,
-                        help="Output format.  [default: table; with --batch: json, JSON Lines]")(f)
-
-
 def chosen_format(fmt, as_json, batch: bool = False) -> str:
     """--json, else --format, else the default: JSON Lines for a batch, a table otherwise
     (a table per line of a long batch is slow to make and hard to use)."""
     if as_json:
         return "json"
     return fmt or ("json" if batch else "table")
-
-
-def output_options(f):
-    """``--format``, ``--json`` and ``--precision``; the command returns a Report."""
-
-    @format_options
-    @functools.wraps(f)
-    def wrapper(fmt, as_json, precision, **kw):
-        from ..output import write
-
-        report = f(**kw)
-        write(report, chosen_format(fmt, as_json), precision)
-        if report.status:
-            sys.exit(report.status)
-
-    return wrapper
 
 
 BATCH_HELP = """\b
@@ -203,65 +393,76 @@ Batch (--batch FILE, '-' for stdin): one configuration per line, as
 """
 
 
-def per_configuration(f):
-    """A command computed per configuration: ROBOT, ``-p``, ``-q``/``--batch``, ``--deg`` and output.
+def per_configuration(options: type, symbolic=None, modes=None, **attrs):
+    """A command computed per configuration, its options the dataclass ``options`` (a
+    :class:`PerConfiguration`, and :class:`Symbolic` when ``symbolic`` is given).
 
-    ``f(chain, Q, **options)`` gets ``Q`` of shape (N, n) (radians, lengths) and returns
-    a :class:`jaccli.output.Result` with one entry per row of ``Q``. With ``-q`` N is 1
-    and the Report of that configuration is written; with ``--batch`` the input is fed
-    through ``f`` in chunks (:func:`jaccli.batch.run`) and written as it goes.
+    The decorated ``f(chain, Q, **named)`` gets ``Q`` of shape (N, n) (radians, lengths)
+    and the options its parameters name (attributes of ``options``, by name), and returns
+    a :class:`jaccli.output.Result` with one entry per row of ``Q``; see
+    :func:`configurations`. ``symbolic``: the builder of the ``--symbolic`` Report
+    (:func:`closed_form`). ``modes(o)``: other forms of the command; it returns True when
+    it has handled the command line. ``attrs`` as for click.command.
     """
 
-    @robot_options
-    @click.option("-q", "q_text", metavar="VALUES",
-                  help="Joint values in chain order, comma-separated (or NAME=VALUE,...). "
-                       "Expressions allowed: pi/2, 90deg, 0.1+0.05.")
-    @click.option("--deg", is_flag=True, help="Revolute values are degrees (prismatic are lengths).")
-    @click.option("--batch", "batch", metavar="FILE",
-                  help="Many configurations, one per line ('-' for stdin); see Batch below.")
-    @click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
-    @click.option("--no-header", is_flag=True,
-                  help="With --batch --format csv: rows only, no header line (to join the outputs of "
-                       "parallel runs).")
-    @format_options
-    @functools.wraps(f)
-    def wrapper(chain, q_text, deg, batch, keep_going, fmt, as_json, precision, no_header=False, **kw):
-        from ..errors import InputError
+    def decorate(f):
+        names = list(inspect.signature(f).parameters)[2:]
 
-        fmt = chosen_format(fmt, as_json, batch is not None)
-        if no_header and (batch is None or fmt != "csv"):
-            raise InputError("--no-header goes with --batch FILE --format csv")
-        if batch is None:
-            from ..inputs import limit_warnings, parse_q
-            from ..output import write
+        def main(o):
+            if modes is not None and modes(o):
+                return
+            if symbolic is not None:
+                if o.symbolic:
+                    return closed_form(o, symbolic)
+                if o.short or o.force:
+                    from ..errors import InputError
 
-            if keep_going:
-                raise InputError("--keep-going goes with --batch FILE")
-            q = parse_q(q_text, chain, deg)
-            for warning in limit_warnings(chain, q):
-                stderr(f"Warning: {warning}")
-            result = finite(f(chain=chain, Q=q[None, :], **kw))
-            for _, message, _ in result.warnings:
-                stderr(f"Warning: {message}")
-            write(result.report(0, chain, q), fmt, precision)
-            if any(failed for _, _, failed in result.warnings):
-                sys.exit(1)
-            return
-        if q_text is not None:
-            raise InputError("give the configuration with -q or many with --batch FILE, not both")
-        from ..batch import run
+                    raise InputError(f"{'--short' if o.short else '--force'} goes with --symbolic")
+            configurations(o, lambda chain, Q: f(chain=chain, Q=Q, **{k: getattr(o, k) for k in names}))
 
-        status = run(chain, batch, deg, lambda Q: finite(f(chain=chain, Q=Q, **kw)), fmt, precision,
-                     keep_going, err=stderr, header=not no_header)
-        if status:
-            sys.exit(status)
+        functools.update_wrapper(main, f)
+        main.__doc__ = inspect.cleandoc(f.__doc__ or "") + "\n\n" + BATCH_HELP
+        cmd = command(options, **attrs)(main)
+        cmd.callback.per_configuration = True  # lets tests find every such command
+        return cmd
 
-    wrapper.per_configuration = True  # lets tests find every such command
-    if wrapper.__doc__ is not None:
-        import inspect  # already loaded by click
+    return decorate
 
-        wrapper.__doc__ = inspect.cleandoc(wrapper.__doc__) + "\n\n" + BATCH_HELP
-    return wrapper
+
+def configurations(o: PerConfiguration, compute) -> None:
+    """Load the robot, then ``compute(chain, Q)`` (a Result) at ``-q`` (N = 1; its Report
+    written, exit 1 when a warning says it failed) or over ``--batch`` in chunks
+    (:func:`jaccli.batch.run`, written as it goes; exit with its status)."""
+    from ..errors import InputError
+
+    chain = o.chain()
+    fmt = o.output_format(o.batch is not None)
+    if o.no_header and (o.batch is None or fmt != "csv"):
+        raise InputError("--no-header goes with --batch FILE --format csv")
+    if o.batch is None:
+        from ..inputs import limit_warnings, parse_q
+        from ..output import write
+
+        if o.keep_going:
+            raise InputError("--keep-going goes with --batch FILE")
+        q = parse_q(o.q_text, chain, o.deg)
+        for warning in limit_warnings(chain, q):
+            stderr(f"Warning: {warning}")
+        result = finite(compute(chain, q[None, :]))
+        for _, message, _ in result.warnings:
+            stderr(f"Warning: {message}")
+        write(result.report(0, chain, q), fmt, o.precision)
+        if any(failed for _, _, failed in result.warnings):
+            sys.exit(1)
+        return
+    if o.q_text is not None:
+        raise InputError("give the configuration with -q or many with --batch FILE, not both")
+    from ..batch import run
+
+    status = run(chain, o.batch, o.deg, lambda Q: finite(compute(chain, Q)), fmt, o.precision, o.keep_going,
+                 err=stderr, header=not o.no_header)
+    if status:
+        sys.exit(status)
 
 
 #: Result fields where a non-finite value is an answer: the condition number of a singular
@@ -298,79 +499,63 @@ def finite(result):
     return result
 
 
-def symbolic_options(builder):
-    """``--symbolic`` and ``--short`` on a command decorated with :func:`per_configuration`.
-
-    With --symbolic the command takes another path: the robot's exact model
-    (:func:`jaccli.symbolic.load`), ``-q`` optional (given values are substituted
-    exactly, ``-q q2=0`` fixes some joints), and ``builder(model, fmt, short, **options)``
-    (the command module's ``*_report``, e.g. :func:`jaccli.commands.fk.fk_report`) makes
-    the Report of closed forms. The builder takes the command's options it has a closed
-    form for (by name); any other option given is an error.
-    """
-
-    def decorate(f):
-        @click.option("--symbolic", is_flag=True,
-                      help="Closed form in the joint variables and the file's parameters, for a DH file (needs sympy: "
-                           "pip install 'jaccli[symbolic]'); -q then optional, its values substituted.")
-        @click.option("--short", is_flag=True, help="With --symbolic: write s1, c12 for sin q1, cos(q1+q2).")
-        @click.option("--force", is_flag=True,
-                      help="With --symbolic: run on a chain of more than 12 joints (the closed forms double with "
-                           "every joint: pages of output, half a minute at 16 joints).")
-        @functools.wraps(f)
-        def wrapper(symbolic, short, force, **kw):
-            from ..errors import InputError
-
-            if not symbolic:
-                if short or force:
-                    raise InputError(f"{'--short' if short else '--force'} goes with --symbolic")
-                return f(**kw)
-            from .. import symbolic as sym
-            from ..output import write
-
-            model = sym.load(kw.pop("robot"), parse_params(kw.pop("params")))
-            sym.check_size(model, force)
-            q_text, deg = kw.pop("q_text"), kw.pop("deg")
-            if q_text is not None:
-                model = sym.substitute(model, sym.parse_q(q_text, model, deg))
-            as_json, fmt, precision = kw.pop("as_json"), kw.pop("fmt"), kw.pop("precision")
-            fmt = chosen_format(fmt, as_json)
-            from ..progress import Progress
-
-            with Progress("symbolic", delay=1.0, count=False) as bar:
-                if bar.enabled:  # a progress line on a terminal once it takes more than a second
-                    sym.progress = lambda message: bar.update(what=f"symbolic {message}")
-                try:
-                    report = _symbolic_report(builder, model, fmt, short, kw)
-                finally:
-                    sym.progress = None
-            write(report, fmt, precision)
-
-        return wrapper
-
-    return decorate
+SYMBOLIC = "Closed form (--symbolic)"
 
 
-def _symbolic_report(builder, model, fmt, short, kw):
-    """The Report of ``builder``; options it has no closed form for are errors."""
-    import inspect
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class Symbolic(Options):
+    """``--symbolic``, ``--short`` and ``--force`` (:func:`closed_form`)."""
 
+    symbolic: bool = option("--symbolic", is_flag=True, group=SYMBOLIC,
+                            help="Closed form in the joint variables and the file's parameters, for a DH file "
+                                 "(needs sympy: pip install 'jaccli[symbolic]'); -q then optional, its values "
+                                 "substituted.")
+    short: bool = option("--short", is_flag=True, group=SYMBOLIC,
+                         help="With --symbolic: write s1, c12 for sin q1, cos(q1+q2).")
+    force: bool = option("--force", is_flag=True, group=SYMBOLIC,
+                         help="With --symbolic: run on a chain of more than 12 joints (the closed forms double "
+                              "with every joint: pages of output, half a minute at 16 joints).")
+
+
+#: What every --symbolic form takes: the robot (no URDF options), -q, --deg, the output.
+_SYMBOLIC_TAKES = {"robot", "params", "q_text", "deg", "fmt", "as_json", "precision", "symbolic", "short", "force"}
+
+
+def closed_form(o, builder) -> None:
+    """The --symbolic form of a command: the robot's exact model
+    (:func:`jaccli.symbolic.load`), ``-q`` optional (given values are substituted exactly,
+    ``-q q2=0`` fixes some joints), and ``builder(model, fmt, short, **options)`` (the
+    command module's ``*_report``, e.g. :func:`jaccli.commands.fk.fk_report`) makes the
+    Report of closed forms. The builder gets the options it has a closed form for (its
+    parameters, by name); any other option given is an error."""
+    from .. import symbolic as sym
     from ..errors import InputError
+    from ..output import write
+    from ..progress import Progress
 
-    accepted = inspect.signature(builder).parameters
-    ctx = click.get_current_context()
-    flags = {p.name: p.opts[0] for p in ctx.command.params}
-    for name in kw:
-        source = ctx.get_parameter_source(name)
-        if name not in accepted and source not in (None, click.core.ParameterSource.DEFAULT):
-            raise InputError(f"{flags.get(name, name)} does not combine with --symbolic")
-    return builder(model, fmt, short, **{k: v for k, v in kw.items() if k in accepted})
+    model = sym.load(o.robot, parse_params(o.params))
+    sym.check_size(model, o.force)
+    if o.q_text is not None:
+        model = sym.substitute(model, sym.parse_q(o.q_text, model, o.deg))
+    fmt = o.output_format()
+    accepted = list(inspect.signature(builder).parameters)[3:]
+    refused = o.given_except(_SYMBOLIC_TAKES | set(accepted))
+    if refused:
+        raise InputError(f"{refused[0]} does not combine with --symbolic")
+    with Progress("symbolic", delay=1.0, count=False) as bar:
+        if bar.enabled:  # a progress line on a terminal once it takes more than a second
+            sym.progress = lambda message: bar.update(what=f"symbolic {message}")
+        try:
+            report = builder(model, fmt, o.short, **{k: getattr(o, k) for k in accepted})
+        finally:
+            sym.progress = None
+    write(report, fmt, o.precision)
 
 
 _NUMBER_START = re.compile(r"^-[\d.(]|^-(pi|e)\b")
 
 
-class VectorOptionCommand(click.Command):
+class VectorOptionCommand(Command):
     """A command whose ``--gravity`` takes an optional vector that may start with ``-``.
 
     click reads ``--gravity -9.81,0,0`` (and even ``--gravity=-9.81,0,0``) as an option
@@ -397,6 +582,9 @@ class VectorOptionCommand(click.Command):
 #: singular values already gives rates of about sigma / LAMBDA^2, i.e. none.
 MAX_DAMPING = 1e150
 
-DAMPING = click.option("--damping", type=Number(0, MAX_DAMPING, min_open=True), metavar="LAMBDA",
-                        help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
-                             "the inverse / pseudo-inverse (finite rates at a singularity).")
+
+def damping_option(group: str) -> Any:
+    """The field of ``--damping LAMBDA`` (velocity, path)."""
+    return option("--damping", type=Number(0, MAX_DAMPING, min_open=True), metavar="LAMBDA", group=group,
+                  help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
+                       "the inverse / pseudo-inverse (finite rates at a singularity).")

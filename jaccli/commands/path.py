@@ -7,29 +7,38 @@ q(t), qdot(t), p(t) and sigma_min, warnings on stderr, and the --plot PNG. Numbe
 
 from __future__ import annotations
 
+import dataclasses
+
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING
+from .options import (CONFIGURATION, CONVENTIONS, OUTPUT, Number, Output, Robot, Rows, command, damping_option,
+                      option, stderr)
 
 
-@click.command(epilog=CONVENTIONS)
-@robot_options
-@click.option("-q", "q_text", metavar="VALUES", help="Start configuration, as for every command (see -q of fk).")
-@click.option("--deg", is_flag=True, help="Revolute values of -q are degrees.")
-@click.option("--velocity", "velocity_text", required=True, metavar="XDOT",
-              help="Constant task velocity in base axes, one value per selected row (--rows/--task).")
-@row_options
-@click.option("--duration", type=Number(0, min_open=True), required=True, metavar="T",
-              help="Length of the motion in seconds.")
-@click.option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True,
-              help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")
-@DAMPING
-@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), metavar="FILE.png",
-              help="Also draw the joint rates and sigma_min against t into FILE.png (needs matplotlib).")
-@output_options
-def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file):
+PATH = "Path"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class PathOptions(Robot, Rows, Output):
+    q_text: str | None = option("-q", metavar="VALUES", group=CONFIGURATION,
+                                help="Start configuration, as for every command (see -q of fk).")
+    deg: bool = option("--deg", is_flag=True, group=CONFIGURATION, help="Revolute values of -q are degrees.")
+    velocity_text: str = option("--velocity", required=True, metavar="XDOT", group=PATH,
+                                help="Constant task velocity in base axes, one value per selected row "
+                                     "(--rows/--task).")
+    duration: float = option("--duration", type=Number(0, min_open=True), required=True, metavar="T", group=PATH,
+                             help="Length of the motion in seconds.")
+    steps: int = option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True, group=PATH,
+                        help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")
+    damping: float | None = damping_option(PATH)
+    plot_file: str | None = option("--plot", type=click.Path(dir_okay=False), metavar="FILE.png", group=OUTPUT,
+                                   help="Also draw the joint rates and sigma_min against t into FILE.png (needs "
+                                        "matplotlib).")
+
+
+@command(PathOptions, epilog=CONVENTIONS)
+def path(o: PathOptions):
     """Resolved-rate motion along a straight line: joint rates qdot = J_s^-1 xdot.
 
     The tool moves from the start configuration with the constant velocity
@@ -68,6 +77,13 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
       jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 \\
           --task position --duration 1 --json
     """
+    chain = o.chain()
+    o.write(_path_report(chain, o.q_text, o.deg, o.velocity_text, o.rows, o.duration, o.steps, o.damping,
+                         o.plot_file))
+
+
+def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file):
+    """The Report of ``jaccli path`` (exit status 1 when the path stops early)."""
     from .. import velocity as vel
     from ..errors import InputError
     from ..inputs import limit_warnings, parse_q, parse_vector

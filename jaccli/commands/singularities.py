@@ -8,15 +8,13 @@ their sentences; or a Report with the singular families (table) or the grid map
 
 from __future__ import annotations
 
-import functools
+import dataclasses
 import math
 
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import (CONVENTIONS, SEED, Number, chosen_format, robot_options, output_options, per_configuration,
-                      symbolic_options)
+from .options import CONVENTIONS, ROWS, SEED, Number, PerConfiguration, Rows, Symbolic, option, per_configuration
 
 
 SINGULARITY_NOTES = """\b
@@ -36,54 +34,77 @@ Singularity conventions:
 """
 
 
-def _singularity_modes(f):
-    """``--search`` and ``--grid`` beside the per-configuration form (``-q``).
+SEARCH, MEASURES = "Search and grid", "Measures"
 
-    Without either, the command is the per-configuration ``f``. With one, the robot is
-    loaded, rows selected and the Report written by the same shared decorators, used as
-    plain functions around :func:`_whole_robot`; ``-q`` is then optional.
-    """
 
-    @click.option("--search", is_flag=True,
-                  help="Search the joint space for singular configurations and describe their families.")
-    @click.option("--samples", type=click.IntRange(1, 1_000_000), default=None,
-                  help="--search: random starting configurations.  [default: 2000]")
-    @click.option("--seed", type=SEED, default=None,
-                  help="--search: random seed (same seed, same answer).  [default: 0]")
-    @click.option("--grid", "grid_text", metavar="QI,QJ",
-                  help="Map s_min (|det J_s| when square) over two joints, the others at -q (default 0).")
-    @click.option("--steps", type=click.IntRange(2, 1001), default=None,
-                  help="--grid: points along each joint, ends included.  [default: 181]")
-    @click.option("--plot", "plot_path", metavar="FILE.png",
-                  help="--grid: also draw the map and the singular set found on it (labelled) into a PNG file.")
-    @functools.wraps(f)
-    def wrapper(search, samples, seed, grid_text, steps, plot_path, **kw):
-        from ..errors import InputError
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class SingularitiesOptions(PerConfiguration, Rows, Symbolic):
+    """The options of ``jaccli singularities``: the measures at -q (or --batch), and the
+    whole-robot forms --search and --grid (:func:`_whole_robot`)."""
 
-        if search and grid_text:
-            raise InputError("give --search or --grid, not both")
-        if not search and (samples is not None or seed is not None):
-            given = " and ".join(name for name, v in (("--samples", samples), ("--seed", seed)) if v is not None)
-            raise InputError(f"{given} {'belong' if ' and ' in given else 'belongs'} to --search")
-        if not grid_text and (steps is not None or plot_path):
-            given = " and ".join(name for name, v in (("--steps", steps), ("--plot", plot_path)) if v)
-            belong = "belongs" if " and " not in given else "belong"
-            raise InputError(f"{given} {belong} to --grid, e.g. --grid q1,q2 --plot map.png")
-        if plot_path and not plot_path.lower().endswith(".png"):
-            raise InputError(f"--plot {plot_path!r}: the map is written as PNG; give a file name ending in .png")
-        if search and kw.get("q_text") is not None:
-            raise InputError("--search covers the whole joint space; drop -q")
-        if not (search or grid_text):
-            return f(**kw)
-        if kw.pop("symbolic") or kw.pop("short"):
-            raise InputError("--symbolic and --short give det J and its factors for every configuration; "
-                             "drop --search/--grid")
-        table = chosen_format(kw["fmt"], kw["as_json"]) == "table"
-        return _WHOLE_ROBOT(**kw, table=table, search=search, samples=samples or 2000,
-                            seed=0 if seed is None else seed, grid_text=grid_text, steps=steps or 181,
-                            plot_path=plot_path)
+    sections = (ROWS, MEASURES, SEARCH)
 
-    return wrapper
+    frame: str = option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
+                        group=MEASURES, help="Axes of J (the singular values of all six rows do not depend on it).")
+    tol: float = option("--tol", type=Number(0, 1, min_open=True), default=1e-8, show_default=True, group=MEASURES,
+                        help="Relative rank tolerance: s_i <= tol * s_1 counts as zero.")
+    search: bool = option("--search", is_flag=True, group=SEARCH,
+                          help="Search the joint space for singular configurations and describe their families.")
+    samples: int | None = option("--samples", type=click.IntRange(1, 1_000_000), group=SEARCH,
+                                 help="--search: random starting configurations.  [default: 2000]")
+    seed: int | None = option("--seed", type=SEED, group=SEARCH,
+                              help="--search: random seed (same seed, same answer).  [default: 0]")
+    grid_text: str | None = option("--grid", metavar="QI,QJ", group=SEARCH,
+                                   help="Map s_min (|det J_s| when square) over two joints, the others at -q "
+                                        "(default 0).")
+    steps: int | None = option("--steps", type=click.IntRange(2, 1001), group=SEARCH,
+                               help="--grid: points along each joint, ends included.  [default: 181]")
+    plot_path: str | None = option("--plot", metavar="FILE.png", group=SEARCH,
+                                   help="--grid: also draw the map and the singular set found on it (labelled) "
+                                        "into a PNG file.")
+
+
+#: What --search and --grid take besides their own options; any other given is an error.
+_WHOLE_ROBOT_TAKES = {"robot", "params", "base", "tip", "no_cache", "rows", "frame", "tol", "q_text", "deg", "fmt",
+                      "as_json", "precision", "search", "samples", "seed", "grid_text", "steps", "plot_path"}
+
+
+def _whole_robot(o: SingularitiesOptions) -> bool:
+    """``--search`` or ``--grid``: their Report written, True; False for the
+    per-configuration form (``-q``, ``--batch``). ``-q`` is optional here."""
+    from ..errors import InputError
+
+    if o.search and o.grid_text:
+        raise InputError("give --search or --grid, not both")
+    if not o.search and (o.samples is not None or o.seed is not None):
+        given = " and ".join(name for name, v in (("--samples", o.samples), ("--seed", o.seed)) if v is not None)
+        raise InputError(f"{given} {'belong' if ' and ' in given else 'belongs'} to --search")
+    if not o.grid_text and (o.steps is not None or o.plot_path):
+        given = " and ".join(name for name, v in (("--steps", o.steps), ("--plot", o.plot_path)) if v)
+        belong = "belongs" if " and " not in given else "belong"
+        raise InputError(f"{given} {belong} to --grid, e.g. --grid q1,q2 --plot map.png")
+    if o.plot_path and not o.plot_path.lower().endswith(".png"):
+        raise InputError(f"--plot {o.plot_path!r}: the map is written as PNG; give a file name ending in .png")
+    if o.search and o.q_text is not None:
+        raise InputError("--search covers the whole joint space; drop -q")
+    if not (o.search or o.grid_text):
+        return False
+    if o.symbolic or o.short:
+        raise InputError("--symbolic and --short give det J and its factors for every configuration; "
+                         "drop --search/--grid")
+    rows, chain = o.rows, o.chain()
+    refused = o.given_except(_WHOLE_ROBOT_TAKES)
+    if refused:
+        raise InputError(f"--{'search' if o.search else 'grid'} does not take {refused[0]}")
+    table = o.output_format() == "table"
+    if o.search:
+        report = _search_report(chain, rows, o.frame, o.tol, o.samples or 2000, 0 if o.seed is None else o.seed,
+                                table)
+    else:
+        report = _grid_report(chain, rows, o.frame, o.tol, o.q_text, o.deg, o.grid_text, o.steps or 181,
+                              o.plot_path, table)
+    o.write(report)
+    return True
 
 
 def det_report(model, fmt: str, short: bool, rows: list[int], frame: str = "base"):
@@ -111,15 +132,8 @@ def det_report(model, fmt: str, short: bool, rows: list[int], frame: str = "base
     return rep
 
 
-@click.command(epilog=SINGULARITY_NOTES + CONVENTIONS)
-@_singularity_modes
-@row_options
-@symbolic_options(det_report)
-@click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
-              help="Axes of J (the singular values of all six rows do not depend on it).")
-@click.option("--tol", type=Number(0, 1, min_open=True), default=1e-8, show_default=True,
-              help="Relative rank tolerance: s_i <= tol * s_1 counts as zero.")
-@per_configuration
+@per_configuration(SingularitiesOptions, symbolic=det_report, modes=_whole_robot,
+                   epilog=SINGULARITY_NOTES + CONVENTIONS)
 def singularities(chain, Q, rows, frame, tol):
     """Singularities: measures at -q, a search (--search), a map (--grid).
 
@@ -191,22 +205,6 @@ def _combo(v, names):
     from ..singular import combination
 
     return escape_markup(combination(v, names))
-
-
-def _whole_robot(chain, rows, frame, tol, q_text, deg, table, search, samples, seed, grid_text, steps, plot_path,
-                 **per_configuration_only):
-    """The Report of ``singularities --search`` or ``--grid`` (see :func:`_singularity_modes`).
-
-    ``per_configuration_only``: options of the ``-q`` form that these modes do not take.
-    """
-    from ..errors import InputError
-
-    given = [k for k, v in per_configuration_only.items() if v not in (None, False, (), "")]
-    if given:
-        raise InputError(f"--{'search' if search else 'grid'} does not take --{given[0].replace('_', '-')}")
-    if search:
-        return _search_report(chain, rows, frame, tol, samples, seed, table)
-    return _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_path, table)
 
 
 def _search_report(chain, rows, frame, tol, samples, seed, table):
@@ -347,7 +345,3 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
 def _listed(texts: list[str]) -> str:
     """``a``, ``a and b``, ``a, b and c``."""
     return texts[0] if len(texts) == 1 else f"{', '.join(texts[:-1])} and {texts[-1]}"
-
-
-# The shared decorators, used as plain functions: load ROBOT (-p), select rows, write.
-_WHOLE_ROBOT = row_options(robot_options(output_options(_whole_robot)))

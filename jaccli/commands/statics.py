@@ -7,10 +7,12 @@ its terms, and with --method recursive the link forces f_i, n_i. Numbers from
 
 from __future__ import annotations
 
+import dataclasses
+
 import click
 import numpy as np
 
-from .options import CONVENTIONS, per_configuration, symbolic_options, VectorOptionCommand
+from .options import CONVENTIONS, PerConfiguration, Symbolic, VectorOptionCommand, option, per_configuration
 
 
 def torques_report(model, fmt: str, short: bool, wrench_frame: str = "base", wrench_text=None):
@@ -31,20 +33,25 @@ def torques_report(model, fmt: str, short: bool, wrench_frame: str = "base", wre
     return rep
 
 
-@click.command(cls=VectorOptionCommand, epilog=CONVENTIONS)
-@click.option("--wrench", "wrench_text", metavar="FX,FY,FZ,NX,NY,NZ",
-              help="Force and moment the tool exerts on the environment, at the tool origin.")
-@click.option("--wrench-frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
-              help="Axes of the --wrench components: base or tool.")
-@click.option("--method", type=click.Choice(["jt", "recursive", "both"]), default="jt", show_default=True,
-              help="jt: tau = J^T F; recursive: the link-by-link recursion (prints f_i, n_i); "
-                   "both: both and their largest difference.")
-@click.option("--gravity", "gravity_text", is_flag=False, flag_value="0,0,-9.81", default=None,
-              metavar="[GX,GY,GZ]",
-              help="Add the torques that hold the arm against gravity (vector in base axes; "
-                   "alone: 0,0,-9.81). Needs every link's mass.")
-@symbolic_options(torques_report)
-@per_configuration
+STATICS = "Statics"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class StaticsOptions(PerConfiguration, Symbolic):
+    wrench_text: str | None = option("--wrench", metavar="FX,FY,FZ,NX,NY,NZ", group=STATICS,
+                                     help="Force and moment the tool exerts on the environment, at the tool origin.")
+    wrench_frame: str = option("--wrench-frame", type=click.Choice(["base", "tool"]), default="base",
+                               show_default=True, group=STATICS, help="Axes of the --wrench components: base or tool.")
+    method: str = option("--method", type=click.Choice(["jt", "recursive", "both"]), default="jt", show_default=True,
+                         group=STATICS, help="jt: tau = J^T F; recursive: the link-by-link recursion (prints f_i, "
+                                             "n_i); both: both and their largest difference.")
+    gravity_text: str | None = option("--gravity", is_flag=False, flag_value="0,0,-9.81", metavar="[GX,GY,GZ]",
+                                      group=STATICS,
+                                      help="Add the torques that hold the arm against gravity (vector in base axes; "
+                                           "alone: 0,0,-9.81). Needs every link's mass.")
+
+
+@per_configuration(StaticsOptions, symbolic=torques_report, cls=VectorOptionCommand, epilog=CONVENTIONS)
 def statics(chain, Q, wrench_text, wrench_frame, method, gravity_text):
     """Joint torques that hold a wrench at the tool, and gravity: tau = J^T F + tau_g.
 

@@ -7,11 +7,12 @@ near a singularity. Numbers from :mod:`jaccli.velocity`.
 
 from __future__ import annotations
 
+import dataclasses
+
 import click
 import numpy as np
 
-from ..rows import row_options
-from .options import CONVENTIONS, per_configuration, DAMPING
+from .options import CONVENTIONS, PerConfiguration, Rows, damping_option, option, per_configuration
 
 
 def _rate_warnings(rates, xi, rows, i):
@@ -39,20 +40,26 @@ def _rate_warnings(rates, xi, rows, i):
 REACH_TOL = 1e-9  # relative residual above which a twist counts as not reachable
 
 
-@click.command(epilog=CONVENTIONS)
-@click.option("--qdot", "qdot_text", metavar="RATES",
-              help="Joint rates in chain order (rad/s; length/s for prismatic): gives xi = J qdot.")
-@click.option("--twist", "twist_text", metavar="XI",
-              help="A twist vx,vy,vz,wx,wy,wz (or the components named by --rows/--task): "
-                   "gives the joint rates.")
-@click.option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
-              help="Axes of the twist: base or tool.")
-@click.option("--point", "point_text", metavar="X,Y,Z",
-              help="A point fixed in the tool frame, coordinates in tool axes: the twist is "
-                   "that point's, v_P = v_O + w x r, instead of the tool origin's.")
-@DAMPING
-@row_options
-@per_configuration
+VELOCITY = "Velocity"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class VelocityOptions(PerConfiguration, Rows):
+    qdot_text: str | None = option("--qdot", metavar="RATES", group=VELOCITY,
+                                   help="Joint rates in chain order (rad/s; length/s for prismatic): "
+                                        "gives xi = J qdot.")
+    twist_text: str | None = option("--twist", metavar="XI", group=VELOCITY,
+                                    help="A twist vx,vy,vz,wx,wy,wz (or the components named by --rows/--task): "
+                                         "gives the joint rates.")
+    frame: str = option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
+                        group=VELOCITY, help="Axes of the twist: base or tool.")
+    point_text: str | None = option("--point", metavar="X,Y,Z", group=VELOCITY,
+                                    help="A point fixed in the tool frame, coordinates in tool axes: the twist "
+                                         "is that point's, v_P = v_O + w x r, instead of the tool origin's.")
+    damping: float | None = damping_option(VELOCITY)
+
+
+@per_configuration(VelocityOptions, epilog=CONVENTIONS)
 def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     """Twists from joint rates (--qdot), or joint rates from a twist (--twist).
 
