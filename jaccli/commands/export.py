@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import click
 
-from .options import robot_options
+from .options import Command, robot_options
 
 
-@click.command()
+@click.command(cls=Command)
 @robot_options
 def export(chain):
     """Write the robot's chain as a jaccli robot file (chain form) on stdout.

@@ -9,13 +9,13 @@ import math
 
 import click
 
-from .options import CONVENTIONS, load_robot, output_options, robot_arguments
+from .options import CONVENTIONS, Command, load_robot, output_options, robot_arguments
 
 
 KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF chain", "chain": "chain form"}
 
 
-@click.command(epilog=CONVENTIONS)
+@click.command(cls=Command, epilog=CONVENTIONS)
 @robot_arguments
 @output_options
 def info(robot, params, base, tip, no_cache):

@@ -1,10 +1,14 @@
 """What the commands share: options, option types, the conventions epilog, stderr.
 
-A command module under jaccli/commands/ stacks these decorators on its click command:
-:func:`per_configuration` (ROBOT, -p, -q/--batch, --deg and the output options; the
-function gets ``chain`` and ``Q`` (N, n) and returns a :class:`jaccli.output.Result`),
-:func:`robot_options` + :func:`output_options` (ROBOT in, a Report out), and
-:func:`symbolic_options` (--symbolic through :mod:`jaccli.symbolic`).
+A command's options are one frozen dataclass (check-jsonschema's ``ParseResult`` is the
+model): the shared parts :class:`Robot` (ROBOT, -p, --base, --tip, --no-cache),
+:class:`Configuration` (-q/--batch, --deg), :class:`Rows` (--rows/--task),
+:class:`Output` (--format, --json, --precision) and :class:`Symbolic` (--symbolic)
+composed by inheritance, the command's own options as its fields (:func:`option`).
+:func:`command` makes the click command of ``f(o)``, ``o`` that object;
+:func:`per_configuration` one computed per configuration (``f(chain, Q, **named)``
+returns a :class:`jaccli.output.Result`). The decorators :func:`robot_options` and
+:func:`output_options` give the same options to a plain click command.
 """
 
 from __future__ import annotations
@@ -108,9 +112,10 @@ SEED = click.IntRange(min=0)
 # Configuration, Rows, Output, Symbolic) are classes a command's class inherits from.
 # Adding an option to a command is one field in its class (and its use).
 
-#: Help sections: Robot and Configuration first, Output last, the others in the order of
-#: the options class's ``sections`` (else of their first option).
+#: Help sections: Robot and Configuration first, Symbolic and Output last, the others in
+#: the order of the options class's ``sections`` (else of their first option).
 ROBOT, CONFIGURATION, ROWS, OUTPUT = "Robot", "Configuration", "Row selection", "Output"
+SYMBOLIC = "Closed form (--symbolic)"
 
 
 class Option(click.Option):
@@ -137,7 +142,7 @@ class Command(click.Command):
             record = param.get_help_record(ctx)
             if record is not None:
                 sections.setdefault(getattr(param, "group", None), []).append(record)
-        first, last = (ROBOT, CONFIGURATION), (OUTPUT, None)
+        first, last = (ROBOT, CONFIGURATION), (SYMBOLIC, OUTPUT, None)
         order = [*first, *self.sections, *(g for g in sections if g not in first + last + self.sections), *last]
         width = min(30, max((len(term) for rows in sections.values() for term, _ in rows), default=0))
         for group in (g for g in order if g in sections):
@@ -407,6 +412,10 @@ def per_configuration(options: type, symbolic=None, modes=None, **attrs):
 
     def decorate(f):
         names = list(inspect.signature(f).parameters)[2:]
+        builder_names = list(inspect.signature(symbolic).parameters)[3:] if symbolic is not None else []
+        unknown = [k for k in names + builder_names if not hasattr(options, k)]
+        if unknown:
+            raise TypeError(f"{f.__name__}: {options.__name__} has no option {unknown[0]!r}")
 
         def main(o):
             if modes is not None and modes(o):
@@ -497,9 +506,6 @@ def finite(result):
             raise InputError(f"{name} is not finite (inf or nan): the arithmetic overflows with these inputs "
                              f"({', '.join(given)}); give values of a sensible size")
     return result
-
-
-SYMBOLIC = "Closed form (--symbolic)"
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -7,10 +7,10 @@ from __future__ import annotations
 
 import click
 
-from .options import output_options
+from .options import Command, output_options
 
 
-@click.command()
+@click.command(cls=Command)
 @output_options
 def robots():
     """The built-in robots, with DOF, joint types and source.
