@@ -35,3 +35,4 @@ def select(rows: str | None, task: str | None) -> list[int]:
 def names(rows: list[int]) -> list[str]:
     """The names of row indices: ``[0, 1]`` → ``["vx", "vy"]``."""
     return [ROWS[r] for r in rows]
+
