@@ -17,6 +17,11 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    built-in DH table of the same arm) for 10^5 random configurations,
    ``jaccli.kinematics.jacobian(chain, Q)`` / Pinocchio's ``computeFrameJacobian`` in a
    Python loop (target >= 1); both results are compared first.
+   J̇ (``--only jdot``): ``jaccli.second_order.jacobian_dot`` of the same arm for 10^5
+   random (q, q̇) against Pinocchio's ``computeJointJacobiansTimeVariation`` +
+   ``updateFramePlacements`` + ``getFrameJacobianTimeVariation`` in a Python loop (target
+   >= 1.5x), and against jaccli's own J of those configurations (J̇ <= 3x J's time); CPU
+   times, both sides single-threaded.
 4. end to end: ``jaccli jacobian puma560 --batch configs.csv --format csv`` on 10^5 lines
    (wall time, start-up included) against RTB's ``jacob0`` of its Puma560 in a Python loop
    over the same configurations (loop only, import excluded) (target >= 10x, and >= 50 000
@@ -175,6 +180,55 @@ def batch_core(rounds: int, N: int = 100_000) -> None:
     row(f"Jacobians/s, 7-joint Panda ({source}), 10^5 configurations", f"{N / t_ours:,.0f}/s",
         f"{N / t_pin:,.0f}/s (Pinocchio {pin.__version__} computeFrameJacobian loop)",
         f"{1 / r:.2f}x", ">= 1x", 1 / r >= 1.0)
+
+
+# ---------------------------------------------------------------- J̇ (second order)
+
+
+def jacobian_dot_core(rounds: int, N: int = 100_000) -> None:
+    """J̇ of the 7-joint Panda for N random (q, q̇): ``jaccli.second_order.jacobian_dot``
+    against Pinocchio's ``computeJointJacobiansTimeVariation`` + ``updateFramePlacements`` +
+    ``getFrameJacobianTimeVariation`` (LOCAL_WORLD_ALIGNED) in a Python loop (target >= 1.5x),
+    and against jaccli's own J of the same configurations (target: J̇ <= 3x J's time)."""
+    import pinocchio as pin
+
+    from jaccli.kinematics import jacobian
+    from jaccli.robotfile import load
+    from jaccli.second_order import jacobian_dot
+
+    chain = load(str(PANDA_URDF))
+    model = pin.buildModelFromUrdf(str(PANDA_URDF))
+    data = model.createData()
+    fid = model.getFrameId("panda_hand")
+    rng = np.random.default_rng(3)
+    Q, Qd = rng.uniform(-np.pi, np.pi, (N, 7)), rng.uniform(-2, 2, (N, 7))
+    Jd = jacobian_dot(chain, Q, Qd)
+    for k in range(0, N, N // 10):
+        pin.computeJointJacobiansTimeVariation(model, data, Q[k], Qd[k])
+        pin.updateFramePlacements(model, data)
+        Jd_pin = pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        assert np.allclose(Jd[k], Jd_pin, atol=1e-12), np.abs(Jd[k] - Jd_pin).max()
+
+    def timed(f):  # CPU time: both sides run on one thread, and a shared machine's waits drop out
+        def run():
+            t = time.process_time()
+            f()
+            return time.process_time() - t
+        return run
+
+    def pin_loop():
+        for q, qd in zip(Q, Qd):
+            pin.computeJointJacobiansTimeVariation(model, data, q, qd)
+            pin.updateFramePlacements(model, data)
+            pin.getFrameJacobianTimeVariation(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+    t_ours, t_pin, r = side_by_side(timed(lambda: jacobian_dot(chain, Q, Qd)), timed(pin_loop), rounds)
+    row("J̇/s, 7-joint Panda (panda.urdf), 10^5 configurations", f"{N / t_ours:,.0f}/s",
+        f"{N / t_pin:,.0f}/s (Pinocchio {pin.__version__} computeJointJacobiansTimeVariation loop)",
+        f"{1 / r:.2f}x", ">= 1.5x", 1 / r >= 1.5)
+    t_jd, t_j, r = side_by_side(timed(lambda: jacobian_dot(chain, Q, Qd)), timed(lambda: jacobian(chain, Q)), rounds)
+    row("J̇ against J, 7-joint Panda, 10^5 configurations", f"{t_jd * 1e3:.0f} ms", f"{t_j * 1e3:.0f} ms (jaccli J)",
+        f"{r:.2f}x the time", "<= 3x", r <= 3.0)
 
 
 # ---------------------------------------------------------------- 4: end to end
@@ -550,7 +604,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer rounds; RTB timed on 10^4 configurations")
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--only", choices=["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search",
-                                       "ik"], action="append")
+                                       "ik", "jdot"], action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
     sys.path.insert(0, str(HERE.parent))  # this tree's jaccli, in process as in the timed commands
@@ -569,11 +623,14 @@ def main() -> None:
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
-        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik"])
+        only = set(args.only or ["startup", "core", "jdot", "end-to-end", "parallel", "memory", "symbolic", "search",
+                                  "ik"])
         if "startup" in only:
             startup(rounds * 2, tmp)
         if "core" in only:
             batch_core(max(3, rounds // 3))
+        if "jdot" in only:
+            jacobian_dot_core(max(3, rounds // 3))
         if "end-to-end" in only:
             end_to_end(max(3, rounds // 4), tmp, rtb_N=10_000 if args.quick else None)
         if "parallel" in only:
