@@ -79,23 +79,32 @@ def _cross_into(a: np.ndarray, b: np.ndarray, out: np.ndarray, tmp: np.ndarray) 
     return out
 
 
-def _columns(plan, Q: np.ndarray):
+def _columns(plan, Q: np.ndarray, work: dict | None = None):
     """One forward pass for Q (n_c, n): ``T`` (3, 4, n_c) and the chain joints' columns
-    ``v``, ``w`` (3, m, n_c) of the module docstring (before multipliers)."""
+    ``v``, ``w`` (3, m, n_c) of the module docstring (before multipliers). ``work``: the
+    chunk's scratch arrays from :func:`_workspace` (reused chunk after chunk)."""
     m, N = len(plan.prismatic), Q.shape[0]
-    Z, O = np.empty((3, m, N)), np.empty((3, m, N))
+    work = work or _workspace(m, N)
+    Z, O, v, tmp = (work[k][..., :N] for k in ("Z", "O", "v", "tmp"))
     X = _forward_chunk(plan, Q, Z, O, None)
     T = np.empty((3, 4, N))
     for b in range(4):
         T[:, b] = X[b]
     np.subtract(T[:, 3, None, :], O, out=O)  # p − o_i
-    v = _cross_into(Z, O, np.empty_like(Z), np.empty((m, N)))
+    _cross_into(Z, O, v, tmp)
     w = Z
     if plan.prismatic.any():
         v[:, plan.prismatic] = Z[:, plan.prismatic]
         w = Z.copy()
         w[:, plan.prismatic] = 0.0
     return T, v, w
+
+
+def _workspace(m: int, N: int) -> dict:
+    """Scratch for chunks of up to N configurations: (3, m, N) arrays and one (m, N) row."""
+    work = {k: np.empty((3, m, N)) for k in ("Z", "O", "v", "omega", "p_after", "cross")}
+    work["tmp"] = np.empty((m, N))
+    return work
 
 
 def _running_sum(X: np.ndarray) -> np.ndarray:
@@ -142,26 +151,29 @@ def _in_tool_axes(R: np.ndarray, X: np.ndarray) -> np.ndarray:
     return out
 
 
-def _jdot_chunk(plan, dof: int, Q, Qd, frame: str, want_J: bool = False, out: np.ndarray | None = None):
+def _jdot_chunk(plan, dof: int, Q, Qd, frame: str, want_J: bool = False, out: np.ndarray | None = None,
+                work: dict | None = None):
     """``T`` (3, 4, n_c), J (when ``want_J`` or in tool axes, else None) and J̇
     (6, n, n_c) in ``frame`` axes (written into ``out`` when it is given)."""
-    T, v, w = _columns(plan, Q)
+    N = Q.shape[0]
+    work = work or _workspace(len(plan.prismatic), N)
+    T, v, w = _columns(plan, Q, work)
+    omega, p_after, scratch, tmp = (work[k][..., :N] for k in ("omega", "p_after", "cross", "tmp"))
     thd = np.ascontiguousarray(_rates(plan, Qd))
-    tmp = np.empty(v.shape[1:])
-    omega = _running_sum(np.multiply(w, thd, out=np.empty_like(w)))  # ω_i = Σ_{j≤i} w_j θ̇_j
-    p_after = _running_sum(np.multiply(v, thd, out=np.empty_like(v)))
+    _running_sum(np.multiply(w, thd, out=omega))  # ω_i = Σ_{j≤i} w_j θ̇_j
+    _running_sum(np.multiply(v, thd, out=p_after))
     np.subtract(p_after[:, -1:].copy(), p_after, out=p_after)  # ṗ_{>i} = Σ_{j>i} v_j θ̇_j
     direct = out is not None and plan.direct and frame == "base"
     Jd = out if direct else np.empty((6,) + v.shape[1:])
     _cross_into(omega, v, Jd[:3], tmp)
-    Jd[:3] += _cross_into(w, p_after, np.empty_like(v), tmp)
+    Jd[:3] += _cross_into(w, p_after, scratch, tmp)
     _cross_into(omega, w, Jd[3:], tmp)
     J = None
     if want_J or frame == "tool":
         J = _to_variables(plan, dof, np.concatenate([v, w]), 1)
     Jd = _to_variables(plan, dof, Jd, 1)
     if frame == "tool":
-        wt = omega[:, -1, None]  # the tool's angular velocity, base axes
+        wt = omega[:, -1, None].copy()  # the tool's angular velocity, base axes
         Jd = np.concatenate([Jd[:3] - _cross(wt, J[:3]), Jd[3:] - _cross(wt, J[3:])])
         R = T[:, :3]
         J, Jd = _in_tool_axes(R, J), _in_tool_axes(R, Jd)
@@ -197,8 +209,9 @@ def jacobian_dot(chain: Chain, q, qdot, frame: str = "base") -> np.ndarray:
     Qd = _rates_batch(Q, qdot, "qdot")
     plan = _plan(chain)
     out = np.empty((6, chain.dof, Q.shape[0]))
+    work = _workspace(len(plan.prismatic), min(Q.shape[0], CHUNK))
     for sl in _chunks(Q.shape[0]):
-        _jdot_chunk(plan, chain.dof, Q[sl], Qd[sl], frame, out=out[:, :, sl])
+        _jdot_chunk(plan, chain.dof, Q[sl], Qd[sl], frame, out=out[:, :, sl], work=work)
     Jd = out.transpose(2, 0, 1)
     return Jd[0] if single and np.ndim(qdot) == 1 else Jd
 

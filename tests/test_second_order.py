@@ -425,11 +425,10 @@ def test_against_robotics_toolbox(name):
         kw.update(d=r["d"]) if rev else kw.update(theta=r["theta"])
         links.append(cls(**kw))
     robot = rtb.DHRobot(links, base=SE3(chain.base, check=False), tool=SE3(chain.tool, check=False))
-    rows = task_rows(chain)
     for _ in range(10):
         q, qd, _ = sample(chain)
         assert close(jacobian_dot(chain, q, qd), robot.jacob0_dot(q, qd))
-        assert close(hessian(chain, q), robot.hessian0(q))
-        axes = [bool(r in rows) for r in range(6)]
-        if len(rows) <= chain.dof and not measures(chain, q, rows).singular[0]:
-            assert close(manipulability_gradient(chain, q, rows), np.ravel(robot.jacobm(q, axes=axes)))
+        assert close(hessian(chain, q), robot.hessian0(q))  # (n, 6, n), H[k] = ∂J/∂q_k
+        for axes, rows in (("all", range(6)), ("trans", range(3))):
+            if len(rows) <= chain.dof and not measures(chain, q, rows).singular[0]:
+                assert close(manipulability_gradient(chain, q, rows), np.ravel(robot.jacobm(q, axes=axes)))
