@@ -1,9 +1,9 @@
 """Parsing YAML safely: the loaders of robot files, assignments and submissions.
 
 pyyaml's safe loader, with what :class:`_Checks` refuses (aliases, keys given twice,
-merge keys, integers beyond the largest float) and a count of entries per collection
-taken from the event stream before any data is built (:func:`_scan`). Problems name the
-line and column. In a module of its own, imported only when a YAML text is parsed:
+merge keys, integers beyond the largest float) and counts of entries per collection and
+of nesting taken from the event stream before any data is built (:func:`_scan`). Problems
+name the line and column. In a module of its own, imported only when a YAML text is parsed:
 importing pyyaml costs tens of milliseconds of start-up (its reader and resolver compile large
 regular expressions), which a built-in robot read from the cache of parsed documents
 (:func:`jaccli.cache.yaml_read`) does without.
@@ -102,8 +102,18 @@ answers), counted in the event stream before any data is built, so a 1 MiB file 
 joints is refused at entry 1001 instead of after seconds of building and validating."""
 
 
+MAX_DEPTH = 100
+"""Lists and mappings inside one another in a YAML text: a robot file needs 4 (document →
+joints → joint → limits); grading reads answers 10 deep and marks deeper ones invalid.
+Counted in the event stream, so a file of 40 000 ``[`` is refused at the 101st, in
+milliseconds with libyaml and a third of a second with the pure-Python parser, instead of
+whatever the parsers do with it (some libyaml builds refuse deep files, others do not;
+the pure-Python parser takes seconds per thousand levels, then runs out of recursion)."""
+
+
 def _scan(text: str, loader) -> None:
-    """Refuse aliases and over-long collections from the parser's events (no data built)."""
+    """Refuse aliases, over-long collections and collections nested more than
+    :data:`MAX_DEPTH` deep from the parser's events (no data built)."""
     stack: list[list[int]] = []  # per open collection: [entries so far, limit]
     for event in yaml.parse(text, Loader=loader):
         if isinstance(event, yaml.AliasEvent):
@@ -116,6 +126,9 @@ def _scan(text: str, loader) -> None:
                                f"(jaccli's files have at most {MAX_ENTRIES} joints, questions or answers)",
                                event.start_mark)
         if isinstance(event, yaml.CollectionStartEvent):
+            if len(stack) == MAX_DEPTH:
+                raise _Refused(None, None, f"YAML nested too deeply: more than {MAX_DEPTH} lists and mappings "
+                               "inside one another", event.start_mark)
             stack.append([0, MAX_ENTRIES * (2 if isinstance(event, yaml.MappingStartEvent) else 1)])
         elif isinstance(event, yaml.CollectionEndEvent):
             stack.pop()

@@ -360,6 +360,101 @@ def test_too_many_entries_are_refused_at_the_first_one_too_many(tmp_path_factory
     assert f"{path}:{2 + 1000 * per}:" in line  # the 1001st entry's line
 
 
+# ---------------------------------------------------------------- deep YAML: refused before the parsers work
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+_CLOSE = {"[": "]", "{": "}", "{a: ": "}"}
+
+
+@st.composite
+def nested_yaml(draw, min_depth, max_depth, flows=("[", "{", "{a: ")):
+    """``(text, depth)``: YAML lists and mappings ``depth`` deep. Block collections outside
+    (one ``-`` or ``a:`` per line, one space deeper each, or compact ``- - -``), flow ones
+    inside (a repeated pattern of ``flows``), closed or, when ``open`` is drawn, not."""
+    depth = draw(st.integers(min_depth, max_depth))
+    compact = draw(st.booleans())
+    block = draw(st.integers(0, depth if compact else min(depth, 300)))  # 300 indented lines: 45 KB
+    if compact:
+        head = "- " * block
+    else:
+        kinds = draw(st.lists(st.sampled_from(["-", "a:"]), min_size=1, max_size=4)) * block
+        head = "".join(f"{' ' * i}{k}\n" for i, k in enumerate(kinds[:block])) + " " * block
+    opens = (draw(st.lists(st.sampled_from(flows), min_size=1, max_size=4)) * depth)[:depth - block]
+    tail = "" if draw(st.booleans()) and depth > 100 else "".join(_CLOSE[o] for o in reversed(opens))
+    return head + "".join(opens) + "1" + tail + "\n", depth
+
+
+def _depth(data) -> int:
+    values = data.values() if isinstance(data, dict) else data if isinstance(data, list) else None
+    return 0 if values is None else 1 + max(map(_depth, values), default=0)
+
+
+_PARSE_EACH = """
+import json, sys, time
+from jaccli import yamlfile
+if sys.argv[1] == "pure":
+    yamlfile._FastLoader = None
+out = []
+for text in json.load(sys.stdin):
+    start = time.process_time()
+    try:
+        yamlfile.parse(text, "deep.yaml")
+        said = None
+    except Exception as exc:
+        said = f"{type(exc).__name__}: {exc}"
+    out.append([said, time.process_time() - start])
+print(json.dumps(out))
+"""
+
+
+@settings(max_examples=4, derandomize=True, deadline=None)
+@given(st.lists(nested_yaml(101, 40000), min_size=8, max_size=8), st.sampled_from(["libyaml", "pure"]))
+def test_deep_yaml_is_refused_at_once_with_its_place(cases, parser):
+    """Any file nested more than 100 deep is refused, naming the line and column, in well
+    under a second of CPU (a 40 KB file of ``[`` took 49 s when the pure-Python parser
+    retried what libyaml refused), with libyaml or with the pure-Python parser alone. The
+    CPU time is measured in a process of its own, per file."""
+    out = subprocess.run([sys.executable, "-c", _PARSE_EACH, parser], input=json.dumps([t for t, _ in cases]),
+                         capture_output=True, text=True, cwd=ROOT, timeout=300, check=True).stdout
+    for (text, depth), (said, cpu) in zip(cases, json.loads(out)):
+        where = f"{parser}, depth {depth}, {len(text)} characters: {text[:60]!r}"
+        assert said is not None and "YAML nested too deeply: more than 100" in said, (where, said)
+        assert said.startswith("InputError: deep.yaml:") and said.split(":")[2].isdigit(), (where, said)
+        assert cpu < 1.0, (where, cpu)
+
+
+@settings(max_examples=20, derandomize=True, deadline=None)
+@given(nested_yaml(1, 100, flows=("[", "{a: ")), st.booleans())
+def test_yaml_up_to_100_deep_still_parses(case, pure):
+    from jaccli import yamlfile
+
+    text, depth = case
+    fast = yamlfile._FastLoader
+    try:
+        if pure:
+            yamlfile._FastLoader = None
+        data = yamlfile.parse(text, "deep.yaml")
+    finally:
+        yamlfile._FastLoader = fast
+    assert _depth(data) == depth
+
+
+@pytest.mark.parametrize("path", sorted(p for folder in ("examples", "jaccli/robots", "tests/data")
+                                         for p in (ROOT / folder).glob("**/*.yaml") if "bad" not in p.parts),
+                         ids=lambda p: str(p.relative_to(ROOT)))
+def test_the_project_yaml_files_parse_as_pyyaml_parses_them(path, monkeypatch):
+    """Every example, built-in robot and test file outside tests/data/bad gives what
+    pyyaml's own safe loader gives, with libyaml and with the pure-Python parser."""
+    import yaml
+
+    from jaccli import yamlfile
+
+    text = path.read_text(encoding="utf-8")
+    assert yamlfile.parse(text, str(path)) == yaml.safe_load(text)
+    monkeypatch.setattr(yamlfile, "_FastLoader", None)
+    assert yamlfile.parse(text, str(path)) == yaml.safe_load(text)
+
+
 # ---------------------------------------------------------------- options: one finite number type
 
 FLOAT_OPTIONS = [  # (command line before the option, option): every float option jaccli has
