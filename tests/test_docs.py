@@ -15,6 +15,7 @@ import json
 import pathlib
 import re
 import shlex
+import shutil
 
 import pytest
 
@@ -67,10 +68,26 @@ def _commands():
                 yield page, first + start, line
 
 
+#: What the docs' examples read, by paths relative to the repository root.
+DOC_INPUTS = ("examples", "tests/data", "schemas", "benchmarks")
+
+
+@pytest.fixture(scope="session")
+def doc_tree(tmp_path_factory):
+    """A copy of :data:`DOC_INPUTS` in a temporary folder, without the pictures: the
+    examples write their pictures and files there, never into the repository (the
+    pictures are made again only by examples/pictures/make.sh)."""
+    tree = tmp_path_factory.mktemp("docs-tree")
+    for folder in DOC_INPUTS:
+        shutil.copytree(ROOT / folder, tree / folder, ignore=shutil.ignore_patterns("*.png", "__pycache__"))
+    return tree
+
+
 @pytest.fixture
-def at_root(monkeypatch):
-    """The docs' paths (tests/data/…, examples/…) are relative to the repository root."""
-    monkeypatch.chdir(ROOT)
+def at_root(monkeypatch, doc_tree):
+    """The docs' paths (tests/data/…, examples/…) are relative to the repository root;
+    the examples run in :func:`doc_tree`, where the same paths resolve."""
+    monkeypatch.chdir(doc_tree)
 
 
 @pytest.mark.parametrize("page, line, cmd", _params(_commands()))
@@ -83,6 +100,22 @@ def test_doc_commands_run(run, at_root, page, line, cmd):
         res = run(*argv[1:], input=stdin)
         assert res.exit_code == 0, f"{page}:{line}: {stage}\n{res.stderr}"
         stdin = res.stdout
+
+
+def _console_commands():
+    for page, line, block in _blocks("console"):
+        yield page, line, block.split("\n", 1)[0].removeprefix("$ ")
+
+
+def test_every_picture_is_made_by_make_sh_as_the_docs_show():
+    """examples/pictures/make.sh runs the commands the docs show for the pictures there,
+    and makes every one of them; the doc examples themselves write into a copy."""
+    script = [line for line in (ROOT / "examples/pictures/make.sh").read_text().splitlines()
+              if line.startswith("jaccli ")]
+    shown = [cmd for _, _, cmd in [*_commands(), *_console_commands()] if " examples/pictures/" in cmd]
+    assert sorted(script) == sorted(shown)
+    made = {re.search(r"(?:-o|--plot) examples/pictures/(\S+)", line).group(1) for line in script}
+    assert made == {p.name for p in (ROOT / "examples/pictures").glob("*.png")}
 
 
 def test_every_page_has_checked_examples():

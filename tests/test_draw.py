@@ -413,7 +413,7 @@ def test_reference_pictures_script_matches_the_docs():
 
     root = pathlib.Path(__file__).resolve().parents[1]
     script = [line for line in (root / "examples/pictures/make.sh").read_text().splitlines()
-              if line.startswith("jaccli ")]
+              if line.startswith("jaccli ") and "-o examples/pictures/" in line]
     docs = [line for block in re.findall(r"```sh\n(.*?)```", (root / "docs/draw.md").read_text(), re.S)
             for line in block.splitlines() if "-o examples/pictures/" in line]
     assert script == docs and len(script) == 6
