@@ -1,6 +1,8 @@
 """Shared helpers for the tests: the CLI runner and finite differences of fk."""
 
 import json
+import pathlib
+import subprocess
 
 import numpy as np
 import pytest
@@ -12,6 +14,55 @@ from jaccli.robotfile import load
 from jaccli.transforms import unskew
 
 BUILTINS = robots.names()
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+# ---------------------------------------------------------------- the tests leave the tree alone
+
+def _tree_state():
+    """``git status --porcelain`` of the repository with the size and time of each file it
+    lists (a file already changed and then written again shows), or None outside a git
+    checkout of this project."""
+    try:
+        top = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--show-toplevel"], capture_output=True,
+                             text=True, timeout=60)
+        if top.returncode or pathlib.Path(top.stdout.strip()).resolve() != ROOT:
+            return None
+        status = subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--untracked-files=all"],
+                                capture_output=True, text=True, timeout=60, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    state = {}
+    for line in status.splitlines():
+        path = ROOT / line[3:].split(" -> ")[-1].strip('"')
+        st = path.stat() if path.exists() else None
+        state[line] = st and (st.st_size, st.st_mtime_ns)
+    return state
+
+
+def pytest_sessionstart(session):
+    if not hasattr(session.config, "workerinput"):  # once, in the main process under xdist too
+        session.config._jaccli_tree = _tree_state()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    before = getattr(session.config, "_jaccli_tree", None)
+    after = _tree_state() if before is not None else None
+    if after is not None and after != before:
+        changed = sorted(before.keys() ^ after.keys()
+                         | {line for line in before.keys() & after.keys() if before[line] != after[line]})
+        session.config._jaccli_tree_changed = changed
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    changed = getattr(config, "_jaccli_tree_changed", None)
+    if changed:
+        terminalreporter.section("the tests changed the repository", red=True)
+        terminalreporter.write_line("No test may write into the repository (write into tmp_path); "
+                                    "git status --porcelain before and after the run differ in:")
+        for line in changed:
+            terminalreporter.write_line(f"  {line}")
 
 
 @pytest.fixture(autouse=True)
