@@ -3,10 +3,12 @@
 import json
 import pathlib
 import subprocess
+import tempfile
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis.configuration import set_hypothesis_home_dir
 
 from jaccli import robots
 from jaccli.cli import main
@@ -15,6 +17,9 @@ from jaccli.transforms import unskew
 
 BUILTINS = robots.names()
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+# hypothesis keeps its data (and a patch for each failing example) here, not in ./.hypothesis
+set_hypothesis_home_dir(pathlib.Path(tempfile.gettempdir()) / "jaccli-tests-hypothesis")
 
 
 # ---------------------------------------------------------------- the tests leave the tree alone
