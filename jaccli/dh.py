@@ -62,6 +62,7 @@ Angles are in (−π, π]; values within :data:`TOL` of 0, ±π/2 or π (lengths
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -84,21 +85,29 @@ CASES = {
 }
 
 
+@dataclass(slots=True)
 class Row:
     """One row of a DH table: ``a``, ``alpha``, ``d``, ``theta`` (the variable's entry
     is None), ``offset`` of the variable, ``limits`` of q, ``mimic`` (joint, multiplier,
     offset) or None, ``case`` of the normal whose a, α the row holds, ``mass``/``com``
     (com in DH frame i) and ``frame`` (DH frame i in the source's link frame i)."""
 
-    __slots__ = ("name", "type", "a", "alpha", "d", "theta", "offset", "limits", "mimic", "case",
-                 "mass", "com", "frame")
-
-    def __init__(self, **kw):
-        for key in self.__slots__:
-            setattr(self, key, kw.get(key))
+    name: str | None = None
+    type: str | None = None
+    a: float | None = None
+    alpha: float | None = None
+    d: float | None = None
+    theta: float | None = None
+    offset: float | None = None
+    limits: tuple[float, float] | None = None
+    mimic: tuple[str, float, float] | None = None
+    case: str | None = None
+    mass: float | None = None
+    com: np.ndarray | None = None
+    frame: np.ndarray | None = None
 
     def as_dict(self) -> dict:
-        return {key: getattr(self, key) for key in self.__slots__}
+        return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
 class Table:

@@ -31,6 +31,8 @@ imports matplotlib (the picture is made by :mod:`jaccli.render` from these array
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .chain import REVOLUTE, Chain
@@ -43,6 +45,7 @@ PLANAR_TOL = 1e-9
 # ---------------------------------------------------------------- the arm
 
 
+@dataclass(slots=True)
 class Skeleton:
     """The arm at N configurations.
 
@@ -54,12 +57,15 @@ class Skeleton:
     joint's axis in the file's convention (``z0`` for joint 1 of a standard DH table).
     """
 
-    __slots__ = ("points", "axis_origin", "axis_direction", "joints", "types", "frames", "frame_names",
-                 "frame_labels", "axis_labels")
-
-    def __init__(self, **kw):
-        for key, value in kw.items():
-            setattr(self, key, value)
+    points: np.ndarray
+    axis_origin: np.ndarray
+    axis_direction: np.ndarray
+    joints: list[str]
+    types: list[str]
+    frames: np.ndarray
+    frame_names: list[str]
+    frame_labels: list[str]
+    axis_labels: list[str]
 
 
 def frame_names(chain: Chain) -> list[tuple[str, str]]:
@@ -141,6 +147,7 @@ def spread(N: int, most: int) -> np.ndarray:
 # ---------------------------------------------------------------- ellipsoids
 
 
+@dataclass(slots=True)
 class Ellipsoid:
     """The manipulability ellipsoids of the translational rows at N configurations.
 
@@ -153,11 +160,15 @@ class Ellipsoid:
     reads ``vz`` as ``vz``); ``lost_names``: those directions in words.
     """
 
-    __slots__ = ("kind", "rows", "center", "sigma", "rank", "directions", "lost", "lost_names", "tolerance")
-
-    def __init__(self, **kw):
-        for key, value in kw.items():
-            setattr(self, key, value)
+    kind: str
+    rows: list[str]
+    center: np.ndarray
+    sigma: np.ndarray
+    rank: np.ndarray
+    directions: np.ndarray
+    lost: list[np.ndarray]
+    lost_names: list[list[str]]
+    tolerance: np.ndarray
 
     def semi_axes(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """The finite, non-zero semi-axes of configuration ``i``, longest first: vectors

@@ -61,6 +61,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -307,6 +308,7 @@ def _converged(e: np.ndarray, lin: list, ang: list, tol) -> np.ndarray:
     return ok & ((e[ang] ** 2).sum(axis=0) <= tol[1] ** 2) if ang else ok
 
 
+@dataclass(slots=True)
 class Search:
     """What :func:`search` finds for N targets: ``first`` (N,) the lowest attempt that
     converged (−1: none), ``q`` (N, n) its configuration or, where none did, the best
@@ -314,11 +316,11 @@ class Search:
     attempts where none converged); ``attempts`` (N,) that many; ``found``: every
     converged attempt as ``(target (F,), attempt (F,), q (F, n))``."""
 
-    __slots__ = ("first", "q", "iterations", "attempts", "found")
-
-    def __init__(self, **kw):
-        for key, value in kw.items():
-            setattr(self, key, value)
+    first: np.ndarray
+    q: np.ndarray
+    iterations: np.ndarray
+    attempts: np.ndarray
+    found: tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarray, tol=TOL,
@@ -486,6 +488,7 @@ def joint_difference(A: np.ndarray, B: np.ndarray, bounds: Bounds) -> np.ndarray
 # ---------------------------------------------------------------- the solver
 
 
+@dataclass(slots=True)
 class Solutions:
     """What :func:`solve` finds for N targets.
 
@@ -501,12 +504,18 @@ class Solutions:
     ``redundant``: more joints than selected rows (solutions then form families).
     """
 
-    __slots__ = ("success", "q", "residual", "solutions", "iterations", "attempts", "seconds", "reason",
-                 "distance", "redundant", "rows", "tol")
-
-    def __init__(self, **kw):
-        for key, value in kw.items():
-            setattr(self, key, value)
+    success: np.ndarray
+    q: np.ndarray
+    residual: np.ndarray
+    solutions: list[np.ndarray]
+    iterations: np.ndarray
+    attempts: np.ndarray
+    seconds: np.ndarray
+    reason: list[str | None]
+    distance: np.ndarray
+    redundant: bool
+    rows: list[int]
+    tol: tuple[float, float]
 
 
 def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: int = MAX_ITER,

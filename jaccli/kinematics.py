@@ -96,9 +96,10 @@ class _Plan:
 
     __slots__ = ("C", "F", "prismatic", "source", "multiplier", "offset", "direct")
 
-    def __init__(self, **kw):
-        for key, value in kw.items():
-            setattr(self, key, value)
+    def __init__(self, C: list[np.ndarray], F: list[np.ndarray], prismatic: np.ndarray, source: np.ndarray,
+                 multiplier: np.ndarray, offset: np.ndarray, direct: bool):
+        self.C, self.F, self.prismatic, self.source = C, F, prismatic, source
+        self.multiplier, self.offset, self.direct = multiplier, offset, direct
 
 
 def _plan(chain: Chain) -> _Plan:

@@ -24,6 +24,8 @@ import math
 import os
 import re
 import sys
+from typing import Any, Callable
+
 import numpy as np
 
 from .rows import ROWS
@@ -35,37 +37,16 @@ T_COLS = ["n (x-axis)", "o (y-axis)", "a (z-axis)", "p (origin)"]
 NOT_A_TERMINAL_WIDTH = 100_000  # table output to a file or pipe: no line is cut to fit
 
 
-class _Record:
-    """A small record class: what ``@dataclass`` would write, without its start-up cost
-    (generating a dataclass's methods takes about a millisecond each, on every run).
-
-    ``_fields`` are the attributes in constructor order; ``_factories`` make the
-    trailing ones optional (called for each instance, like ``default_factory``).
-    """
-
-    _fields: tuple = ()
-    _factories: dict = {}
-
-    def __init__(self, *args, **kwargs):
-        if len(args) > len(self._fields):
-            raise TypeError(f"{type(self).__name__} takes at most {len(self._fields)} arguments")
-        values = dict(zip(self._fields, args))
-        for key, value in kwargs.items():
-            if key not in self._fields or key in values:
-                raise TypeError(f"{type(self).__name__}: unexpected or repeated argument {key!r}")
-            values[key] = value
-        for name in self._fields:
-            if name not in values:
-                if name not in self._factories:
-                    raise TypeError(f"{type(self).__name__}: missing argument {name!r}")
-                values[name] = self._factories[name]()
-            setattr(self, name, values[name])
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}(" + ", ".join(f"{k}={getattr(self, k)!r}" for k in self._fields) + ")"
+def _repr(self) -> str:
+    """``Name(field=value, …)`` of a record with ``__slots__``."""
+    return f"{type(self).__name__}(" + ", ".join(f"{k}={getattr(self, k)!r}" for k in self.__slots__) + ")"
 
 
-class Block(_Record):
+# Records are plain classes with ``__slots__`` rather than dataclasses: making a dataclass
+# costs about half a millisecond of start-up per class, on every run.
+
+
+class Block:
     """A labelled matrix: ``title`` for tables, ``symbol`` for LaTeX.
 
     ``Block(title, symbol, data, rows, cols, kind="matrix", row_symbols=None)``;
@@ -75,11 +56,17 @@ class Block(_Record):
     equation (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
     """
 
-    _fields = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols")
-    _factories = {"kind": lambda: "matrix", "row_symbols": lambda: None}
+    __slots__ = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols")
+
+    def __init__(self, title: str, symbol: str, data: Any, rows: list, cols: list, kind: str = "matrix",
+                 row_symbols: list | None = None):
+        self.title, self.symbol, self.data, self.rows, self.cols = title, symbol, data, rows, cols
+        self.kind, self.row_symbols = kind, row_symbols
+
+    __repr__ = _repr
 
 
-class Field(_Record):
+class Field:
     """How to show one per-configuration field as a labelled matrix (see :class:`Result`).
 
     ``Field(name, title, symbol, rows, cols, row_symbols=None, keys=None)``
@@ -87,11 +74,17 @@ class Field(_Record):
     headers, as JSON names them (``sigma_min``), instead of the rows' table labels.
     """
 
-    _fields = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys")
-    _factories = {"row_symbols": lambda: None, "keys": lambda: None}
+    __slots__ = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys")
+
+    def __init__(self, name: str, title: str, symbol: str, rows: list, cols: list, row_symbols: list | None = None,
+                 keys: list | None = None):
+        self.name, self.title, self.symbol, self.rows, self.cols = name, title, symbol, rows, cols
+        self.row_symbols, self.keys = row_symbols, keys
+
+    __repr__ = _repr
 
 
-class Result(_Record):
+class Result:
     """What a per-configuration command computes for a batch ``Q`` of N configurations.
 
     ``Result(fields, constants={}, show=[], matrices={}, lines=None, warnings=[])``. ``fields``:
@@ -107,9 +100,16 @@ class Result(_Record):
     0/1 where the table says it in words).
     """
 
-    _fields = ("fields", "constants", "show", "matrices", "lines", "warnings", "csv")
-    _factories = {"constants": dict, "show": list, "matrices": dict, "lines": lambda: None, "warnings": list,
-                  "csv": lambda: None}
+    __slots__ = ("fields", "constants", "show", "matrices", "lines", "warnings", "csv")
+
+    def __init__(self, fields: dict, constants: dict | None = None, show: list[Field] | None = None,
+                 matrices: dict | None = None, lines: Callable[[int], Any] | None = None, warnings: list | None = None,
+                 csv: list[Field] | None = None):
+        self.fields, self.constants = fields, {} if constants is None else constants
+        self.show, self.matrices = [] if show is None else show, {} if matrices is None else matrices
+        self.lines, self.warnings, self.csv = lines, [] if warnings is None else warnings, csv
+
+    __repr__ = _repr
 
     def values(self, name: str):
         """The shown matrix or field ``name`` for every configuration (leading axis N)."""
@@ -149,7 +149,7 @@ def escape_markup(text: str) -> str:
     return text.replace("[", "\\[")
 
 
-class Report(_Record):
+class Report:
     """What a command writes: ``Report(data, blocks=[], header=[], footer=[], status=0)``.
 
     ``data``: the JSON object; ``blocks``: labelled matrices; ``header``: lines above
@@ -158,8 +158,15 @@ class Report(_Record):
     a path that stopped early; everything computed is still written).
     """
 
-    _fields = ("data", "blocks", "header", "footer", "status")
-    _factories = {"blocks": list, "header": list, "footer": list, "status": lambda: 0}
+    __slots__ = ("data", "blocks", "header", "footer", "status")
+
+    def __init__(self, data: dict, blocks: list[Block] | None = None, header: list | None = None,
+                 footer: list | None = None, status: int = 0):
+        self.data, self.blocks = data, [] if blocks is None else blocks
+        self.header, self.footer = [] if header is None else header, [] if footer is None else footer
+        self.status = status
+
+    __repr__ = _repr
 
 
 def to_jsonable(obj):
