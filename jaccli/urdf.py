@@ -180,6 +180,8 @@ def _substitution(text: str) -> str | None:
                 f"(which resolves $(find), $(optenv), $(arg) and $(env)) or roslaunch, e.g. xacro FILE > robot.urdf")
     if "${" in text:
         return "an unexpanded xacro expression ${...}; expand the file first (xacro FILE > robot.urdf)"
+    if "$(" in text:
+        return "an unexpanded $(...) substitution; expand the file first with xacro or roslaunch"
     return None
 
 
@@ -202,7 +204,7 @@ def _check_structure(root, label: str) -> None:
     for attr in root.xpath("//@*[contains(., '${') or contains(., '$(')]"):
         el, key = attr.getparent(), attr.attrname
         raise InputError(f"{label}:{el.sourceline}: <{el.tag} {key}=\"{_short(str(attr))}\">: "
-                         + _substitution(str(attr)).replace("FILE", label))
+                         + str(_substitution(str(attr))).replace("FILE", label))
     if not root.get("name"):
         raise InputError(f"{label}: the <robot> element has no name attribute, which URDF requires; "
                          "add one (<robot name=\"my_robot\">)")
@@ -297,12 +299,14 @@ class _Tree:
 
     def __init__(self, robot, label: str):
         self.label = label
-        self.links = {}
+        self.links: dict = {}
         for link in robot.links:
             if link.name in self.links:
                 raise InputError(f"{label}: link name {link.name!r} is used twice")
             self.links[link.name] = link
-        self.joints, self.parent_joint, self.children = {}, {}, {n: [] for n in self.links}
+        self.joints: dict = {}
+        self.parent_joint: dict = {}
+        self.children: dict[str, list] = {n: [] for n in self.links}
         for j in robot.joints:
             if j.name in self.joints:
                 raise InputError(f"{label}: joint name {j.name!r} is used twice")
@@ -473,7 +477,7 @@ def tree(text: str, label: str, base: str | None = None) -> dict:
             j = t.joints[j.mimic.joint]
         return j.name
 
-    stack = [(base, None, 0, 0, frozenset(), ())]
+    stack: list[tuple] = [(base, None, 0, 0, frozenset(), ())]
     while stack:
         name, joint, depth, own, on_path, drivers = stack.pop()
         if joint is not None and joint.type in MOVING:
@@ -506,7 +510,9 @@ def problems(text: str, label: str) -> list[str]:
             raise InputError(f"{label}: the URDF has no joints")
     except InputError as exc:
         return [exc.message]
-    found, static, moving = [], [], 0
+    found: list = []
+    static: list = []
+    moving = 0
     for leaf in leaves:
         try:
             _chain(robot, tree, root, leaf)
@@ -535,7 +541,9 @@ def _chain(robot, tree: _Tree, base: str | None, tip: str | None):
         raise InputError(f"--tip {tip}: {label}: the tip is the base link; there are no joints between them")
     path = tree.path(base, tip)
     on_path = {j.name for j in path}
-    specs, off_chain, warnings = [], {}, []
+    specs: list = []
+    off_chain: dict = {}
+    warnings: list = []
     for j in path:
         spec = _spec(tree, j, on_path, off_chain, warnings)
         spec.mass, spec.com = tree.inertial(j.child, on_path)

@@ -90,6 +90,12 @@ def test_substitutions_in_read_attributes_are_named(where, sub):
         refused(text, "an unexpanded xacro expression ${...}", "xacro t.urdf > robot.urdf")
 
 
+@pytest.mark.parametrize("sub", ["$( x", "$(", "$(-x)"])
+def test_a_substitution_without_a_name_is_named_too(sub):
+    """``$(`` not followed by a name once raised AttributeError (the advice was None)."""
+    refused(PLAIN.replace('<joint name="elbow"', f'<joint name="{sub}"'), "an unexpanded $(...) substitution")
+
+
 def test_substitutions_where_jaccli_does_not_read_are_fine():
     """Meshes, materials, gazebo tags, transmissions: never read, never opened."""
     extra = ('<material name="$(arg color)"/><gazebo reference="tip"><plugin filename="${lib}"/></gazebo>'
@@ -120,8 +126,8 @@ def test_entity_text_in_a_comment_is_not_refused(noise):
     if noise.endswith("-"):
         noise += " "
     same_as_plain(f'<!-- <!ENTITY {noise} --><!-- <!entity x "y"> -->\n' + PLAIN)
-    refused(f'<!DOCTYPE robot [<!ENTITY x "y">]>\n' + PLAIN, "declares XML entities")
-    refused(f'<!DOCTYPE robot [<!-- c --><!ENTITY % p "y">]>\n' + PLAIN, "declares XML entities")
+    refused('<!DOCTYPE robot [<!ENTITY x "y">]>\n' + PLAIN, "declares XML entities")
+    refused('<!DOCTYPE robot [<!-- c --><!ENTITY % p "y">]>\n' + PLAIN, "declares XML entities")
 
 
 @SETTINGS
