@@ -25,6 +25,7 @@ How the formats map onto it:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -78,9 +79,9 @@ class Chain:
     tool: np.ndarray = field(default_factory=lambda: np.eye(4))
     source: str = ""  # where the chain came from: a path or a built-in name
     convention: str = "chain"  # standard | modified | urdf | chain
-    table: tuple[dict, ...] = ()  # the parsed rows, for ``info``
+    table: tuple[dict[str, Any], ...] = ()  # the parsed rows, for ``info``
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
-    parameters: dict = field(default_factory=dict)  # the file's named parameters, after -p overrides
+    parameters: dict[str, float] = field(default_factory=dict)  # the file's named parameters, after -p overrides
 
     @property
     def variables(self) -> list[str]:

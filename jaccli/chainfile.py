@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -70,12 +71,12 @@ def lump(parts) -> tuple[float | None, np.ndarray | None]:
     parts = [(m, c) for m, c in parts if m is not None]
     if not parts:
         return None, None
-    m = sum(p[0] for p in parts)
+    m: float = sum(p[0] for p in parts)
     if all(c is None for _, c in parts):  # masses without a centre of mass stay without one
         return m, None
     coms = [np.zeros(3) if c is None else np.asarray(c, dtype=float) for _, c in parts]
     with np.errstate(over="ignore", invalid="ignore"):  # huge masses: the caller checks c is finite
-        c = sum(p[0] * ck for p, ck in zip(parts, coms)) / m if m > 0 else np.zeros(3)
+        c = np.asarray(sum(p[0] * ck for p, ck in zip(parts, coms)) / m) if m > 0 else np.zeros(3)
     return m, c
 
 
@@ -120,7 +121,8 @@ class _Link:
     """A moving joint while the chain is built: its spec, ``pre``, lumped inertia."""
 
     def __init__(self, k: int, spec: JointSpec, pre: np.ndarray):
-        self.k, self.spec, self.pre, self.folded = k, spec, pre, []
+        self.k, self.spec, self.pre = k, spec, pre
+        self.folded: list = []
         self.parts = [(spec.mass, spec.com)]
 
 
@@ -275,7 +277,7 @@ def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail, f
     first: dict[object, int] = {}
     for i, (root, _, _) in enumerate(roots):
         first.setdefault(root, root if isinstance(root, int) else i)
-    var_of = {root: v for v, root in enumerate(sorted(first, key=first.get))}
+    var_of = {root: v for v, root in enumerate(sorted(first, key=first.__getitem__))}
     return roots, var_of, first
 
 
@@ -388,7 +390,7 @@ def export_document(chain: Chain) -> dict:
     joints = []
     for j in chain.joints:
         row = rows.get(j.name, {})
-        entry = {"name": j.name}
+        entry: dict[str, Any] = {"name": j.name}
         entry["type"] = CONTINUOUS if row.get("type") == CONTINUOUS else j.type
         if not _is_identity(j.pre):
             entry["origin"] = _transform_entry(j.pre)
@@ -414,7 +416,7 @@ def export_document(chain: Chain) -> dict:
             if row.get(key):
                 entry[key] = row[key]
         joints.append(entry)
-    doc = {"name": chain.name, "source": _text(f"jaccli export of {chain.source} ({chain.convention})")}
+    doc: dict[str, Any] = {"name": chain.name, "source": _text(f"jaccli export of {chain.source} ({chain.convention})")}
     if chain.table and chain.table[0].get("parent") and chain.table[-1].get("tip"):
         doc["description"] = _text(f"The chain from link {chain.table[0]['parent']} to link "
                                    f"{chain.table[-1]['tip']} of {chain.source}.")

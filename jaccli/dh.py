@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -353,7 +354,7 @@ def dh_transforms(rows, convention: str, chain: Chain) -> list[np.ndarray]:
             values[row.name] = row.offset
     out = []
     for row in rows:
-        v = values.get(row.name)
+        v: Any = values.get(row.name)
         if row.mimic is not None:
             src, m, o = row.mimic
             v = m * values.get(src, 0.0) + o
@@ -401,7 +402,7 @@ def to_document(table: Table) -> dict:
     joints = []
     for row in table.rows:
         rev = row.type == REVOLUTE
-        entry = {"name": names[row.name]}
+        entry: dict[str, Any] = {"name": names[row.name]}
         if not rev:
             entry["type"] = PRISMATIC
         entry["a"] = _number(row.a, False)

@@ -103,6 +103,7 @@ def skeleton(chain: Chain, Q, frames: bool = False) -> Skeleton:
     pose = forward(chain, Q, frames=True)
     N = Q.shape[0]
     links = pose.frames  # (N, m, 4, 4)
+    assert links is not None  # asked for
     base = np.broadcast_to(chain.base, (N, 4, 4))
     points = np.concatenate([base[:, None, :3, 3], links[:, :, :3, 3], pose.T[:, None, :3, 3]], axis=1)
     names = frame_names(chain)

@@ -21,7 +21,9 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
@@ -36,7 +38,7 @@ FUNCTIONS = {
 CONSTANTS = {"pi": math.pi, "e": math.e}
 
 
-def _power(base, exponent):
+def _power(base: Any, exponent: Any) -> Any:
     with np.errstate(over="ignore", invalid="ignore"):
         return np.power(np.asarray(base, dtype=float), exponent)
 
@@ -45,12 +47,12 @@ def _power(base, exponent):
 class Arithmetic:
     """What the grammar's pieces mean: a number token, ``/``, ``^``, functions, constants."""
 
-    number: object  # callable(token text) -> value
-    divide: object  # callable(a, b)
-    power: object  # callable(base, exponent)
-    functions: dict
-    constants: dict
-    pi: object  # for the deg/rad suffixes
+    number: Callable[[str], Any]  # token text -> value
+    divide: Callable[[Any, Any], Any]  # (a, b) -> a / b
+    power: Callable[[Any, Any], Any]  # (base, exponent)
+    functions: Mapping[str, Callable[..., Any]]
+    constants: Mapping[str, Any]
+    pi: Any  # for the deg/rad suffixes
 
 
 NUMPY = Arithmetic(number=float, divide=np.divide, power=_power, functions=FUNCTIONS,
@@ -66,7 +68,7 @@ class ExprError(ValueError):
     """An expression that does not parse or evaluate; the message says where."""
 
 
-def shown(text, limit: int = 60) -> str:
+def shown(text: object, limit: int = 60) -> str:
     """``repr(text)`` for a message, cut to about ``limit`` characters with its length said,
     so that a hostile 2 000-character expression does not fill the screen."""
     text = str(text)
@@ -82,13 +84,14 @@ def _tokens(text: str) -> list[tuple[str, str, int]]:
         if not m:
             raise ExprError(f"unexpected character {text[pos:].lstrip()[0]!r} at position {pos + 1}")
         kind = m.lastgroup
+        assert kind is not None  # every alternative of _TOKEN is a named group
         out.append((kind, m.group(kind), m.start(kind)))
         pos = m.end()
     return out
 
 
 class _Parser:
-    def __init__(self, text: str, names: dict, angle_unit: str | None, ops: Arithmetic = NUMPY):
+    def __init__(self, text: str, names: dict[str, Any], angle_unit: str | None, ops: Arithmetic = NUMPY):
         if len(text) > MAX_LENGTH:
             raise ExprError(f"expression longer than {MAX_LENGTH} characters")
         self.text = text
@@ -99,29 +102,29 @@ class _Parser:
         self.depth = 0
         self.ops = ops
 
-    def peek(self, k: int = 0):
+    def peek(self, k: int = 0) -> tuple[str, str, int]:
         j = self.i + k
-        return self.toks[j] if j < len(self.toks) else (None, None, len(self.text))
+        return self.toks[j] if j < len(self.toks) else ("end", "", len(self.text))
 
-    def take(self, value: str | None = None):
+    def take(self, value: str | None = None) -> tuple[str, str, int]:
         tok = self.peek()
-        if tok[0] is None or (value is not None and tok[1] != value):
+        if tok[0] == "end" or (value is not None and tok[1] != value):
             want = f"{value!r}" if value else "a value"
-            got = "the end" if tok[0] is None else repr(tok[1])
+            got = "the end" if tok[0] == "end" else repr(tok[1])
             raise ExprError(f"expected {want} at position {tok[2] + 1}, found {got}")
         self.i += 1
         return tok
 
-    def parse(self):
+    def parse(self) -> Any:
         if not self.toks:
             raise ExprError("empty expression")
         value = self.expr()
-        if self.peek()[0] is not None:
+        if self.peek()[0] != "end":
             tok = self.peek()
             raise ExprError(f"unexpected {tok[1]!r} at position {tok[2] + 1}")
         return value
 
-    def enter(self):
+    def enter(self) -> None:
         """One level deeper: parentheses, a function's arguments, a sign or a power's
         exponent. The bound keeps the recursion far below Python's own limit."""
         self.depth += 1
@@ -130,7 +133,7 @@ class _Parser:
             raise ExprError(f"expression nested more than {MAX_DEPTH} levels deep (parentheses, "
                             f"signs and powers such as 2^2^2 count) at position {pos}")
 
-    def expr(self):
+    def expr(self) -> Any:
         self.enter()
         value = self.term()
         while self.peek()[1] in ("+", "-"):
@@ -140,7 +143,7 @@ class _Parser:
         self.depth -= 1
         return value
 
-    def term(self):
+    def term(self) -> Any:
         value = self.unary()
         while self.peek()[1] in ("*", "/"):
             op = self.take()[1]
@@ -148,7 +151,7 @@ class _Parser:
             value = value * rhs if op == "*" else self.ops.divide(value, rhs)
         return value
 
-    def unary(self):
+    def unary(self) -> Any:
         self.enter()
         if self.peek()[1] in ("+", "-"):
             op = self.take()[1]
@@ -159,14 +162,14 @@ class _Parser:
         self.depth -= 1
         return value
 
-    def power(self):
+    def power(self) -> Any:
         base = self.postfix()
         if self.peek()[1] in ("^", "**"):
             self.take()
             return self.ops.power(base, self.unary())
         return base
 
-    def postfix(self):
+    def postfix(self) -> Any:
         value = self.atom()
         kind, word, pos = self.peek()
         if kind == "name" and word in ("deg", "rad"):
@@ -179,7 +182,7 @@ class _Parser:
                 value = value * (180 / self.ops.pi)
         return value
 
-    def atom(self):
+    def atom(self) -> Any:
         kind, word, pos = self.take()
         if kind == "num":
             return self.ops.number(word)
@@ -212,8 +215,8 @@ class _Parser:
         raise ExprError(f"unexpected {word!r} at position {pos + 1}")
 
 
-def evaluate(text: str, names: dict | None = None, angle_unit: str | None = "rad",
-             ops: Arithmetic = NUMPY):
+def evaluate(text: str, names: dict[str, Any] | None = None, angle_unit: str | None = "rad",
+             ops: Arithmetic = NUMPY) -> Any:
     """Evaluate ``text``; ``angle_unit`` is the unit the result is wanted in
     (``"rad"``/``"deg"``), or None for a length, where ``deg``/``rad`` are errors.
     ``ops`` is the arithmetic (numpy floats unless told otherwise)."""
@@ -226,7 +229,7 @@ def evaluate(text: str, names: dict | None = None, angle_unit: str | None = "rad
         raise ExprError("a number in the expression is too large") from None
 
 
-def value(entry, names: dict | None = None, angle_unit: str | None = "rad") -> float:
+def value(entry: object, names: dict[str, Any] | None = None, angle_unit: str | None = "rad") -> float:
     """A number from a YAML/CLI entry: a number as it is, a string as an expression.
 
     Raises :class:`ExprError` for a non-finite or non-numeric result.
@@ -235,14 +238,14 @@ def value(entry, names: dict | None = None, angle_unit: str | None = "rad") -> f
         raise ExprError(f"expected a number, got {entry!r}")
     if isinstance(entry, (int, float)):
         try:
-            out = float(entry)
+            number = float(entry)
         except OverflowError:  # an int beyond 1.8e308 (the loaders refuse these first)
             raise ExprError("an integer too large for a float (above 1.8e308)") from None
     elif isinstance(entry, str):
-        out = evaluate(entry, names, angle_unit)
+        number = evaluate(entry, names, angle_unit)
     else:
         raise ExprError(f"expected a number or an expression, got {type(entry).__name__}")
-    out = np.asarray(out, dtype=float)
+    out = np.asarray(number, dtype=float)
     if out.ndim != 0:
         raise ExprError("expected a single number")
     if not np.isfinite(out):

@@ -59,13 +59,13 @@ anywhere else; split apart, each piece would need the others' private state.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from .chain import PRISMATIC, REVOLUTE, Chain
+from .chain import REVOLUTE, Chain
 from .euler import wrap
 from .kinematics import forward, jacobian_from_pose, pose_and_jacobian
 from .velocity import rotation_vector
@@ -122,8 +122,8 @@ class Bounds:
         joints = chain.variable_joints
         self.revolute = np.array([j.type == REVOLUTE for j in joints], dtype=bool)
         has = np.array([limits and j.limits is not None for j in joints], dtype=bool)
-        self.lo = np.array([j.limits[0] if h else -np.inf for j, h in zip(joints, has)])
-        self.hi = np.array([j.limits[1] if h else np.inf for j, h in zip(joints, has)])
+        self.lo = np.array([j.limits[0] if h and j.limits else -np.inf for j, h in zip(joints, has)])
+        self.hi = np.array([j.limits[1] if h and j.limits else np.inf for j, h in zip(joints, has)])
         self.continuous = self.revolute & ~has
         self.circle = self.revolute & has  # revolute with limits: an arc of the circle
         self.scale = length_scale(chain)
@@ -151,7 +151,7 @@ class Bounds:
 
     def inside(self, Q: np.ndarray) -> np.ndarray:
         """(N,) True where every value is within its limits."""
-        return ((Q >= self.lo) & (Q <= self.hi)).all(axis=1)
+        return np.all((Q >= self.lo) & (Q <= self.hi), axis=1)
 
     def middle(self) -> np.ndarray:
         """The middle of each joint's range (0 where unlimited): (n,)."""
@@ -217,17 +217,17 @@ def _cholesky_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     (Golub & Van Loan, Matrix Computations, Alg. 4.2.1), each entry a whole-array
     operation over the M systems."""
     k = len(b)
-    L = [[None] * k for _ in range(k)]
+    L: list[list[Any]] = [[None] * k for _ in range(k)]
     for j in range(k):
         s = A[j, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else A[j, j]
         L[j][j] = np.sqrt(s)
         for i in range(j + 1, k):
             s = A[i, j] - sum(L[i][p] * L[j][p] for p in range(j)) if j else A[i, j]
             L[i][j] = s / L[j][j]
-    y = [None] * k
+    y: list[Any] = [None] * k
     for i in range(k):
         y[i] = (b[i] - sum(L[i][p] * y[p] for p in range(i)) if i else b[i]) / L[i][i]
-    x = [None] * k
+    x: list[Any] = [None] * k
     for i in reversed(range(k)):
         x[i] = (y[i] - sum(L[p][i] * x[p] for p in range(i + 1, k)) if i < k - 1 else y[i]) / L[i][i]
     return np.array(x)
@@ -587,6 +587,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     failed = np.flatnonzero(~success)
     if len(failed):
         if diagnose:
+            assert free is not None  # a failed target had no converged attempt: it was searched unlimited
             unlimited = free.q[np.searchsorted(missing, failed)]
             texts, distance[failed] = _diagnose(chain, Td[failed], rows, bounds, q[failed], unlimited, tol, max_iter,
                                                 starts)

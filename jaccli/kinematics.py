@@ -192,8 +192,7 @@ def _forward_chunk(plan: _Plan, Q: np.ndarray, Z: np.ndarray, O: np.ndarray, F: 
     columns of the final ``[R | p]`` (each (3, n_c) or broadcastable)."""
     theta = _theta(plan, Q)
     rev = ~plan.prismatic
-    cos = np.cos(theta[rev]) if rev.any() else None
-    sin = np.sin(theta[rev]) if rev.any() else None
+    cos, sin = np.cos(theta[rev]), np.sin(theta[rev])
     X = [plan.C[0][:3, b, None] for b in range(4)]  # constant columns broadcast over N
     r = 0
     for i, prismatic in enumerate(plan.prismatic):
@@ -256,7 +255,7 @@ def _jacobian_chunk(plan: _Plan, dof: int, Z: np.ndarray, O: np.ndarray, T: np.n
     p = T[:3, 3]
     D = p[:, None, :] - O
     direct = out is not None and plan.direct and frame == "base"
-    J = out if direct else np.empty((6, len(plan.prismatic), Z.shape[-1]))
+    J = out if direct and out is not None else np.empty((6, len(plan.prismatic), Z.shape[-1]))
     np.subtract(Z[1] * D[2], Z[2] * D[1], out=J[0])
     np.subtract(Z[2] * D[0], Z[0] * D[2], out=J[1])
     np.subtract(Z[0] * D[1], Z[1] * D[0], out=J[2])
@@ -408,6 +407,7 @@ def link_frames(chain: Chain, q) -> np.ndarray:
     """Each joint's link frame in base coordinates, ``base · A_1 ⋯ A_i``: (..., m, 4, 4)."""
     Q, single = _as_batch(chain, q)
     F = forward(chain, Q, frames=True).frames
+    assert F is not None  # asked for
     return F[0] if single else F
 
 

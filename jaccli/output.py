@@ -244,7 +244,9 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
     title; no blank line inside. A ``tabular`` block stands between environments, a blank
     line either side. ``preamble``: begin with the comment line saying what it needs
     (amsmath) and, for a matrix of more than 10 columns, raise ``MaxMatrixCols``."""
-    parts, equations, widest, aligned = [], [], 0, False
+    parts: list[str] = []
+    equations: list[str] = []
+    widest, aligned = 0, False
 
     def close():
         nonlocal aligned
@@ -365,9 +367,9 @@ def _print_line(console, line) -> None:
         pos += len(piece)
     offsets.append(len(text.plain))
     for a, b in zip(offsets, offsets[1:]):
-        piece = text[a:b]
-        piece.rstrip()
-        console.print(piece)
+        part = text[a:b]
+        part.rstrip()
+        console.print(part)
 
 
 def wrap_expression(text: str, width: int) -> str:
@@ -538,7 +540,7 @@ def _table_blocks(table, title: str, width: int) -> list[tuple[str, object]]:
     if len(columns) < 3 or fixed + sum(w + BOX for w in widths[1:]) <= width:
         return [(title, table)]
     names = [escape(plain(col.header)) for col in columns[1:]]
-    out = []
+    out: list[tuple[str, object]] = []
     for a, b in column_blocks(widths[1:], fixed, width):
         part = Table(box=table.box, show_header=table.show_header, show_lines=table.show_lines)
         chosen = [0] + list(range(1 + a, 1 + b))

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import sys
 import time
+from typing import Any
 
 DELAY = 2.0  # seconds before a progress line appears
 
@@ -33,7 +34,8 @@ class Progress:
         self.enabled = enabled
         self.start = time.monotonic()
         self.done = 0.0
-        self._bar = self._task = None
+        self._bar: Any = None  # a rich Progress once shown (rich is imported only then)
+        self._task: Any = None
 
     def __enter__(self) -> "Progress":
         return self

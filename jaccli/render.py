@@ -21,6 +21,7 @@ with the tool's trajectory; a ``.gif`` file is an animation, one frame each.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -166,7 +167,7 @@ def _axes(fig, scene: Scene):
 def _extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     """Bounding box of everything drawn: all points, triad tips and the ellipsoid."""
     sk = scene.sk
-    P = [sk.points.reshape(-1, 3), (sk.frames[..., :3, 3, None] + 0.2 * scene.L * sk.frames[..., :3, :3])
+    P: Any = [sk.points.reshape(-1, 3), (sk.frames[..., :3, 3, None] + 0.2 * scene.L * sk.frames[..., :3, :3])
          .swapaxes(-1, -2).reshape(-1, 3),
          (sk.axis_origin + 0.2 * scene.L * sk.axis_direction).reshape(-1, 3)]
     if scene.trajectory is not None:

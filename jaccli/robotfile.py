@@ -17,6 +17,7 @@ import math
 import os
 import stat
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -123,7 +124,7 @@ def is_urdf(label: str, text: str) -> bool:
     return Path(label).suffix.lower() in (".urdf", ".xml") or text.lstrip("\ufeff \t\r\n").startswith("<")
 
 
-def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = None,
+def load(spec: str, overrides: Mapping[str, str | float] | None = None, base: str | None = None,
          tip: str | None = None, cache: bool = True) -> Chain:
     """Read, validate and compile the ROBOT ``spec``; ``overrides`` are ``-p NAME=VALUE``.
 
@@ -135,11 +136,11 @@ def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = 
     return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache)
 
 
-def _no_parameters(overrides: dict, label: str) -> str:
+def _no_parameters(overrides: Mapping, label: str) -> str:
     return f"-p {next(iter(overrides))}: {label} is a URDF, which has no parameters"
 
 
-def load_text(text: str, label: str, overrides: dict[str, str] | None = None, base: str | None = None,
+def load_text(text: str, label: str, overrides: Mapping[str, str | float] | None = None, base: str | None = None,
               tip: str | None = None, cache: bool = True) -> Chain:
     """:func:`load` of a ROBOT already read (:func:`resolve`)."""
     if is_urdf(label, text):
@@ -351,7 +352,7 @@ class _Ctx:
 
 
 def compile_document(data, label: str, text: str | None = None,
-                     overrides: dict[str, str] | None = None, collect: list | None = None) -> Chain | None:
+                     overrides: Mapping[str, str | float] | None = None, collect: list | None = None) -> Chain:
     """Validate a parsed robot document and compile it to a :class:`Chain`.
 
     With ``collect`` (a list; ``jaccli validate``), the schema is not checked here and every
@@ -451,12 +452,11 @@ def compile_document(data, label: str, text: str | None = None,
             j.update(mimic=m[0], limits=None)
         if root in off_chain and first[root] == i:
             j["variable"] = off_chain[root]
-    joints = [Joint(**j) for j in joints]
-    return Chain(name=robot_name, joints=tuple(joints), base=base,
+    return Chain(name=robot_name, joints=tuple(Joint(**j) for j in joints), base=base,
                  tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
-def problems(spec: str, overrides: dict[str, str] | None = None) -> list[str]:
+def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> list[str]:
     """Every problem of the robot file ``spec`` (for ``jaccli validate``), with the
     ``-p NAME=VALUE`` ``overrides`` applied; [] when valid."""
     try:

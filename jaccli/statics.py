@@ -239,6 +239,7 @@ def gravity_torques(chain: Chain, Q: np.ndarray, g=STANDARD_GRAVITY) -> np.ndarr
     mass, com = link_masses(chain)
     g = np.asarray(g, dtype=float)
     pose = forward(chain, Q, frames=True)
+    assert pose.frames is not None  # asked for
     c = np.einsum("nmij,mj->nmi", pose.frames[:, :, :3, :3], com) + pose.frames[:, :, :3, 3]
     M = np.cumsum(mass[::-1])[::-1]  # (m,)  mass beyond joint k
     S = np.cumsum((mass[:, None] * c)[:, ::-1], axis=1)[:, ::-1]  # (N, m, 3)

@@ -87,7 +87,9 @@ class JsonLinesWriter(BatchWriter):
         values.update(result.fields)
         values.update(result.constants)
         varying = {"q"} | (set(result.fields) - set(result.constants))
-        template, numeric, groups = [], [], []  # groups: per line, ("n", offset, width) or ("o", texts)
+        template: list[str] = []
+        numeric: list[np.ndarray] = []
+        groups: list[tuple] = []  # per line, ("n", offset, width) or ("o", texts)
         width = 0
         for n, (key, v) in enumerate(values.items()):
             template.append((("{" if n == 0 else ", ") + json.dumps(key) + ": ").replace("%", "%%"))
@@ -102,14 +104,14 @@ class JsonLinesWriter(BatchWriter):
             else:
                 groups.append(("o", [json.dumps(to_jsonable(v[i]), allow_nan=False) for i in range(k)]))
                 template.append("%s")
-        template = "".join(template) + "}\n"
+        line = "".join(template) + "}\n"
         flat = np.concatenate(numeric, axis=1).ravel()
         texts = number_texts(flat)
         if not np.isfinite(flat).all():  # to_jsonable writes them as null
             for j in np.flatnonzero(~np.isfinite(flat)).tolist():
                 texts[j] = "null"
         if all(g[0] == "n" for g in groups):  # one formatting operation for the chunk
-            return (template * k) % tuple(texts)
+            return (line * k) % tuple(texts)
         out = []
         for i in range(k):
             args = []
@@ -118,7 +120,7 @@ class JsonLinesWriter(BatchWriter):
                     args += texts[i * width + g[1]: i * width + g[1] + g[2]]
                 else:
                     args.append(g[1][i])
-            out.append(template % tuple(args))
+            out.append(line % tuple(args))
         return "".join(out)
 
 
@@ -137,7 +139,7 @@ class CsvBatchWriter(BatchWriter):
 
     def __init__(self, chain, out, precision: int):
         super().__init__(chain, out, precision)
-        self.header = None
+        self.header: str | None = None
         self.write_header = True  # False: rows only (--no-header)
 
     def _start(self, result: Result) -> str:
@@ -146,8 +148,8 @@ class CsvBatchWriter(BatchWriter):
         labels = list(self.chain.variables)
         for f in result.csv or result.show:
             labels += csv_labels(f, np.atleast_2d(result.matrix(f.name, 0)).shape)
-        self.header = ",".join(labels)
-        return self.header + "\n" if self.write_header else ""
+        self.header = header = ",".join(labels)
+        return header + "\n" if self.write_header else ""
 
     def text(self, result: Result, Q: np.ndarray, lines) -> str:
         head = "" if self.header is not None else self._start(result)

@@ -471,7 +471,7 @@ def jacobian_at_joint(model: Model, k: int):
 
     sp = sympy()
     n = len(model.links)
-    G = [None] * n
+    G: list = [None] * n
     F = trigpoly.identity()
     for i in range(k, n):  # joints after the split: forward from frame k
         _tick(f"Jacobian at joint {k + 1}", i - k, n)
@@ -559,7 +559,8 @@ def trig_factors(D, qs) -> list | None:
         poly = sp.Poly(f, *[v for q in angles for v in uw[q]])
         return [max(m[2 * k] + m[2 * k + 1] for m in poly.monoms()) for k in range(len(angles))]
 
-    even, odd = [], {}
+    even: list = []
+    odd: dict = {}
     for f, power in parts:
         d = degrees(f)
         if all(x % 2 == 0 for x in d):

@@ -6,10 +6,15 @@ Every function takes angles of any shape ``(...)`` and returns ``(..., 4, 4)`` o
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
-def skew(a: np.ndarray) -> np.ndarray:
+
+def skew(a: ArrayLike) -> np.ndarray:
     r"""The skew-symmetric matrix S(a) with S(a) p = a × p.
 
     .. math:: S(a) = \begin{bmatrix} 0 & -a_z & a_y \\ a_z & 0 & -a_x \\ -a_y & a_x & 0 \end{bmatrix}
@@ -30,7 +35,7 @@ def unskew(S: np.ndarray) -> np.ndarray:
     return np.stack([A[..., 2, 1], A[..., 0, 2], A[..., 1, 0]], axis=-1)
 
 
-def rot_axis(axis: np.ndarray, theta: np.ndarray) -> np.ndarray:
+def rot_axis(axis: ArrayLike, theta: ArrayLike) -> np.ndarray:
     r"""Rotation by ``theta`` about the unit vector ``axis`` (Rodrigues' formula).
 
     .. math:: R = \cos\theta\, I + \sin\theta\, S(k) + (1 - \cos\theta)\, k k^T
@@ -39,25 +44,26 @@ def rot_axis(axis: np.ndarray, theta: np.ndarray) -> np.ndarray:
     """
     k = np.asarray(axis, dtype=float)
     theta = np.asarray(theta, dtype=float)
-    c = np.cos(theta)[..., None, None]
-    s = np.sin(theta)[..., None, None]
-    return c * np.eye(3) + s * skew(k) + (1.0 - c) * np.outer(k, k)
+    c: np.ndarray = np.cos(theta)[..., None, None]
+    s: np.ndarray = np.sin(theta)[..., None, None]
+    R: np.ndarray = c * np.eye(3) + s * skew(k) + (1.0 - c) * np.outer(k, k)
+    return R
 
 
-def rotx(theta) -> np.ndarray:
+def rotx(theta: ArrayLike) -> np.ndarray:
     """4×4 rotation about x by ``theta`` (batched)."""
     return homogeneous(rot_axis([1.0, 0.0, 0.0], theta))
 
 
-def rotz(theta) -> np.ndarray:
+def rotz(theta: ArrayLike) -> np.ndarray:
     """4×4 rotation about z by ``theta`` (batched)."""
     return homogeneous(rot_axis([0.0, 0.0, 1.0], theta))
 
 
-def translation(p) -> np.ndarray:
+def translation(p: ArrayLike) -> np.ndarray:
     """4×4 pure translation by ``p`` of shape ``(..., 3)``."""
     p = np.asarray(p, dtype=float)
-    T = np.broadcast_to(np.eye(4), p.shape[:-1] + (4, 4)).copy()
+    T: np.ndarray = np.broadcast_to(np.eye(4), p.shape[:-1] + (4, 4)).copy()
     T[..., :3, 3] = p
     return T
 
@@ -73,18 +79,17 @@ def homogeneous(R: np.ndarray, p: np.ndarray | None = None) -> np.ndarray:
     return T
 
 
-def rpy_matrix(rpy) -> np.ndarray:
+def rpy_matrix(rpy: ArrayLike) -> np.ndarray:
     r"""URDF's fixed-axis roll-pitch-yaw as a 3×3 rotation, batched over ``rpy`` (..., 3).
 
     .. math:: R = R_z(\text{yaw})\, R_y(\text{pitch})\, R_x(\text{roll})
     """
     r, p, y = np.moveaxis(np.asarray(rpy, dtype=float), -1, 0)
-    return (
-        rot_axis([0.0, 0.0, 1.0], y) @ rot_axis([0.0, 1.0, 0.0], p) @ rot_axis([1.0, 0.0, 0.0], r)
-    )
+    R: np.ndarray = rot_axis([0.0, 0.0, 1.0], y) @ rot_axis([0.0, 1.0, 0.0], p) @ rot_axis([1.0, 0.0, 0.0], r)
+    return R
 
 
-def quaternion_matrix(wxyz) -> np.ndarray:
+def quaternion_matrix(wxyz: ArrayLike) -> np.ndarray:
     r"""The rotation of the unit quaternion ``(w, x, y, z)`` (..., 4), normalised first:
 
     .. math:: R = \begin{bmatrix} 1 - 2(y^2 + z^2) & 2(xy - wz) & 2(xz + wy) \\
@@ -107,12 +112,12 @@ def quaternion_matrix(wxyz) -> np.ndarray:
     ], axis=-2)
 
 
-def xyz_rpy(xyz, rpy) -> np.ndarray:
+def xyz_rpy(xyz: ArrayLike, rpy: ArrayLike) -> np.ndarray:
     """4×4 transform with translation ``xyz`` and URDF rotation ``rpy``."""
     return homogeneous(rpy_matrix(rpy), np.asarray(xyz, dtype=float))
 
 
-def dh_standard(theta, d, a, alpha) -> np.ndarray:
+def dh_standard(theta: ArrayLike, d: ArrayLike, a: ArrayLike, alpha: ArrayLike) -> np.ndarray:
     r"""Standard (distal) DH link transform, batched over its arguments.
 
     .. math:: A_i = R_z(\theta_i)\, T_z(d_i)\, T_x(a_i)\, R_x(\alpha_i)
@@ -127,7 +132,7 @@ def dh_standard(theta, d, a, alpha) -> np.ndarray:
     return T
 
 
-def dh_modified(theta, d, a_prev, alpha_prev) -> np.ndarray:
+def dh_modified(theta: ArrayLike, d: ArrayLike, a_prev: ArrayLike, alpha_prev: ArrayLike) -> np.ndarray:
     r"""Modified (Craig, proximal) DH link transform, batched over its arguments.
 
     .. math:: A_i = R_x(\alpha_{i-1})\, T_x(a_{i-1})\, R_z(\theta_i)\, T_z(d_i)

@@ -276,7 +276,7 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
     def target(t):
         return p0 + v[:3] * t, rot_axis(axis, w * t)[None] @ R0
 
-    out = {k: [] for k in ("t", "q", "qdot", "p", "sigma_min", "condition_number", "method", "error")}
+    out: dict[str, list] = {k: [] for k in ("t", "q", "qdot", "p", "sigma_min", "condition_number", "method", "error")}
     stopped = None
     for k in range(steps + 1):
         t = k * duration / steps

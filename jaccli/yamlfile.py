@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 import sys
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -27,7 +28,13 @@ class _Refused(yaml.MarkedYAMLError):
 MAX_FLOAT = sys.float_info.max  # about 1.8e308: an integer beyond it is no float
 
 
-class _Checks:
+if TYPE_CHECKING:  # _Checks is only ever mixed into a safe loader (pure Python or libyaml)
+    _Loader_base = yaml.SafeLoader
+else:
+    _Loader_base = object
+
+
+class _Checks(_Loader_base):
     """What the loaders refuse while building data, whichever parser produced the events:
 
     * aliases (``*ref`` would let a tiny file expand exponentially; robot files have
@@ -93,7 +100,7 @@ if hasattr(yaml, "CSafeLoader"):
 
     _FastLoader.add_constructor("tag:yaml.org,2002:int", _Checks.construct_yaml_int)
 else:  # pragma: no cover - pyyaml without libyaml
-    _FastLoader = None
+    _FastLoader = None  # type: ignore[misc,assignment]  # the pure-Python loader alone
 
 
 MAX_ENTRIES = 1000
@@ -108,13 +115,13 @@ def _scan(text: str, loader) -> None:
     for event in yaml.parse(text, Loader=loader):
         if isinstance(event, yaml.AliasEvent):
             raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
-                           event.start_mark)
+                           event.start_mark)  # type: ignore[arg-type]  # libyaml's events carry its own Mark, formatted alike
         if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)) and stack:
             stack[-1][0] += 1
             if stack[-1][0] > stack[-1][1]:
                 raise _Refused(None, None, f"more than {MAX_ENTRIES} entries in one list or mapping "
                                f"(jaccli's files have at most {MAX_ENTRIES} joints, questions or answers)",
-                               event.start_mark)
+                               event.start_mark)  # type: ignore[arg-type]  # libyaml's events carry its own Mark, formatted alike
         if isinstance(event, yaml.CollectionStartEvent):
             stack.append([0, MAX_ENTRIES * (2 if isinstance(event, yaml.MappingStartEvent) else 1)])
         elif isinstance(event, yaml.CollectionEndEvent):

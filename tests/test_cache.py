@@ -300,7 +300,7 @@ def test_a_yaml_entry_holds_only_what_json_holds_exactly(xdg):
 
 
 def test_exactness_is_checked_on_generated_data():
-    hypothesis = pytest.importorskip("hypothesis")
+    pytest.importorskip("hypothesis")
     from hypothesis import given, settings, strategies as st
 
     scalars = st.none() | st.booleans() | st.integers(-10**30, 10**30) | st.floats() | st.text(max_size=5) | \

@@ -8,7 +8,6 @@ traceback; in ``--batch`` the good lines before a bad one are still written.
 
 import json
 import os
-import stat
 import subprocess
 import sys
 

@@ -586,7 +586,7 @@ def test_bad_stdin(run, stdin, message):
 ])
 def test_bad_batch_lines(run, line, message):
     res = run("ik", "puma560", "--batch", "-", "--json", input="0.5 0.1 0.3 0 0 0\n" + line + "\n")
-    assert res.exit_code == 2 and f"line 2: " in res.stderr and message in res.stderr, res.stderr
+    assert res.exit_code == 2 and "line 2: " in res.stderr and message in res.stderr, res.stderr
 
 
 def test_keep_going_skips_bad_lines_and_writes_unsolved_targets(run):

@@ -62,8 +62,11 @@ def test_the_command_runs_blas_on_one_thread_unless_told_otherwise():
 
     blas = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "OMP_NUM_THREADS")
     env = {k: v for k, v in os.environ.items() if k not in blas}
-    run = lambda **extra: json.loads(subprocess.run([sys.executable, "-c", BLAS], env={**env, **extra},
-                                                    capture_output=True, text=True, check=True).stdout)
+
+    def run(**extra):
+        return json.loads(subprocess.run([sys.executable, "-c", BLAS], env={**env, **extra},
+                                         capture_output=True, text=True, check=True).stdout)
+
     default = run()
     assert default and set(default.values()) == {1}, default
     if os.cpu_count() and os.cpu_count() > 1:

@@ -10,6 +10,7 @@ singularities, statics) return. Imported only on the --symbolic path.
 from __future__ import annotations
 
 from decimal import Decimal, localcontext
+from typing import Any
 
 from ..symbolic import WRENCH, Model, fixed, sympy
 
@@ -78,7 +79,7 @@ def report(model: Model, matrices: list, fmt: str, short: bool, data: dict | Non
     from ..output import Block, Report, escape_markup
 
     style = "latex" if fmt == "latex" else "str"
-    out = {"robot": model.name, "joints": model.variables, "symbolic": True,
+    out: dict[str, Any] = {"robot": model.name, "joints": model.variables, "symbolic": True,
            "symbols": model.symbols(),
            "substituted": {k: display(v, model) for k, v in model.substituted.items()}}
     blocks = []

@@ -22,7 +22,7 @@ def fk_report(model, fmt: str, short: bool, all_frames: bool = False):
 
     T, link_frames = symbolic_fk(model, all_frames=True)
     shown = [("T", f"T: base -> tool ({model.name})", "T", T_ROWS, T_COLS, T)]
-    data = {}
+    data: dict = {}
     if all_frames:
         names = [f"T_0^{k + 1}" for k in range(len(link_frames))]
         shown = [(name, f"{name}: link frame of {joint}", f"T_0^{{{k + 1}}}", T_ROWS, T_COLS, F)

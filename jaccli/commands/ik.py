@@ -289,7 +289,6 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
 
     from .. import ik as core
     from ..batch import _open, read_blocks
-    from ..errors import InputError
     from ..output import to_jsonable, write
     from ..streams import number_texts
 
@@ -342,6 +341,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
         if close:
             stream.close()
     if failed:
+        assert first_failed is not None  # set with the first failure
         stderr(f"Error: {failed} of {count} target{'s' if count != 1 else ''} without a solution "
                f"(first: line {first_failed[0]}: {first_failed[1]})")
     if skipped:
@@ -381,7 +381,9 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                     return numbers, checked_transforms(values, [f"line {k}" for k in numbers]), []
                 except InputError:
                     pass  # found again, with the lines before it, line by line
-    numbers, Ts, errors = [], [], []
+    kept: list[int] = []
+    Ts: list = []
+    errors: list = []
     for k, raw in enumerate(block.split(b"\n")[:-1]):
         try:
             T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
@@ -391,9 +393,9 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                 continue
             break
         if T is not None:
-            numbers.append(line + k + 1)
+            kept.append(line + k + 1)
             Ts.append(T)
-    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
+    return np.array(kept, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
 
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):

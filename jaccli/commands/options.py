@@ -138,7 +138,7 @@ def parse_params(params) -> dict[str, str]:
     """``-p NAME=VALUE`` items as {NAME: VALUE}."""
     from ..errors import InputError
 
-    overrides = {}
+    overrides: dict[str, str] = {}
     for item in params:
         key, sep, val = item.partition("=")
         if not sep or not key.strip():

@@ -200,6 +200,7 @@ def grade_bool(q: Question, answer, check: Check) -> bool:
     if answer != expected:
         from ..singular import measures
 
+        assert q.q is not None  # _needs_q: a singular question has a q (it takes no target)
         m = measures(q.chain(), q.q[None], q.opts["rows"])
         ratio = m.sigma[0, -1] / m.sigma[0, 0] if m.sigma[0, 0] > 0 else 0.0
         check.message = (f"σ_min/σ_max of J_rows is {ratio:.3g} "
@@ -237,6 +238,7 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
         given = evaluate_answer(answer, names, len(s.Q))
         if not _shape_ok(q, given[0], check):
             return False
+        assert s.expected is not None  # sampled with compute=True
         err, bad = _compare(q, given, s.expected)
         max_error = max(max_error, float(err.max()) if err.size else 0.0)
         bad_points = np.flatnonzero(bad.reshape(len(s.Q), -1).any(axis=1))

@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,8 @@ def read_document(path: str, what: str) -> tuple[dict, str]:
     if not isinstance(data, dict):
         keys = "'questions' (and 'answers')" if what == "assignment" else "'answers'"
         raise InputError(f"{label}: not {_a(what)} (expected a mapping with {keys})")
-    answers, unreadable = data.get("answers"), {}
+    answers: Any = data.get("answers")
+    unreadable: dict[str, str] = {}
     if isinstance(answers, dict):
         # one answer's problem spoils that question only; a blank answer is a missing one
         answers = data["answers"] = {str(k): v for k, v in answers.items() if v is not None}

@@ -9,6 +9,7 @@ the seed and the question id; cached on the question.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,9 @@ from ..chain import PRISMATIC
 from ..expr import value
 from .files import Question
 from .quantities import QUANTITIES
+
+if TYPE_CHECKING:
+    from ..chain import Chain
 
 
 PARAMETER_DRAWS = 4  # parameter sets for expression answers (the first is the question's own)
@@ -29,7 +33,7 @@ class Sample:
     and the expected quantity there (M, ...)."""
 
     parameters: dict
-    chain: object
+    chain: Chain
     Q: np.ndarray
     expected: np.ndarray | None
 
@@ -72,7 +76,8 @@ def samples(question: Question, seed: int, vary: bool = True, M: int = Q_DRAWS,
         Q = random_q(chain, rng, M)
         if d == 0 and question.q is not None:
             Q[0] = question.q
-        expected = QUANTITIES[question.quantity].compute(chain, Q, question.opts) if compute else None
+        fn = QUANTITIES[question.quantity].compute  # None for a set of singularities (graded otherwise)
+        expected = fn(chain, Q, question.opts) if compute and fn else None
         out.append(Sample(params, chain, Q, expected))
     question._cache[key] = out
     return out

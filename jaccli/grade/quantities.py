@@ -10,6 +10,7 @@ question keys it takes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
@@ -97,7 +98,7 @@ def ik_errors(chain, given, target, rows):
 
 @dataclass(frozen=True)
 class Quantity:
-    compute: object  # expected_<name>(chain, Q, opts) -> (N, ...)
+    compute: Callable[..., Any] | None  # expected_<name>(chain, Q, opts) -> (N, ...); None: graded otherwise
     kind: str  # numeric | rotation | bool | set
     options: tuple[str, ...]  # question keys this quantity takes
 

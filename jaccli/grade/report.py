@@ -74,7 +74,7 @@ def _submission_table(assignment: Assignment, g: Graded, precision: int):
                   title_justify="left")
     for col, just in (("id", "left"), ("verdict", "left"), ("points", "right"), ("max error", "right"),
                       ("detail", "left")):
-        table.add_column(col, justify=just)
+        table.add_column(col, justify=just)  # type: ignore[arg-type]  # the literals just above
     for c in g.checks:
         detail = c.message
         if c.verdict == "wrong" and c.expected is not None:
@@ -82,7 +82,7 @@ def _submission_table(assignment: Assignment, g: Graded, precision: int):
         err = "" if c.max_error is None else f"{c.max_error:.2g}"
         table.add_row(escape(c.id), f"[{_STYLE[c.verdict]}]{c.verdict}[/]",
                       f"{_points(c.points)}/{_points(c.max_points)}", err, escape(detail))
-    parts = [table]
+    parts: list = [table]
     if g.unknown:
         more = f" and {len(g.unknown) - 10} more" if len(g.unknown) > 10 else ""
         parts.append(f"answers to no question: {escape(', '.join(k[:40] for k in g.unknown[:10]))}{more}")

@@ -222,7 +222,7 @@ def singular_set(q: Question, s: Sample, seed: int) -> SingularSet:
     return out
 
 
-def _distance(cond: Condition, s: Sample, P) -> np.ndarray:
+def _distance(cond: Equation, s: Sample, P) -> np.ndarray:
     """First-order distance of the points P (R, n) from the condition: |r| / |∇r|
     (|r| itself for ``q_i = value``); infinite where r jumps (a one-sided difference
     disagrees with the other), as atan2-like residuals do."""

@@ -67,7 +67,7 @@ def grid_map(chain: Chain, q0, i: int, j: int, rows=range(6), frame: str = "base
         if square:
             signed[part] = np.linalg.det(J)
     det = signed.reshape(X.shape) if square else None
-    values, measure = (np.abs(det), "abs_det") if square else (smallest.reshape(X.shape), "sigma_min")
+    values, measure = (np.abs(signed.reshape(X.shape)), "abs_det") if square else (smallest.reshape(X.shape), "sigma_min")
     return GridMap([chain.variables[i], chain.variables[j]], x, y, values, measure,
                    row_names(rows), np.asarray(q0, dtype=float), singular.reshape(X.shape), det, tol)
 
@@ -236,7 +236,7 @@ def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = 
         handles.append(ax.plot([], [], linestyle="none",
                                label=f"singular at every grid point ({tol}): the colours are rounding noise")[0])
     else:
-        on_line = gm.singular.all(axis=0)[None, :] | gm.singular.all(axis=1)[:, None]
+        on_line = np.all(gm.singular, axis=0)[None, :] | np.all(gm.singular, axis=1)[:, None]
         lines = [(axis, k, vals, s, kind)
                  for kind, (zx, zy) in (("", zero_lines(gm)), (" between", between_lines(gm)))
                  for axis, k, vals, s in (("x", idx[0], zx, scale[0]), ("y", idx[1], zy, scale[1])) if vals]

@@ -153,7 +153,8 @@ def measures(chain: Chain, Q, rows=range(6), frame: str = "base", tol: float = D
     w = np.prod(S, axis=1) if r <= n else np.zeros(N)
     with np.errstate(divide="ignore", invalid="ignore"):
         cond = np.where(singular, np.nan, S[:, 0] / S[:, -1]) if k else np.full(N, np.nan)
-    lost, null = [None] * N, [None] * N
+    lost: list = [None] * N
+    null: list = [None] * N
     for d in np.unique(rank):
         idx = np.nonzero(rank == d)[0]
         for i, b in zip(idx, _canonical_basis(U[idx][:, :, d:])):
