@@ -6,4 +6,4 @@ The numeric core works on batches: see :mod:`jaccli.kinematics` (fk, Jacobian),
 :mod:`jaccli.commands` (one module per command).
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
