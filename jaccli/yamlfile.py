@@ -115,13 +115,13 @@ def _scan(text: str, loader) -> None:
     for event in yaml.parse(text, Loader=loader):
         if isinstance(event, yaml.AliasEvent):
             raise _Refused(None, None, "YAML aliases (*name) are not allowed in robot files; use parameters",
-                           event.start_mark)  # type: ignore[arg-type]  # libyaml's events carry its own Mark, formatted alike
+                           event.start_mark)  # type: ignore[arg-type]  # libyaml's Mark, formatted alike
         if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)) and stack:
             stack[-1][0] += 1
             if stack[-1][0] > stack[-1][1]:
                 raise _Refused(None, None, f"more than {MAX_ENTRIES} entries in one list or mapping "
                                f"(jaccli's files have at most {MAX_ENTRIES} joints, questions or answers)",
-                               event.start_mark)  # type: ignore[arg-type]  # libyaml's events carry its own Mark, formatted alike
+                               event.start_mark)  # type: ignore[arg-type]  # libyaml's Mark, formatted alike
         if isinstance(event, yaml.CollectionStartEvent):
             stack.append([0, MAX_ENTRIES * (2 if isinstance(event, yaml.MappingStartEvent) else 1)])
         elif isinstance(event, yaml.CollectionEndEvent):

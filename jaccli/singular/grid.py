@@ -67,7 +67,7 @@ def grid_map(chain: Chain, q0, i: int, j: int, rows=range(6), frame: str = "base
         if square:
             signed[part] = np.linalg.det(J)
     det = signed.reshape(X.shape) if square else None
-    values, measure = (np.abs(signed.reshape(X.shape)), "abs_det") if square else (smallest.reshape(X.shape), "sigma_min")
+    values, measure = (np.abs(det), "abs_det") if det is not None else (smallest.reshape(X.shape), "sigma_min")
     return GridMap([chain.variables[i], chain.variables[j]], x, y, values, measure,
                    row_names(rows), np.asarray(q0, dtype=float), singular.reshape(X.shape), det, tol)
 
