@@ -164,15 +164,16 @@ def _jdot_chunk(plan, dof: int, Q, Qd, frame: str, want_J: bool = False, out: np
     _running_sum(np.multiply(v, thd, out=p_after))
     np.subtract(p_after[:, -1:].copy(), p_after, out=p_after)  # ṗ_{>i} = Σ_{j>i} v_j θ̇_j
     direct = out is not None and plan.direct and frame == "base"
-    Jd = out if direct else np.empty((6,) + v.shape[1:])
+    Jd = out if out is not None and direct else np.empty((6,) + v.shape[1:])
     _cross_into(omega, v, Jd[:3], tmp)
     Jd[:3] += _cross_into(w, p_after, scratch, tmp)
     _cross_into(omega, w, Jd[3:], tmp)
-    J = None
+    J: np.ndarray | None = None
     if want_J or frame == "tool":
         J = _to_variables(plan, dof, np.concatenate([v, w]), 1)
     Jd = _to_variables(plan, dof, Jd, 1)
     if frame == "tool":
+        assert J is not None
         wt = omega[:, -1, None].copy()  # the tool's angular velocity, base axes
         Jd = np.concatenate([Jd[:3] - _cross(wt, J[:3]), Jd[3:] - _cross(wt, J[3:])])
         R = T[:, :3]

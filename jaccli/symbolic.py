@@ -44,6 +44,7 @@ is the commands' part: :mod:`jaccli.commands.closed_forms` and each command's
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from .chain import REVOLUTE
@@ -377,7 +378,7 @@ with every joint, and so does the time (by hand, once, on one core of a 2-core X
 12 spatial joints about 2 to 6 s for fk and J, 16 joints half a minute and pages of
 output; the built-in arms are timed by ``python benchmarks/run.py --only symbolic``)."""
 
-progress = None
+progress: Callable[[str], None] | None = None
 """While set (a command on a terminal sets it), ``progress(message)`` is called as each
 joint's frame is built, so that a long run shows where it is."""
 
@@ -471,7 +472,7 @@ def jacobian_at_joint(model: Model, k: int):
 
     sp = sympy()
     n = len(model.links)
-    G = [None] * n
+    G: list = [None] * n
     F = trigpoly.identity()
     for i in range(k, n):  # joints after the split: forward from frame k
         _tick(f"Jacobian at joint {k + 1}", i - k, n)
@@ -559,7 +560,8 @@ def trig_factors(D, qs) -> list | None:
         poly = sp.Poly(f, *[v for q in angles for v in uw[q]])
         return [max(m[2 * k] + m[2 * k + 1] for m in poly.monoms()) for k in range(len(angles))]
 
-    even, odd = [], {}
+    even: list = []
+    odd: dict = {}
     for f, power in parts:
         d = degrees(f)
         if all(x % 2 == 0 for x in d):

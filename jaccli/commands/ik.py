@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from typing import Any
 
 import click
 import numpy as np
@@ -138,7 +139,7 @@ def ik(o: IkOptions):
     angular = any(r >= 3 for r in rows)
     given = [name for name, v in (("TARGET", o.target), ("--T", o.matrix_text), ("--xyz", o.xyz_text))
              if v is not None]
-    options = dict(rows=rows, guess=guess, tol=tol, max_iter=o.max_iter, restarts=o.restarts, seed=o.seed,
+    options: dict[str, Any] = dict(rows=rows, guess=guess, tol=tol, max_iter=o.max_iter, restarts=o.restarts, seed=o.seed,
                    all_solutions=o.all_solutions)
     if o.batch is not None:
         if given or o.rpy_text or o.zyz_text or o.quat_text:
@@ -310,6 +311,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     every = options["all_solutions"]
     stream, close = _open(source)
     out = sys.stdout
+    writer: JsonObjectsWriter | CsvRowsWriter | ReportsWriter
     if fmt == "json":
         writer = JsonObjectsWriter(out, precision, lambda result, Td, lines: [
             _data(chain, result, k, Td[k], every) for k in range(len(Td))])
@@ -338,6 +340,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
             stream.close()
     count = writer.count
     if failed:
+        assert first_failed is not None  # set with the first failure
         stderr(f"Error: {failed} of {count} target{'s' if count != 1 else ''} without a solution "
                f"(first: line {first_failed[0]}: {first_failed[1]})")
     if skipped:
@@ -400,7 +403,9 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                     return numbers, checked_transforms(values, [f"line {k}" for k in numbers]), []
                 except InputError:
                     pass  # found again, with the lines before it, line by line
-    numbers, Ts, errors = [], [], []
+    kept: list[int] = []
+    Ts: list = []
+    errors: list = []
     for k, raw in enumerate(block.split(b"\n")[:-1]):
         try:
             T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
@@ -410,9 +415,9 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                 continue
             break
         if T is not None:
-            numbers.append(line + k + 1)
+            kept.append(line + k + 1)
             Ts.append(T)
-    return np.array(numbers, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
+    return np.array(kept, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
 
 
 def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):

@@ -83,9 +83,9 @@ def _print_line(console, line) -> None:
         pos += len(piece)
     offsets.append(len(text.plain))
     for a, b in zip(offsets, offsets[1:]):
-        piece = text[a:b]
-        piece.rstrip()
-        console.print(piece)
+        part = text[a:b]
+        part.rstrip()
+        console.print(part)
 
 
 def wrap_expression(text: str, width: int) -> str:
@@ -256,7 +256,7 @@ def _table_blocks(table, title: str, width: int) -> list[tuple[str, object]]:
     if len(columns) < 3 or fixed + sum(w + BOX for w in widths[1:]) <= width:
         return [(title, table)]
     names = [escape(plain(col.header)) for col in columns[1:]]
-    out = []
+    out: list[tuple[str, object]] = []
     for a, b in column_blocks(widths[1:], fixed, width):
         part = Table(box=table.box, show_header=table.show_header, show_lines=table.show_lines)
         chosen = [0] + list(range(1 + a, 1 + b))
