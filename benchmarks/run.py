@@ -25,6 +25,9 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    (``--block 10M`` and ``-N 100000``) against a single run on the same 4·10^5 lines, side
    by side: the speed-up on the machine's cores, with the CPU time of each (outputs
    compared byte for byte first; skipped when ``parallel`` is not installed).
+   Beyond one machine (``--only dask``): the Dask recipe of docs/cluster.md on a
+   LocalCluster of 1 and of 2 worker processes, side by side: the speed-up, and 1 worker
+   against the same parts in process without Dask (skipped without dask[distributed]).
 5. memory: 10^6 lines through a pipe, peak RSS against 10^4 lines.
 6, 7. symbolic closed forms and the singularity search: whole-command times.
 8. inverse kinematics: ``jaccli ik`` against RTB's ``ik_LM`` (C++) and ``ikine_LM``
@@ -47,6 +50,7 @@ from __future__ import annotations
 import argparse
 import compileall
 import json
+import logging
 import os
 import pathlib
 import platform
@@ -279,6 +283,64 @@ def parallel_speedup(rounds: int, tmp: pathlib.Path, N: int = 400_000) -> None:
             f"{wp:.2f} s ({N / wp:,.0f}/s), CPU {cp:.2f} s", f"{w1:.2f} s ({N / w1:,.0f}/s), CPU {c1:.2f} s, one run",
             f"{speedup:.2f}x", f"> 1x (at most {cores}x)", speedup > 1)
 
+
+def dask_speedup(rounds: int, tmp: pathlib.Path, N: int = 200_000, part: int = 25_000) -> None:
+    """The Dask recipe of docs/cluster.md (``jaccli.cluster.sweep``: Jacobians of the Puma
+    560 written as csv files, parts of ``part`` configurations made on the workers) on a
+    LocalCluster of 1 and of 2 worker processes (one thread each), side by side per round,
+    both clusters started before the timing; the speed-up is the 1-worker wall time over
+    the 2-worker one. The CPU time of the workers and of this process (the client) is
+    given beside it: on a machine shared with other work the wall times measure the
+    neighbours too. For scale, the same parts written in this process without Dask
+    (``jaccli.cluster.write_part`` in a loop). The 2-worker files are compared byte for
+    byte with the in-process ones first. Skipped when dask[distributed] is not installed."""
+    try:
+        import distributed
+    except ImportError:
+        print("  dask: dask[distributed] is not installed (pip install '.[cluster]'); skipped")
+        return
+    from jaccli import cluster
+    from jaccli.robotfile import load
+
+    chain = load("puma560")
+    parts = [(k, min(part, N - s)) for k, s in enumerate(range(0, N, part))]
+    paths = {name: str(tmp / f"dask-{name}" / "part-{:03d}.csv") for name in ("local", "1", "2")}
+    cpu = {"local": [], "1": [], "2": []}
+
+    def local():
+        c, t = time.process_time(), time.perf_counter()
+        for k, n in parts:
+            cluster.write_part(k, n, chain=chain, seed=0, path=paths["local"])
+        cpu["local"].append(time.process_time() - c)
+        return time.perf_counter() - t
+
+    def on(client, name):
+        def timed():
+            c = sum(client.run(time.process_time).values()) + time.process_time()
+            t = time.perf_counter()
+            cluster.sweep(chain, N, part, paths[name], seed=0).compute(scheduler=client)
+            t = time.perf_counter() - t
+            cpu[name].append(sum(client.run(time.process_time).values()) + time.process_time() - c)
+            return t
+        return timed
+
+    kw = {"processes": True, "threads_per_worker": 1, "dashboard_address": ":0", "silence_logs": logging.ERROR}
+    with distributed.LocalCluster(n_workers=1, **kw) as c1, distributed.Client(c1, set_as_default=False) as one, \
+            distributed.LocalCluster(n_workers=2, **kw) as c2, distributed.Client(c2, set_as_default=False) as two:
+        local(), on(two, "2")()
+        for k, _ in parts:
+            a, b = (pathlib.Path(paths[x].format(k)).read_bytes() for x in ("local", "2"))
+            assert a == b, f"part {k}: the 2-worker file differs from the in-process one"
+        cpu["2"].clear()
+        t_one, t_two, ratio = side_by_side(on(one, "1"), on(two, "2"), rounds)
+        t_local, t_one_again, overhead = side_by_side(local, on(one, "1"), rounds)
+    c0, c1, c2 = (statistics.median(cpu[x]) for x in ("local", "1", "2"))
+    row(f"Dask sweep, jacobian puma560 csv, {N:,} configurations in parts of {part:,}, 2 workers vs 1",
+        f"{t_two:.2f} s ({N / t_two:,.0f}/s), CPU {c2:.2f} s", f"{t_one:.2f} s ({N / t_one:,.0f}/s), CPU {c1:.2f} s, "
+        "1 worker", f"{ratio:.2f}x", f"> 1x (at most {min(2, os.cpu_count() or 1)}x)", ratio > 1)
+    row("Dask sweep, 1 worker vs the same parts in this process (no Dask)", f"{t_one_again:.2f} s, CPU {c1:.2f} s",
+        f"{t_local:.2f} s ({N / t_local:,.0f}/s), CPU {c0:.2f} s, in process", f"{1 / overhead:.2f}x as long", "-",
+        True)
 
 # ---------------------------------------------------------------- 5: memory
 
@@ -550,7 +612,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer rounds; RTB timed on 10^4 configurations")
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--only", choices=["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search",
-                                       "ik"], action="append")
+                                       "ik", "dask"], action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
     sys.path.insert(0, str(HERE.parent))  # this tree's jaccli, in process as in the timed commands
@@ -569,7 +631,8 @@ def main() -> None:
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
-        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik"])
+        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik",
+                                  "dask"])
         if "startup" in only:
             startup(rounds * 2, tmp)
         if "core" in only:
@@ -586,6 +649,8 @@ def main() -> None:
             search(max(3, rounds // 7))
         if "ik" in only:
             inverse_kinematics(tmp, python_N=100 if args.quick else None)
+        if "dask" in only:
+            dask_speedup(max(3, rounds // 4), tmp)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("\n| figure | jaccli | baseline | ratio | target | met |\n|---|---|---|---|---|---|")
