@@ -289,9 +289,9 @@ def dask_speedup(rounds: int, tmp: pathlib.Path, N: int = 200_000, part: int = 2
     560 written as csv files, parts of ``part`` configurations made on the workers) on a
     LocalCluster of 1 and of 2 worker processes (one thread each), side by side per round,
     both clusters started before the timing; the speed-up is the 1-worker wall time over
-    the 2-worker one. The CPU time of the workers and of this process (the client) is
-    given beside it: on a machine shared with other work the wall times measure the
-    neighbours too. For scale, the same parts written in this process without Dask
+    the 2-worker one. The CPU time of the worker processes is given beside it (the
+    scheduler runs in this process, not counted): on a machine shared with other work the
+    wall times measure the neighbours too. For scale, the same parts written in this process without Dask
     (``jaccli.cluster.write_part`` in a loop). The 2-worker files are compared byte for
     byte with the in-process ones first. Skipped when dask[distributed] is not installed."""
     try:
@@ -316,17 +316,17 @@ def dask_speedup(rounds: int, tmp: pathlib.Path, N: int = 200_000, part: int = 2
 
     def on(client, name):
         def timed():
-            c = sum(client.run(time.process_time).values()) + time.process_time()
+            c = sum(client.run(time.process_time).values())
             t = time.perf_counter()
             cluster.sweep(chain, N, part, paths[name], seed=0).compute(scheduler=client)
             t = time.perf_counter() - t
-            cpu[name].append(sum(client.run(time.process_time).values()) + time.process_time() - c)
+            cpu[name].append(sum(client.run(time.process_time).values()) - c)
             return t
         return timed
 
     kw = {"processes": True, "threads_per_worker": 1, "dashboard_address": ":0", "silence_logs": logging.ERROR}
-    with distributed.LocalCluster(n_workers=1, **kw) as c1, distributed.Client(c1, set_as_default=False) as one, \
-            distributed.LocalCluster(n_workers=2, **kw) as c2, distributed.Client(c2, set_as_default=False) as two:
+    with distributed.LocalCluster(n_workers=1, **kw) as lc1, distributed.Client(lc1, set_as_default=False) as one, \
+            distributed.LocalCluster(n_workers=2, **kw) as lc2, distributed.Client(lc2, set_as_default=False) as two:
         local(), on(two, "2")()
         for k, _ in parts:
             a, b = (pathlib.Path(paths[x].format(k)).read_bytes() for x in ("local", "2"))
@@ -336,11 +336,14 @@ def dask_speedup(rounds: int, tmp: pathlib.Path, N: int = 200_000, part: int = 2
         t_local, t_one_again, overhead = side_by_side(local, on(one, "1"), rounds)
     c0, c1, c2 = (statistics.median(cpu[x]) for x in ("local", "1", "2"))
     row(f"Dask sweep, jacobian puma560 csv, {N:,} configurations in parts of {part:,}, 2 workers vs 1",
-        f"{t_two:.2f} s ({N / t_two:,.0f}/s), CPU {c2:.2f} s", f"{t_one:.2f} s ({N / t_one:,.0f}/s), CPU {c1:.2f} s, "
+        f"{t_two:.2f} s ({N / t_two:,.0f}/s), workers' CPU {c2:.2f} s",
+        f"{t_one:.2f} s ({N / t_one:,.0f}/s), worker's CPU {c1:.2f} s, "
         "1 worker", f"{ratio:.2f}x", f"> 1x (at most {min(2, os.cpu_count() or 1)}x)", ratio > 1)
-    row("Dask sweep, 1 worker vs the same parts in this process (no Dask)", f"{t_one_again:.2f} s, CPU {c1:.2f} s",
+    row("Dask sweep, 1 worker vs the same parts in this process (no Dask)",
+        f"{t_one_again:.2f} s, worker's CPU {c1:.2f} s",
         f"{t_local:.2f} s ({N / t_local:,.0f}/s), CPU {c0:.2f} s, in process", f"{1 / overhead:.2f}x as long", "-",
         True)
+
 
 # ---------------------------------------------------------------- 5: memory
 
