@@ -419,3 +419,19 @@ MAX_DAMPING = 1e150
 DAMPING = click.option("--damping", type=Number(0, MAX_DAMPING, min_open=True), metavar="LAMBDA",
                         help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
                              "the inverse / pseudo-inverse (finite rates at a singularity).")
+
+
+def null_space_options(f):
+    """``--null-space OBJECTIVE``, ``--gain K`` and ``--rest Q`` (with --null-space posture);
+    the command receives ``null_space`` (None or a name of :data:`jaccli.nullspace.OBJECTIVES`),
+    ``gain`` and ``rest_text``."""
+    f = click.option("--rest", "rest_text", metavar="VALUES",
+                     help="With --null-space posture: the rest posture q_rest, as for -q (--deg applies).  "
+                          "[default: the middle of each joint's limits, else 0]")(f)
+    f = click.option("--gain", type=Number(0, MAX_DAMPING, min_open=True), default=None, metavar="K",
+                     help="With --null-space: the gain k of the null-space term.  [default: 1]")(f)
+    return click.option("--null-space", "null_space", type=click.Choice(["manipulability", "limits", "posture"]),
+                        default=None,
+                        help="Redundant arms: add (I - J_s^+ J_s) k grad H, motion in the null space of J_s "
+                             "that climbs H: manipulability sqrt(det J_s J_s^T), limits (Liegeois: "
+                             "-(1/2n) sum ((q_i - mid_i)/range_i)^2) or posture (-|q - q_rest|^2 / 2).")(f)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import CONVENTIONS, per_configuration, DAMPING, row_options
+from .options import CONVENTIONS, per_configuration, DAMPING, null_space_options, row_options
 
 
 def _rate_warnings(rates, xi, rows, i):
@@ -50,9 +50,11 @@ REACH_TOL = 1e-9  # relative residual above which a twist counts as not reachabl
               help="A point fixed in the tool frame, coordinates in tool axes: the twist is "
                    "that point's, v_P = v_O + w x r, instead of the tool origin's.")
 @DAMPING
+@null_space_options
 @row_options
 @per_configuration
-def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
+def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows, null_space=None, gain=None,
+             rest_text=None):
     """Twists from joint rates (--qdot), or joint rates from a twist (--twist).
 
     Forward: xi = [v; w] = J(q) qdot, the velocity v of the tool origin and the
@@ -68,6 +70,16 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     (singular); a warning on stderr when the condition number exceeds 100
     (near a singularity) or the twist cannot be reached (residual > 1e-9 |xi|).
 
+    Redundant arms, --null-space OBJECTIVE: qdot = J_s^+ xi + (I - J_s^+ J_s) k
+    grad H(q) (Liegeois 1977), the minimum-norm rates (qdot_task) plus motion in
+    the null space of J_s (qdot_null: J_s qdot_null = 0) that raises H at the
+    rate dH/dt = grad H . qdot. H: manipulability sqrt(det J_s J_s^T), limits
+    -(1/2n) sum ((q_i - mid_i)/(max_i - min_i))^2 over the joints with limits, or
+    posture -|q - q_rest|^2/2 (--rest, default the middle of the limits, else 0).
+    --gain k (default 1). With --damping the damped inverse
+    J_s^T (J_s J_s^T + LAMBDA^2 I)^-1 replaces J_s^+ in both terms. Where J_s has
+    no null space (rank J_s = joints) qdot_null = 0 and the output says so.
+
     Exit status 1 when the twist cannot be reached without --damping (the rates,
     least squares, are still written): the result is not what was asked for.
 
@@ -78,6 +90,8 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
           --point 0,0,0.1
       jaccli velocity planar-2r -q 30,45 --deg --twist -1,0 --rows vx,vy
       jaccli velocity planar-2r -q 0,0 --twist 0,1 --rows vx,vy --damping 0.05
+      jaccli velocity planar-3r -q 0,90,-90 --deg --twist 0,1 --rows vx,vy \\
+          --null-space posture --rest 0,0,0
       jaccli velocity ur5 -q 0,-90,90,0,90,0 --deg --twist 0,0,0.1,0,0,0 \\
           --frame tool
     """
@@ -94,7 +108,13 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     if point is not None:
         constants["point"] = point
     where = f"point P = ({', '.join(f'{c:g}' for c in point)}) in tool axes" if point is not None else "the tool origin"
+    if null_space is None and (gain is not None or rest_text is not None):
+        raise InputError(f"{'--gain' if gain is not None else '--rest'} goes with --null-space OBJECTIVE")
+    if rest_text is not None and null_space != "posture":
+        raise InputError("--rest is the rest posture of --null-space posture")
     if qdot_text is not None:
+        if null_space is not None:
+            raise InputError("--null-space is for the inverse (--twist); --qdot gives the twist directly")
         if damping is not None:
             raise InputError("--damping is for the inverse (--twist); --qdot gives the twist directly")
         if len(rows) != len(ROWS):
@@ -107,6 +127,9 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
                       show=[Field("xi", f"xi = J qdot ({frame} axes, [v; w] of {where})", "\\xi", TWIST_ROWS, ["xi"])])
     names = row_names(rows)
     xi = parse_vector(twist_text, "--twist", len(names), names)
+    if null_space is not None:
+        return _null_space_result(chain, Q, xi, rows, names, null_space, gain, rest_text, damping, frame, point,
+                                  where, constants)
     rates = vel.joint_rates(chain, Q, xi, rows, damping, frame, point)
     warnings = [(i, message, failed) for i in range(Q.shape[0])
                 for message, failed in _rate_warnings(rates, xi, rows, i)]
@@ -126,3 +149,68 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
                   matrices={"qdot_col": rates.qdot[:, :, None]}, lines=lines, warnings=warnings,
                   show=[Field("qdot_col", f"qdot from xi ({frame} axes, rows {','.join(names)})", "\\dot{q}",
                               chain.variables, ["qdot"])])
+
+
+def _method_text(method, damping):
+    return {"inverse": "J_s^-1 xi", "pinv": "pseudo-inverse (least squares, minimum norm)",
+            "dls": f"damped least squares, lambda = {damping}"}[method]
+
+
+def _null_space_result(chain, Q, xi, rows, names, objective, gain, rest_text, damping, frame, point, where,
+                       constants):
+    """velocity --twist --null-space: the rates of :func:`jaccli.nullspace.projected_rates`."""
+    import click
+
+    from .. import nullspace as ns
+    from .. import velocity as vel
+    from ..errors import InputError
+    from ..inputs import parse_q
+    from ..output import Field, Result
+
+    if objective == "manipulability" and point is not None:
+        raise InputError("--null-space manipulability is that of the tool origin's J; it does not combine "
+                         "with --point")
+    gain = ns.DEFAULT_GAIN if gain is None else gain
+    rest = None
+    if objective == "posture":
+        deg = click.get_current_context().params.get("deg", False)
+        rest = ns.default_rest(chain) if rest_text is None else parse_q(rest_text, chain, deg, "--rest")
+    Js = vel.jacobian_at(chain, Q, frame, point)[:, rows]
+    try:
+        H, g = ns.objective(objective, chain, Q, rows, frame, rest)
+    except ns.NoLimits as e:
+        raise InputError(f"--null-space limits: {e}; try --null-space posture") from None
+    undefined = np.isnan(g).any(axis=1)
+    g = np.where(undefined[:, None], 0.0, g)
+    nr = ns.projected_rates(Js, xi, g, H, gain, damping)
+    warnings = [(i, message, failed) for i in range(Q.shape[0])
+                for message, failed in _rate_warnings(nr.rates, xi, rows, i)]
+    warnings += [(i, f"grad H of manipulability is undefined where J_s is singular; qdot_null = 0 here", False)
+                 for i in np.flatnonzero(undefined)]
+    constants.update({"rows": names, "twist": xi, "null_space": objective, "gain": gain})
+    if rest is not None:
+        constants["rest"] = rest
+    if damping is not None:
+        constants["damping"] = damping
+    n = chain.dof
+
+    def lines(i):
+        d = int(nr.null_dim[i])
+        null = (f"null space of J_s: dimension {d} (rank {n - d} of {n} joints)" if d else
+                f"J_s has no null space here (rank {n} = joints): qdot_null = 0, qdot = the plain rates")
+        return [f"method: {nr.rates.method[i]} ({_method_text(nr.rates.method[i], damping)}); rows {','.join(names)}; "
+                f"twist of {where}",
+                f"{null}; objective {objective}, gain k = {gain:g}",
+                f"H = {H[i]:.6g}, dH/dt = grad H . qdot = {nr.rate[i]:.6g}",
+                f"residual |J_s qdot - xi| = {nr.rates.residual[i]:.3g}",
+                f"condition number of J_s = {nr.rates.condition_number[i]:.6g}"]
+
+    cols = np.stack([nr.qdot, nr.qdot_task, nr.qdot_null], axis=2)
+    return Result({"qdot": nr.qdot, "qdot_task": nr.qdot_task, "qdot_null": nr.qdot_null,
+                   "null_space_dimension": nr.null_dim.astype(int), "objective": H, "objective_rate": nr.rate,
+                   "residual": nr.rates.residual, "method": list(nr.rates.method),
+                   "condition_number": nr.rates.condition_number}, constants=constants,
+                  matrices={"rates": cols}, lines=lines, warnings=warnings,
+                  show=[Field("rates", f"qdot = qdot_task + qdot_null ({frame} axes, rows {','.join(names)}, "
+                                       f"{objective})", "\\dot{q}", chain.variables,
+                              ["qdot", "qdot_task", "qdot_null"])])
