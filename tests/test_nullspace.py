@@ -1,0 +1,232 @@
+"""Null-space motion of redundant arms (jaccli.nullspace, velocity --null-space): the task
+is kept, the objective rises, a direct numpy implementation agrees, the gradients are
+those of H, and on arms without redundancy nothing changes."""
+
+import numpy as np
+import pytest
+
+from conftest import check_schema, load, random_q, run_json
+from jaccli import nullspace as ns
+from jaccli import velocity as vel
+
+# (robot, rows, objectives it has): redundant for those rows
+REDUNDANT = [("panda", list(range(6)), ns.OBJECTIVES),
+             ("planar-3r", [0, 1], ("manipulability", "posture")),
+             ("ur5", [0, 1, 2], ("manipulability", "posture")),
+             ("ur5", [0, 1, 2, 3, 4], ("manipulability", "posture"))]
+CASES = [(robot, rows, obj) for robot, rows, objs in REDUNDANT for obj in objs]
+
+
+def regular_configurations(chain, rows, rng, N=12):
+    """Random configurations (within the limits where there are some) whose J_s is well
+    conditioned (κ < 1e3), so that relative tolerances mean something."""
+    Q = random_q(chain, rng, 4 * N)
+    for k, j in enumerate(chain.variable_joints):
+        if j.limits:
+            Q[:, k] = rng.uniform(*j.limits, size=len(Q))
+    Js = vel.jacobian_at(chain, Q)[:, rows]
+    keep = vel.condition(vel.singular_values(Js)) < 1e3
+    return Q[keep][:N], Js[keep][:N]
+
+
+def H_direct(name, chain, Q, rows):
+    """H written out here, from the formulas (manipulability: √det(J_s J_sᵀ) by det)."""
+    Q = np.atleast_2d(Q)
+    if name == "manipulability":
+        Js = vel.jacobian_at(chain, Q)[:, rows]
+        return np.sqrt(np.linalg.det(Js @ np.swapaxes(Js, 1, 2)))
+    if name == "limits":
+        lim = np.array([j.limits for j in chain.variable_joints])
+        mid, width = lim.mean(axis=1), lim[:, 1] - lim[:, 0]
+        return -np.sum(((Q - mid) / width) ** 2, axis=1) / (2 * chain.dof)
+    rest = ns.default_rest(chain)
+    return -0.5 * np.sum((Q - rest) ** 2, axis=1)
+
+
+def fd_gradient(f, Q, h=1e-6):
+    G = np.empty_like(Q)
+    for k in range(Q.shape[1]):
+        e = np.zeros(Q.shape[1])
+        e[k] = h
+        G[:, k] = (f(Q + e) - f(Q - e)) / (2 * h)
+    return G
+
+
+@pytest.mark.parametrize("robot, rows, name", CASES)
+def test_task_is_kept_to_1e_12(robot, rows, name):
+    chain = load(robot)
+    rng = np.random.default_rng(26)
+    Q, Js = regular_configurations(chain, rows, rng)
+    xi = rng.normal(size=(len(Q), len(rows)))
+    r = ns.null_space_rates(chain, Q, xi, rows, name, gain=2.0)
+    assert np.abs(r.qdot_null).max() > 1e-6  # there is a null-space term to keep out of the task
+    err = np.linalg.norm(np.einsum("nij,nj->ni", Js, r.qdot) - xi, axis=1)
+    assert np.all(err <= 1e-12 * np.linalg.norm(xi, axis=1)), err.max()
+    assert np.allclose(r.qdot, r.qdot_task + r.qdot_null, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("robot, rows, name", CASES)
+def test_matches_a_direct_pinv_implementation(robot, rows, name):
+    chain = load(robot)
+    rng = np.random.default_rng(7)
+    Q, Js = regular_configurations(chain, rows, rng, N=6)
+    xi = rng.normal(size=len(rows))
+    k = 0.7
+    r = ns.null_space_rates(chain, Q, xi, rows, name, gain=k)
+    H, g = ns.objective(name, chain, Q, rows)
+    for i in range(len(Q)):
+        P = np.linalg.pinv(Js[i])
+        expect = P @ xi + (np.eye(chain.dof) - P @ Js[i]) @ (k * g[i])
+        assert np.allclose(r.qdot[i], expect, rtol=0, atol=1e-10 * max(1, np.abs(expect).max()))
+        assert r.rate[i] == pytest.approx(g[i] @ expect, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("robot, rows, name", CASES[:5])
+def test_damped_inverse_in_both_terms(robot, rows, name):
+    """q̇ = J^# ξ + (I − J^# J) k ∇H with J^# = Jᵀ (J Jᵀ + λ² I)⁻¹, written out; the task
+    is then disturbed by exactly λ² (J Jᵀ + λ² I)⁻¹ J k ∇H."""
+    chain = load(robot)
+    rng = np.random.default_rng(3)
+    Q, Js = regular_configurations(chain, rows, rng, N=5)
+    xi, k, lam = rng.normal(size=len(rows)), 1.5, 0.1
+    r = ns.null_space_rates(chain, Q, xi, rows, name, gain=k, damping=lam)
+    _, g = ns.objective(name, chain, Q, rows)
+    m = len(rows)
+    for i in range(len(Q)):
+        J = Js[i]
+        A = J @ J.T + lam**2 * np.eye(m)
+        Jd = J.T @ np.linalg.inv(A)
+        assert np.allclose(r.qdot_task[i], Jd @ xi, atol=1e-10)
+        assert np.allclose(r.qdot_null[i], (np.eye(chain.dof) - Jd @ J) @ (k * g[i]), atol=1e-10)
+        assert np.allclose(J @ r.qdot_null[i], lam**2 * np.linalg.solve(A, J @ (k * g[i])), atol=1e-10)
+
+
+@pytest.mark.parametrize("robot, rows, name", CASES)
+def test_objective_rises(robot, rows, name):
+    """With ξ = 0, Ḣ = k |P ∇H|² > 0; with a twist, a small step along q̇ ends higher
+    than one along the minimum-norm rates (by about ε k |P ∇H|²), H evaluated directly."""
+    chain = load(robot)
+    rng = np.random.default_rng(11)
+    Q, Js = regular_configurations(chain, rows, rng, N=8)
+    k = 1.0
+    still = ns.null_space_rates(chain, Q, np.zeros(len(rows)), rows, name, gain=k)
+    _, g = ns.objective(name, chain, Q, rows)
+    Pg = still.qdot_null / k
+    has = np.linalg.norm(Pg, axis=1) > 1e-6 * np.linalg.norm(g, axis=1)
+    assert has.sum() >= len(Q) // 2
+    assert np.all(still.rate[has] > 0)
+    assert np.allclose(still.rate, k * np.sum(Pg * Pg, axis=1), rtol=1e-9, atol=1e-15)
+    xi = rng.normal(size=len(rows))
+    r = ns.null_space_rates(chain, Q, xi, rows, name, gain=k)
+    eps = 1e-4
+    gain_H = H_direct(name, chain, Q + eps * r.qdot, rows) - H_direct(name, chain, Q + eps * r.qdot_task, rows)
+    expect = eps * k * np.sum(Pg * Pg, axis=1)
+    assert np.all(gain_H[has] > 0)
+    assert np.allclose(gain_H[has], expect[has], rtol=0.05)
+
+
+@pytest.mark.parametrize("name", ["limits", "posture", "manipulability"])
+def test_gradients_are_those_of_H(name):
+    chain = load("panda")
+    rows = list(range(6))
+    Q, _ = regular_configurations(chain, rows, np.random.default_rng(5), N=6)
+    H, g = ns.objective(name, chain, Q, rows)
+    assert np.allclose(H, H_direct(name, chain, Q, rows), rtol=1e-10, atol=1e-14)
+    fd = fd_gradient(lambda X: H_direct(name, chain, X, rows), Q)
+    assert np.allclose(g, fd, rtol=1e-6, atol=1e-8)
+
+
+def test_limits_leave_out_joints_without_limits():
+    """A chain with one unlimited joint: its term and gradient entry are 0; n stays the
+    number of joint variables (Siciliano eq. 3.57 with that term dropped)."""
+    import dataclasses
+
+    panda = load("panda")
+    joints = list(panda.joints)
+    joints[2] = dataclasses.replace(joints[2], limits=None)
+    chain = dataclasses.replace(panda, joints=tuple(joints))
+    q = np.array([0.3, -0.2, 2.0, -1.5, 0.1, 1.8, 0.4])
+    H, g = ns.limits_objective(chain, q)
+    lim = np.array([j.limits or (np.nan, np.nan) for j in chain.variable_joints])
+    mid, width = lim.mean(axis=1), lim[:, 1] - lim[:, 0]
+    d = (q - mid) / width
+    d[2] = 0.0
+    assert H[0] == pytest.approx(-np.sum(d**2) / 14, rel=1e-14)
+    assert g[0, 2] == 0.0
+    assert np.allclose(g[0], -d / (7 * np.where(np.isnan(width), 1, width)), rtol=1e-14)
+    assert ns.default_rest(chain)[2] == 0.0 and ns.default_rest(chain)[0] == pytest.approx(mid[0])
+    with pytest.raises(ns.NoLimits):
+        ns.limits_objective(load("planar-3r"), [0, 0, 0])
+
+
+@pytest.mark.parametrize("robot, rows", [("planar-2r", [0, 1]), ("puma560", list(range(6))),
+                                         ("ur5", list(range(6))), ("planar-3r", [0, 1, 5])])
+@pytest.mark.parametrize("name", ["manipulability", "posture"])
+def test_no_redundancy_gives_the_plain_rates(robot, rows, name):
+    chain = load(robot)
+    rng = np.random.default_rng(2)
+    Q, _ = regular_configurations(chain, rows, rng, N=6)
+    xi = rng.normal(size=len(rows))
+    r = ns.null_space_rates(chain, Q, xi, rows, name, gain=3.0)
+    plain = vel.joint_rates(chain, Q, xi, rows)
+    assert np.array_equal(r.qdot, plain.qdot)
+    assert np.array_equal(r.qdot_null, np.zeros_like(Q))
+    assert np.all(r.null_dim == 0)
+    assert list(r.rates.method) == list(plain.method)
+
+
+# ---------------------------------------------------------------- the command
+
+
+def test_worked_planar_3r_example(run):
+    """docs/velocity.md's example by hand: at q = (0, 90°, 90°) the links are (1, 0),
+    (0, 1), (−1, 0), J_v = [[−1, −1, 0], [0, −1, −1]], J J^T = [[2, 1], [1, 2]], the null
+    space is n = (1, −1, 1)/√3; J⁺ (0, 1) = (1, −1, −2)/3; with q_rest = (0, 90°, 0),
+    ∇H = q_rest − q = (0, 0, −π/2) and (I − J⁺J) ∇H = n (n · ∇H) = (−π/6, π/6, −π/6)."""
+    data = run_json(run, "velocity", "planar-3r", "-q", "0,90,90", "--deg", "--twist", "0,1", "--rows", "vx,vy",
+                    "--null-space", "posture", "--rest", "0,90,0")
+    check_schema("velocity", data)
+    pi = np.pi
+    assert np.allclose(data["qdot_task"], [1 / 3, -1 / 3, -2 / 3], atol=1e-14)
+    assert np.allclose(data["qdot_null"], [-pi / 6, pi / 6, -pi / 6], atol=1e-14)
+    assert np.allclose(data["qdot"], np.add(data["qdot_task"], data["qdot_null"]), atol=1e-15)
+    assert data["objective"] == pytest.approx(-pi**2 / 8, rel=1e-14)
+    assert data["objective_rate"] == pytest.approx(pi / 3 + pi**2 / 12, rel=1e-13)
+    assert data["null_space_dimension"] == 1 and data["null_space"] == "posture" and data["gain"] == 1.0
+    assert data["rest"] == pytest.approx([0, pi / 2, 0])
+    doubled = run_json(run, "velocity", "planar-3r", "-q", "0,90,90", "--deg", "--twist", "0,1", "--rows", "vx,vy",
+                       "--null-space", "posture", "--rest", "0,90,0", "--gain", "2")
+    assert np.allclose(doubled["qdot_null"], [-pi / 3, pi / 3, -pi / 3], atol=1e-14)
+
+
+def test_command_defaults_and_no_redundancy(run):
+    data = run_json(run, "velocity", "panda", "-q", "0,-0.5,0,-2,0,1.5,0.8", "--twist", "0.1,0,0,0,0,0",
+                    "--null-space", "limits")
+    check_schema("velocity", data)
+    assert data["null_space_dimension"] == 1 and data["objective_rate"] > 0
+    plain = run_json(run, "velocity", "planar-2r", "-q", "30,45", "--deg", "--twist", "-1,0", "--rows", "vx,vy")
+    res = run("velocity", "planar-2r", "-q", "30,45", "--deg", "--twist", "-1,0", "--rows", "vx,vy",
+              "--null-space", "manipulability")
+    assert res.exit_code == 0 and "no null space" in res.stdout
+    data = run_json(run, "velocity", "planar-2r", "-q", "30,45", "--deg", "--twist", "-1,0", "--rows", "vx,vy",
+                    "--null-space", "manipulability")
+    check_schema("velocity", data)
+    assert data["qdot"] == plain["qdot"] and data["qdot_null"] == [0.0, 0.0] and data["null_space_dimension"] == 0
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--twist", "0,1", "--rows", "vx,vy", "--gain", "2"], "--gain goes with --null-space"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--rest", "0,0,0"], "--rest goes with --null-space"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--null-space", "manipulability", "--rest", "0,0,0"],
+     "--rest is the rest posture"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--null-space", "limits"], "no joint of Planar 3R has limits"),
+    (["--qdot", "1,0,0", "--null-space", "posture"], "--null-space is for the inverse"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--null-space", "manipulability", "--point", "0,0,0.1"],
+     "does not combine with --point"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--null-space", "posture", "--rest", "0,0"], "--rest: got 2 values"),
+    (["--twist", "0,1", "--rows", "vx,vy", "--null-space", "posture", "--gain", "0"], "--gain"),
+])
+def test_bad_options(run, args, message):
+    res = run("velocity", "planar-3r", "-q", "0,90,90", "--deg", *args)
+    assert res.exit_code == 2
+    assert message in res.stderr and "Traceback" not in res.stderr
