@@ -216,6 +216,7 @@ class Path:
     method: np.ndarray
     error: np.ndarray
     stopped: str | None = None
+    objective: np.ndarray | None = None  # H(q) at each sample, with a null-space objective
 
 
 class StartSingular(ValueError):
@@ -233,7 +234,8 @@ def _task_error(rows, T, p_d, R_d):
 
 
 def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps: int,
-                       damping: float | None = None) -> Path:
+                       damping: float | None = None, null_space: str | None = None, gain: float = 1.0,
+                       rest=None) -> Path:
     """Move the tool with the constant task velocity ``velocity`` (on ``rows``, base axes).
 
     Desired task coordinates at time t: ``p_d = p_0 + v t`` for the selected linear rows and
@@ -244,6 +246,12 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
     selected rows (position error; rotation vector of ``R_d Rᵀ`` for angular rows) until
     within :data:`LINE_TOL`. A step that cannot get within :data:`LINE_GIVE_UP` ends the
     path (``stopped`` says when and why).
+
+    With ``null_space`` (an objective of :mod:`jaccli.nullspace`, its ``gain`` k and
+    ``rest``) the rates are ``J_s⁺ ẋ + (I − J_s⁺ J_s) k ∇H(q)`` at every stage of the RK4
+    step (:func:`jaccli.nullspace.null_term`; ∇H taken as 0 where it is undefined); the
+    Newton corrections are the same, so the tool stays on the line as without; ``objective``
+    holds H at each sample.
 
     Raises :class:`StartSingular` when J_s(q0) is singular and ``damping`` is None, and
     :class:`Unreachable` when ``velocity`` is not in the range of J_s(q0) (residual > 1e-9).
@@ -258,8 +266,16 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
         pose = forward(chain, q)
         return pose.T, jacobian_from_pose(chain, pose)[:, rows]
 
-    def rate(q):
-        return solve(jac(q)[1], velocity, damping).qdot
+    def rate(q, Js=None):
+        Js = jac(q)[1] if Js is None else Js
+        qdot = solve(Js, velocity, damping).qdot
+        if null_space is not None:
+            qdot = qdot + null_term(Js, np.nan_to_num(objective(null_space, chain, q, rows, "base", rest)[1]),
+                                    gain, damping)[0]
+        return qdot
+
+    if null_space is not None:
+        from .nullspace import null_term, objective
 
     T0, Js0 = jac(q)
     s0 = singular_values(Js0)
@@ -277,6 +293,8 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
         return p0 + v[:3] * t, rot_axis(axis, w * t)[None] @ R0
 
     out = {k: [] for k in ("t", "q", "qdot", "p", "sigma_min", "condition_number", "method", "error")}
+    if null_space is not None:
+        out["objective"] = []
     stopped = None
     for k in range(steps + 1):
         t = k * duration / steps
@@ -284,14 +302,17 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
         r = solve(Js, velocity, damping)
         s = singular_values(Js)
         p_d, R_d = target(t)
-        for name, val in (("t", t), ("q", q[0]), ("qdot", r.qdot[0]), ("p", T[0, :3, 3]),
+        qdot = r.qdot if null_space is None else rate(q, Js)
+        if null_space is not None:
+            out["objective"].append(objective(null_space, chain, q, rows, "base", rest)[0][0])
+        for name, val in (("t", t), ("q", q[0]), ("qdot", qdot[0]), ("p", T[0, :3, 3]),
                           ("sigma_min", s[0, -1]), ("condition_number", r.condition_number[0]),
                           ("method", r.method[0]),
                           ("error", np.linalg.norm(_task_error(rows, T, p_d, R_d)))):
             out[name].append(val)
         if k == steps:
             break
-        k1 = r.qdot
+        k1 = qdot
         k2 = rate(q + 0.5 * h * k1)
         k3 = rate(q + 0.5 * h * k2)
         k4 = rate(q + h * k3)

@@ -230,3 +230,60 @@ def test_bad_options(run, args, message):
     res = run("velocity", "planar-3r", "-q", "0,90,90", "--deg", *args)
     assert res.exit_code == 2
     assert message in res.stderr and "Traceback" not in res.stderr
+
+
+# ---------------------------------------------------------------- path
+
+
+def test_path_with_null_space_stays_on_the_line_with_the_velocity_rates():
+    chain = load("panda")
+    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    rows = [0, 1, 2]
+    xdot = np.array([0.3, 0.0, 0.0])
+    P = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 20, null_space="posture", gain=2.0)
+    assert P.stopped is None and P.error.max() <= vel.LINE_TOL
+    assert np.allclose(P.p, P.p[0] + np.outer(P.t, xdot), atol=1e-10)
+    r = ns.null_space_rates(chain, P.q, xdot, rows, "posture", gain=2.0)
+    assert np.allclose(P.qdot, r.qdot, rtol=0, atol=1e-12)
+    assert np.allclose(P.objective, H_direct("posture", chain, P.q, rows), rtol=1e-13)
+    plain = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 20)
+    assert P.objective[-1] > H_direct("posture", chain, plain.q[-1:], rows)[0]
+
+
+def test_manipulability_keeps_panda_lines_further_from_singularities():
+    """A seeded family of Panda lines (random start within the limits, 0.3 m in a random
+    direction, position rows): of those the arm can follow to the end and that come closer
+    to a singularity than their start, every one has a higher minimum σ_min along the way
+    with --null-space manipulability (gain 10) than without."""
+    chain = load("panda")
+    rng = np.random.default_rng(2026)
+    lim = np.array([j.limits for j in chain.variable_joints])
+    rows, compared = [0, 1, 2], []
+    for _ in range(12):
+        q0 = rng.uniform(lim[:, 0], lim[:, 1])
+        d = rng.normal(size=3)
+        xdot = 0.3 * d / np.linalg.norm(d)
+        plain = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 40)
+        if plain.stopped or np.argmin(plain.sigma_min) == 0:
+            continue
+        M = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 40, null_space="manipulability", gain=10.0)
+        assert M.stopped is None and M.error.max() <= vel.LINE_TOL
+        compared.append((plain.sigma_min.min(), M.sigma_min.min()))
+    assert len(compared) >= 4
+    for without, with_ in compared:
+        assert with_ > without
+
+
+def test_path_command_null_space(run):
+    args = ["path", "panda", "-q", "0,-0.3,0,-2.2,0,2,0.8", "--velocity", "0.3,0,0", "--task", "position",
+            "--duration", "1", "--steps", "10"]
+    data = run_json(run, *args, "--null-space", "limits")
+    check_schema("path", data)
+    assert data["null_space"] == "limits" and data["gain"] == 1.0
+    chain = load("panda")
+    Q = np.array([s["q"] for s in data["steps"]])
+    assert np.allclose([s["objective"] for s in data["steps"]], H_direct("limits", chain, Q, [0, 1, 2]), rtol=1e-13)
+    res = run(*args, "--null-space", "manipulability", "--gain", "10")
+    assert res.exit_code == 0 and "null space: manipulability, gain k = 10" in res.stdout
+    res = run(*args, "--rest", "0,0,0,0,0,0,0")
+    assert res.exit_code == 2 and "--rest goes with --null-space" in res.stderr

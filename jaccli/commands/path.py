@@ -10,7 +10,7 @@ from __future__ import annotations
 import click
 import numpy as np
 
-from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING, row_options
+from .options import CONVENTIONS, Number, stderr, robot_options, output_options, DAMPING, null_space_options, row_options
 
 
 @click.command(epilog=CONVENTIONS)
@@ -25,10 +25,12 @@ from .options import CONVENTIONS, Number, stderr, robot_options, output_options,
 @click.option("--steps", type=click.IntRange(1, 100_000), default=100, show_default=True,
               help="Number of steps; the output has steps + 1 samples t = 0, T/steps, ..., T.")
 @DAMPING
+@null_space_options
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), metavar="FILE.png",
               help="Also draw the joint rates and sigma_min against t into FILE.png (needs matplotlib).")
 @output_options
-def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file):
+def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file, null_space=None, gain=None,
+         rest_text=None):
     """Resolved-rate motion along a straight line: joint rates qdot = J_s^-1 xdot.
 
     The tool moves from the start configuration with the constant velocity
@@ -54,6 +56,11 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     are huge near A (q2 -> 0, qdot2 = 1/sin(q2/2)) and tend to (-0.5, 1) rad/s
     near B (q2 -> 180deg); sigma_min is small at both ends.
 
+    Redundant arms, --null-space OBJECTIVE [--gain K] [--rest Q]: the rates at
+    every step are those of `velocity --null-space` (J_s^+ xdot + (I - J_s^+ J_s)
+    k grad H), the corrections the same as without, so the tool stays on the
+    line; each step adds the objective H (JSON "objective").
+
     CSV: three blocks, a blank line apart: t,q...; t,qdot...; t,px,py,pz,sigma_min.
 
     \b
@@ -66,6 +73,8 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
           --damping 0.05
       jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 \\
           --task position --duration 1 --json
+      jaccli path panda -q 0,-0.3,0,-2.2,0,2,0.8 --velocity 0.3,0,0 \\
+          --task position --duration 1 --null-space manipulability --gain 10
     """
     from .. import velocity as vel
     from ..errors import InputError
@@ -74,6 +83,22 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     from ..rows import names as row_names
 
     q0 = parse_q(q_text, chain, deg)
+    if null_space is None and (gain is not None or rest_text is not None):
+        raise InputError(f"{'--gain' if gain is not None else '--rest'} goes with --null-space OBJECTIVE")
+    if rest_text is not None and null_space != "posture":
+        raise InputError("--rest is the rest posture of --null-space posture")
+    rest = None
+    if null_space is not None:
+        from .. import nullspace as ns
+
+        gain = ns.DEFAULT_GAIN if gain is None else gain
+        if null_space == "posture":
+            rest = ns.default_rest(chain) if rest_text is None else parse_q(rest_text, chain, deg, "--rest")
+        if null_space == "limits":
+            try:
+                ns.limits_objective(chain, q0)
+            except ns.NoLimits as e:
+                raise InputError(f"--null-space limits: {e}; try --null-space posture") from None
     names = row_names(rows)
     xdot = parse_vector(velocity_text, "--velocity", len(names), names)
     with np.errstate(over="ignore"):
@@ -82,7 +107,7 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
         raise InputError(f"--velocity x --duration: the motion's length ({xdot.tolist()} for {duration:g} s) "
                          "is beyond the float range; give values of a sensible size")
     try:
-        P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
+        P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping, null_space, gain or 1.0, rest)
     except vel.StartSingular as exc:
         raise InputError(f"the start configuration is a singularity of J (rows {','.join(names)}): {exc}; "
                          f"J_s^-1 does not exist there. Start slightly away from it, or give --damping "
@@ -109,9 +134,16 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     steps_out = [{"t": P.t[k], "q": P.q[k], "qdot": P.qdot[k], "p": P.p[k], "sigma_min": P.sigma_min[k],
                   "condition_number": P.condition_number[k], "method": P.method[k], "error": P.error[k]}
                  for k in range(len(P.t))]
+    if null_space is not None:
+        for k, step in enumerate(steps_out):
+            step["objective"] = P.objective[k]
     data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": names, "velocity": xdot,
             "duration": duration, "damping": damping, "steps": steps_out,
             "max_error": float(P.error.max()), "stopped": P.stopped}
+    if null_space is not None:
+        data.update({"null_space": null_space, "gain": gain})
+        if rest is not None:
+            data["rest"] = rest
     labels = [str(k) for k in range(len(P.t))]
     blocks = [Block("q(t)", "q(t)", np.column_stack([P.t, P.q]), labels, ["t", *chain.variables]),
               Block("qdot(t) = J_s^-1 xdot", "\\dot{q}(t)", np.column_stack([P.t, P.qdot]), labels,
@@ -122,11 +154,19 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     footer = [f"min sigma_min = {P.sigma_min[k_min]:.6g} at t = {P.t[k_min]:.6g}",
               f"max |qdot| = {np.abs(P.qdot[k_fast]).max():.6g} at t = {P.t[k_fast]:.6g}",
               f"max distance from the line = {P.error.max():.3g}"]
+    if null_space is not None:
+        k_low = int(np.argmin(P.objective))
+        footer.append(f"null space: {null_space}, gain k = {gain:g}; H from {P.objective[0]:.6g} to "
+                      f"{P.objective[-1]:.6g}, min {P.objective[k_low]:.6g} at t = {P.t[k_low]:.6g}")
+        blocks[2] = Block("tool position p(t), sigma_min of J_s and the objective H", "p(t)",
+                          np.column_stack([P.t, P.p, P.sigma_min, P.objective]), labels,
+                          ["t", "px", "py", "pz", "sigma_min", "H"])
     if P.stopped:
         footer.append(f"Stopped early, {P.stopped}.")
     header = [q_line(chain, q0),
               f"xdot = ({', '.join(f'{v:g}' for v in xdot)}) on rows {','.join(names)} (base axes), "
-              f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")]
+              f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")
+              + (f", null space: {null_space}" if null_space is not None else "")]
     if plot_file:
         _plot_path(plot_file, chain, P, names, xdot)
     return Report(data, blocks, header=header, footer=footer, status=1 if P.stopped else 0)
