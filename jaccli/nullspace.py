@@ -190,3 +190,55 @@ def null_space_rates(chain: Chain, Q, xi, rows, name: str, gain: float = DEFAULT
     Js = jacobian_at(chain, Q, frame, point)[:, list(rows)]
     H, g = objective(name, chain, Q, rows, frame, rest)
     return projected_rates(Js, xi, g, H, gain, damping)
+
+
+def toward_rest(chain: Chain, Q, Td, rows, rest, tol=None, max_iter: int = 100) -> np.ndarray:
+    """IK solutions ``Q`` (K, n) of the targets ``Td`` (K, 4, 4) (or one (4, 4)) moved along
+    their family of solutions (the self-motion of a redundant arm) to a member nearest
+    ``rest`` (n,): a local minimum of ``½ |q − q_rest|²`` on the solution set, within the
+    limits. Revolute differences are wrapped as :func:`jaccli.ik.joint_difference` does.
+
+    Projected gradient descent: each iteration steps ``Δq = α (I − J_s⁺ J_s)(q_rest − q)``
+    (the posture objective's null-space term, α = 1 first: the nearest point of the tangent
+    space), projects onto the limits, and brings the tool back onto the target with up to
+    10 Newton corrections ``q ← q + J_s⁺ e(q)`` (e the pose error of :func:`jaccli.ik.pose_error`).
+    The trial is taken only if fk of it reproduces the target within ``tol`` (default
+    :data:`jaccli.ik.TOL`), it is within the limits and nearer q_rest; otherwise α is halved.
+    A row stops when α < 1e-6 or the step is below 1e-12. Rows that never move stay as given,
+    so every row returned is a solution if the row given was one.
+    """
+    from . import ik
+    from .kinematics import forward
+    from .velocity import jacobian_at, solve
+
+    tol = ik.TOL if tol is None else tol
+    rows = list(rows)
+    Q = np.array(np.atleast_2d(Q), dtype=float)
+    Td = np.broadcast_to(np.asarray(Td, dtype=float), (len(Q), 4, 4))
+    bounds = ik.Bounds(chain)
+    rest = np.asarray(rest, dtype=float)
+
+    def distance(X):
+        return np.linalg.norm(ik.joint_difference(rest, X, bounds), axis=1)
+
+    alpha = np.ones(len(Q))
+    active = np.ones(len(Q), dtype=bool)
+    for _ in range(max_iter):
+        idx = np.flatnonzero(active)
+        if not len(idx):
+            break
+        X = Q[idx]
+        Js = jacobian_at(chain, X)[:, rows]
+        step, _ = null_term(Js, ik.joint_difference(rest, X, bounds))
+        small = np.linalg.norm(step, axis=1) <= 1e-12
+        trial = bounds.project(X + alpha[idx, None] * step)
+        for _ in range(10):
+            e = ik.pose_error(forward(chain, trial).T, Td[idx], rows)
+            trial = bounds.project(trial + solve(jacobian_at(chain, trial)[:, rows], e).qdot)
+        ok = (ik.within(ik.residual(forward(chain, trial).T, Td[idx], rows), tol) & bounds.inside(trial)
+              & (distance(trial) < distance(X)) & ~small)
+        Q[idx[ok]] = trial[ok]
+        alpha[idx[~ok]] *= 0.5
+        alpha[idx[ok]] = np.minimum(1.0, 2 * alpha[idx[ok]])
+        active[idx[small | (alpha[idx] < 1e-6)]] = False
+    return Q

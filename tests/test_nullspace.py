@@ -287,3 +287,61 @@ def test_path_command_null_space(run):
     assert res.exit_code == 0 and "null space: manipulability, gain k = 10" in res.stdout
     res = run(*args, "--rest", "0,0,0,0,0,0,0")
     assert res.exit_code == 2 and "--rest goes with --null-space" in res.stderr
+
+
+# ---------------------------------------------------------------- ik --rest
+
+
+def test_ik_rest_moves_along_the_family_to_a_nearer_member():
+    """toward_rest: every result reproduces the target (fk within 1e-10), within the limits,
+    nearer q_rest than the solution it started from, and there the posture gradient has no
+    null-space part left (a local minimum on the family) unless a limit is reached."""
+    from jaccli import ik
+    from jaccli.kinematics import forward
+
+    chain = load("panda")
+    rng = np.random.default_rng(12)
+    bounds = ik.Bounds(chain)
+    Qt = bounds.random(6, rng, spread=0.8)
+    Td = forward(chain, Qt).T
+    plain = ik.solve(chain, Td)
+    assert plain.success.all()
+    rest = bounds.random(1, rng, spread=0.8)[0]
+    moved = ns.toward_rest(chain, plain.q, Td, range(6), rest)
+    res = ik.residual(forward(chain, moved).T, Td, range(6))
+    assert np.all(res <= 1e-10) and bounds.inside(moved).all()
+    before = np.linalg.norm(ik.joint_difference(rest, plain.q, bounds), axis=1)
+    after = np.linalg.norm(ik.joint_difference(rest, moved, bounds), axis=1)
+    assert np.all(after < before)
+    inner = (moved > bounds.lo + 1e-3).all(axis=1) & (moved < bounds.hi - 1e-3).all(axis=1)
+    step, _ = ns.null_term(vel.jacobian_at(chain, moved), ik.joint_difference(rest, moved, bounds))
+    assert np.all(np.linalg.norm(step[inner], axis=1) < 1e-6)
+
+
+def test_ik_command_rest(run):
+    from jaccli import ik
+    from jaccli.kinematics import forward
+
+    chain = load("panda")
+    target = ["--xyz", "0.5,0,0.4", "--rpy", "180,0,0", "--deg"]
+    rest_deg = [20, -30, 10, -120, 10, 90, 45]
+    rest = np.radians(rest_deg)
+    plain = run_json(run, "ik", "panda", *target)
+    data = run_json(run, "ik", "panda", *target, "--rest", ",".join(map(str, rest_deg)))
+    check_schema("ik", data)
+    assert data["rest"] == pytest.approx(rest)
+    bounds = ik.Bounds(chain)
+    q = np.array(data["solutions"])
+    Td = np.array(data["target"])
+    assert np.all(ik.residual(forward(chain, q).T, Td, range(6)) <= 1e-10) and bounds.inside(q).all()
+    assert np.linalg.norm(q[0] - rest) < np.linalg.norm(np.array(plain["solutions"][0]) - rest)
+    every = run_json(run, "ik", "panda", *target, "--rest", ",".join(map(str, rest_deg)), "--all")
+    check_schema("ik", every)
+    S = np.array(every["solutions"])
+    d = np.linalg.norm(S - rest, axis=1)
+    assert np.all(np.diff(d) >= 0) and np.all(ik.residual(forward(chain, S).T, Td, range(6)) <= 1e-10)
+    assert every["families"] is True
+    unchanged = run_json(run, "ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg")
+    with_rest = run_json(run, "ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg", "-q",
+                         ",".join(map(str, np.degrees(unchanged["solutions"][0]))), "--rest", "0,0,0,0,0,0")
+    assert np.allclose(with_rest["solutions"][0], unchanged["solutions"][0], atol=1e-9)  # no family to move in

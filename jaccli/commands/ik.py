@@ -86,13 +86,16 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
 @click.option("--seed", type=SEED, default=0, show_default=True,
               help="Seed of the random starts and of the sample the first starts are chosen from.")
 @click.option("--all", "all_solutions", is_flag=True, help="Every distinct solution found, nearest to -q first.")
+@click.option("--rest", "rest_text", metavar="VALUES",
+              help="Redundant arms: move each solution along its family (self-motion) to the member nearest "
+                   "this rest posture (as -q; --deg applies); the search starts from it unless -q is given.")
 @click.option("--batch", "batch", metavar="FILE", help="Many targets, one per line ('-' for stdin); see Batch below.")
 @click.option("--orientation", type=click.Choice(["rpy", "zyz"]), default="rpy", show_default=True,
               help="With --batch: how a line of 6 numbers gives the orientation.")
 @click.option("--keep-going", is_flag=True, help="With --batch: skip bad lines (exit 1) instead of stopping.")
 @format_options
 def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_text, deg, rows, tol_text, max_iter,
-       restarts, seed, all_solutions, batch, orientation, keep_going, fmt, as_json, precision):
+       restarts, seed, all_solutions, batch, orientation, keep_going, fmt, as_json, precision, rest_text=None):
     """Inverse kinematics: joint values that put the tool at a target pose.
 
     Give the target as --T (16 values), as --xyz with one of --rpy, --zyz or
@@ -109,6 +112,14 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
       jaccli ik planar-3r --xyz 1.5,1,0 --zyz 60,0,0 --deg --rows vx,vy,wz --all
       jaccli ik scara --xyz 0.5,0.3,-0.1 --rpy 180,0,30 --deg --rows vx,vy,vz,wz
       jaccli ik puma560 --task position --xyz 0.4,0.1,0.2 --format csv
+      jaccli ik panda --xyz 0.5,0,0.4 --rpy 180,0,0 --deg --rest 0,-30,0,-120,0,90,45
+
+    With --rest Q on a redundant arm each solution found is moved along its
+    family to a nearest member (a local minimum of |q - Q| on the solutions,
+    within the limits): steps (I - J_s^+ J_s)(Q - q) in the null space of J_s,
+    each followed by Newton corrections back onto the target and kept only if
+    fk still reproduces it within --tol; the search starts from Q unless -q is
+    given, and solutions are sorted by distance from Q.
     """
     from .. import ik as core
     from ..errors import InputError
@@ -117,6 +128,9 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     fmt = chosen_format(fmt, as_json, batch is not None)
     tol = _tolerance(tol_text)
     guess = parse_q(q_text, chain, deg) if q_text is not None else None
+    rest = parse_q(rest_text, chain, deg, "--rest") if rest_text is not None else None
+    if rest is not None and guess is None:
+        guess = rest
     angular = any(r >= 3 for r in rows)
     given = [name for name, v in (("TARGET", target), ("--T", matrix_text), ("--xyz", xyz_text)) if v is not None]
     options = dict(rows=rows, guess=guess, tol=tol, max_iter=max_iter, restarts=restarts, seed=seed,
@@ -124,7 +138,7 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     if batch is not None:
         if given or rpy_text or zyz_text or quat_text:
             raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
-        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision, keep_going)
+        status = _run_batch(chain, batch, deg, orientation, angular, options, fmt, precision, keep_going, rest)
         if status:
             sys.exit(status)
         return
@@ -133,12 +147,46 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
     if keep_going:
         raise InputError("--keep-going goes with --batch FILE")
     Td = _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular)
-    result = core.solve(chain, Td[None], **options)
+    result = _toward_rest(chain, core.solve(chain, Td[None], **options), Td[None], rest)
     from ..output import write
 
-    write(_report(chain, result, 0, Td, deg, all_solutions, fmt), fmt, precision)
+    write(_report(chain, result, 0, Td, deg, all_solutions, fmt, rest), fmt, precision)
     if not result.success[0]:
         sys.exit(1)
+
+
+def _toward_rest(chain, result, Td: np.ndarray, rest):
+    """``result`` with every solution moved along its family to a member nearest ``rest``
+    (:func:`jaccli.nullspace.toward_rest`), duplicates (joints within 1e-6) dropped, sorted
+    by distance from ``rest``; the first solution and its residual updated. No-op for None."""
+    if rest is None:
+        return result
+    from .. import ik as core
+    from ..kinematics import forward
+    from ..nullspace import toward_rest
+
+    counts = [len(S) for S in result.solutions]
+    if not sum(counts):
+        return result
+    which = np.repeat(np.arange(len(counts)), counts)
+    moved = toward_rest(chain, np.concatenate([S for S in result.solutions if len(S)]), Td[which], result.rows,
+                        rest, result.tol)
+    bounds = core.Bounds(chain)
+    start = 0
+    for i, k in enumerate(counts):
+        if not k:
+            continue
+        S = moved[start:start + k]
+        start += k
+        S = S[np.argsort(np.linalg.norm(core.joint_difference(rest, S, bounds), axis=1), kind="stable")]
+        keep = [0]
+        for j in range(1, len(S)):
+            if all(np.abs(core.joint_difference(S[j], S[m], bounds)).max() > core.DISTINCT_TOL for m in keep):
+                keep.append(j)
+        result.solutions[i] = S[keep]
+        result.q[i] = S[0]
+        result.residual[i] = core.residual(forward(chain, S[:1]).T, Td[i:i + 1], result.rows)[0]
+    return result
 
 
 # ---------------------------------------------------------------- the target
@@ -212,7 +260,7 @@ def _shown(chain, Q: np.ndarray, deg: bool) -> np.ndarray:
     return Q
 
 
-def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
+def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool, rest=None) -> dict:
     """The JSON object of target i (schemas/ik.schema.json)."""
     from ..rows import names
 
@@ -221,6 +269,8 @@ def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
             "solutions": result.solutions[i], "residual": result.residual[i],
             "iterations": int(result.iterations[i]), "attempts": int(result.attempts[i]),
             "time_s": float(result.seconds[i]), "all": bool(all_solutions), "families": bool(result.redundant)}
+    if rest is not None:
+        data["rest"] = rest
     if not result.success[i]:
         data["best"] = result.q[i]
         data["reason"] = result.reason[i]
@@ -229,11 +279,11 @@ def _data(chain, result, i: int, Td: np.ndarray, all_solutions: bool) -> dict:
     return data
 
 
-def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: bool, fmt: str):
+def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: bool, fmt: str, rest=None):
     """The Report of target i: its JSON object, the solutions as labelled blocks, notes."""
     from ..output import Block, Report, escape_markup
 
-    data = _data(chain, result, i, Td, all_solutions)
+    data = _data(chain, result, i, Td, all_solutions, rest)
     S = result.solutions[i]
     labels = _labels(chain, deg)
     blocks = []
@@ -271,6 +321,12 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
         footer.append(f"{chain.dof} joints for {len(result.rows)} rows: the solutions form families "
                       "(self-motion); " + ("these are the distinct ones found." if all_solutions
                                            else "--all lists more."))
+    if rest is not None and len(S):
+        from ..ik import Bounds, joint_difference
+
+        d = np.linalg.norm(joint_difference(rest, S[0], Bounds(chain)))
+        footer.append(f"--rest: {'each solution moved' if len(S) > 1 else 'moved'} along its family to the member "
+                      f"nearest the rest posture found; |q - q_rest| = {d:.6g}.")
     return Report(data, blocks, header=header, footer=footer)
 
 
@@ -278,7 +334,7 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
 
 
 def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
-               precision: int, keep_going: bool = False) -> int:
+               precision: int, keep_going: bool = False, rest=None) -> int:
     """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
     writing each chunk's output before reading on, through :func:`jaccli.batch.drive`: a
     bad line stops the run (InputError, exit 2) after the lines before it are written;
@@ -293,13 +349,14 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
     out = sys.stdout
     if fmt == "json":
         writer = JsonObjectsWriter(out, precision, lambda result, Td, lines: [
-            _data(chain, result, k, Td[k], every) for k in range(len(Td))])
+            _data(chain, result, k, Td[k], every, rest) for k in range(len(Td))])
     elif fmt == "csv":
         writer = CsvRowsWriter(["line", "success", "residual_position", "residual_rotation", "iterations"]
                                + chain.variables, out, precision, _csv_rows)
     else:
         writer = ReportsWriter(out, precision, fmt, preamble_once=False,
-                               report=lambda result, k, T, line: _report(chain, result, k, T, deg, every, fmt))
+                               report=lambda result, k, T, line: _report(chain, result, k, T, deg, every, fmt,
+                                                                         rest))
     failed, first_failed = 0, None
 
     def write(result, Td, lines):
@@ -313,7 +370,8 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
 
     try:
         skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going), BATCH_BYTES),
-                        lambda Td: core.solve(chain, Td, **options), write, keep_going, stderr, refine=False)
+                        lambda Td: _toward_rest(chain, core.solve(chain, Td, **options), Td, rest), write,
+                        keep_going, stderr, refine=False)
     finally:
         if close:
             stream.close()
