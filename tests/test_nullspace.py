@@ -345,3 +345,49 @@ def test_ik_command_rest(run):
     with_rest = run_json(run, "ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg", "-q",
                          ",".join(map(str, np.degrees(unchanged["solutions"][0]))), "--rest", "0,0,0,0,0,0")
     assert np.allclose(with_rest["solutions"][0], unchanged["solutions"][0], atol=1e-9)  # no family to move in
+
+
+# ---------------------------------------------------------------- grade
+
+
+def _self_check(run, tmp_path, questions, answers):
+    import json
+
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"rtol": 1e-10, "atol": 1e-10, "questions": questions, "answers": answers}))
+    return run("grade", path, "--json")
+
+
+def test_grade_qdot_with_null_space(run, tmp_path):
+    """The worked example as a question: q = (0, 90°, 90°), ξ = (0, 1) on vx,vy, posture with
+    q_rest = (0, 90°, 0): q̇ = (1/3 − π/6, −1/3 + π/6, −2/3 − π/6); gain 2 doubles q̇_null."""
+    import json
+
+    pi = np.pi
+    common = {"robot": "planar-3r", "quantity": "qdot", "q": [0, 90, 90], "unit": "deg", "twist": [0, 1],
+              "rows": "vx,vy", "null_space": "posture", "rest": [0, 90, 0]}
+    qs = [{"id": "k1", **common}, {"id": "k2", **common, "gain": 2}, {"id": "plain", **common}]
+    del qs[2]["null_space"], qs[2]["rest"]
+    task, null = np.array([1, -1, -2]) / 3, np.array([-pi, pi, -pi]) / 6
+    answers = {"k1": (task + null).tolist(), "k2": (task + 2 * null).tolist(), "plain": task.tolist()}
+    res = _self_check(run, tmp_path, qs, answers)
+    assert res.exit_code == 0, res.stdout + res.stderr
+    verdicts = {c["id"]: c["verdict"] for c in json.loads(res.stdout)["submissions"][0]["questions"]}
+    assert verdicts == dict.fromkeys(answers, "correct")
+    wrong = {"k1": task.tolist(), "k2": (task + null).tolist(), "plain": (task + null).tolist()}
+    res = _self_check(run, tmp_path, qs, wrong)
+    verdicts = {c["id"]: c["verdict"] for c in json.loads(res.stdout)["submissions"][0]["questions"]}
+    assert res.exit_code == 1 and verdicts == dict.fromkeys(answers, "wrong")
+
+
+@pytest.mark.parametrize("change, says", [
+    ({"gain": 2}, "gain goes with null_space"),
+    ({"null_space": "manipulability", "rest": [0, 0, 0]}, "rest is the rest posture"),
+    ({"null_space": "posture", "gain": 0}, "gain must be a finite number > 0"),
+    ({"null_space": "limits"}, "no joint of Planar 3R has limits"),
+])
+def test_grade_bad_null_space_questions(run, tmp_path, change, says):
+    q = {"id": "a", "robot": "planar-3r", "quantity": "qdot", "q": [0, 1, 1], "twist": [0, 1], "rows": "vx,vy",
+         **change}
+    res = _self_check(run, tmp_path, [q], {"a": [0, 0, 0]})
+    assert res.exit_code == 2 and says in res.stderr, res.stderr

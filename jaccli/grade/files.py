@@ -234,6 +234,19 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_pa
     if "q" in raw:
         q = _configuration(raw["q"], chain, unit, where)
     opts = _options(raw, chain, where)
+    if "rest" in raw:
+        opts["rest"] = _configuration(raw["rest"], chain, unit, f"{where}: rest").copy()
+    if ("gain" in raw or "rest" in raw) and "null_space" not in raw:
+        raise InputError(f"{where}: {'gain' if 'gain' in raw else 'rest'} goes with null_space")
+    if "rest" in raw and raw.get("null_space") != "posture":
+        raise InputError(f"{where}: rest is the rest posture of null_space: posture")
+    if raw.get("null_space") == "limits":
+        from ..nullspace import NoLimits, limits_objective
+
+        try:
+            limits_objective(chain, np.zeros(chain.dof))
+        except NoLimits as exc:
+            raise InputError(f"{where}: null_space limits: {exc}") from None
     if quantity == "ik":
         target = _ik_target(raw, unit, opts["rows"], where)
         if target is not None:
@@ -338,6 +351,12 @@ def _options(raw: dict, chain, where: str) -> dict:
         opts["damping"] = _vector([raw["damping"]], 1, where, "damping")[0]
         if not opts["damping"] > 0:
             raise InputError(f"{where}: damping must be > 0, got {opts['damping']:g}")
+    if "null_space" in raw:
+        opts["null_space"] = raw["null_space"]
+    if "gain" in raw:
+        opts["gain"] = _vector([raw["gain"]], 1, where, "gain")[0]
+        if not 0 < opts["gain"] < float("inf"):
+            raise InputError(f"{where}: gain must be a finite number > 0, got {opts['gain']:g}")
     if "twist" in raw:
         xi = _vector(raw["twist"], None, where, "twist")
         if len(xi) == 6:

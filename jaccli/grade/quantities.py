@@ -66,11 +66,32 @@ def expected_twist(chain, Q, opts):
 def expected_qdot(chain, Q, opts):
     """q̇ for the wanted twist on the selected rows: J_rows⁻¹ ξ (square, regular), else
     pinv(J_rows) ξ, or damped least squares with ``damping``: :func:`jaccli.velocity.joint_rates`,
-    (N, n)."""
+    (N, n). With ``null_space`` (and ``gain``, ``rest``) the projected rates
+    ``J⁺ξ + (I − J⁺J) k ∇H`` of :func:`jaccli.nullspace.null_space_rates` (as ``velocity
+    --null-space``; ∇H taken as 0 where undefined)."""
     from ..velocity import joint_rates
 
+    if "null_space" in opts:
+        return _null_space_qdot(chain, Q, opts)
     return joint_rates(chain, Q, opts["twist"], opts["rows"], opts.get("damping"), opts["frame"],
                        opts.get("point")).qdot
+
+
+def _null_space_qdot(chain, Q, opts):
+    from .. import nullspace as ns
+    from ..errors import InputError
+    from ..velocity import jacobian_at
+
+    name, point = opts["null_space"], opts.get("point")
+    if name == "manipulability" and point is not None:
+        raise InputError("null_space manipulability is that of the tool origin's J; it does not take point")
+    try:
+        H, g = ns.objective(name, chain, Q, opts["rows"], opts["frame"], opts.get("rest"))
+    except ns.NoLimits as exc:
+        raise InputError(f"null_space limits: {exc}") from None
+    Js = jacobian_at(chain, Q, opts["frame"], point)[:, opts["rows"]]
+    return ns.projected_rates(Js, opts["twist"], np.nan_to_num(g), H, opts.get("gain", ns.DEFAULT_GAIN),
+                              opts.get("damping")).qdot
 
 
 def expected_ik(chain, Q, opts):
@@ -110,7 +131,8 @@ QUANTITIES = {
     "singularities": Quantity(None, "set", ("rows", "task")),
     "euler_zyz": Quantity(expected_euler_zyz, "rotation", ()),
     "tau": Quantity(expected_tau, "numeric", ("wrench", "wrench_frame")),
-    "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping")),
+    "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping", "null_space",
+                                                "gain", "rest")),
     "twist": Quantity(expected_twist, "numeric", ("qdot", "frame", "point")),
     "ik": Quantity(expected_ik, "ik", ("rows", "task", "T", "xyz", "rpy", "zyz", "quat")),
 }
