@@ -289,6 +289,21 @@ def test_path_command_null_space(run):
     assert res.exit_code == 2 and "--rest goes with --null-space" in res.stderr
 
 
+
+def test_path_compare(run, tmp_path):
+    args = ["path", "panda", "-q", "0,-0.3,0,-2.2,0,2,0.8", "--velocity", "0.3,0,0", "--task", "position",
+            "--duration", "1", "--steps", "10"]
+    png = tmp_path / "compare.png"
+    data = run_json(run, *args, "--null-space", "manipulability", "--gain", "10", "--compare", "--plot", png)
+    check_schema("path", data)
+    plain = vel.resolved_rate_path(load("panda"), [0, -0.3, 0, -2.2, 0, 2, 0.8], [0.3, 0, 0], [0, 1, 2], 1.0, 10)
+    assert data["compare"] == {"min_sigma_min": pytest.approx(plain.sigma_min.min(), rel=1e-12), "stopped": None}
+    assert min(s["sigma_min"] for s in data["steps"]) > data["compare"]["min_sigma_min"]
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    res = run(*args, "--compare")
+    assert res.exit_code == 2 and "--compare goes with --null-space" in res.stderr
+
+
 # ---------------------------------------------------------------- ik --rest
 
 

@@ -28,9 +28,12 @@ from .options import CONVENTIONS, Number, stderr, robot_options, output_options,
 @null_space_options
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), metavar="FILE.png",
               help="Also draw the joint rates and sigma_min against t into FILE.png (needs matplotlib).")
+@click.option("--compare", is_flag=True,
+              help="With --null-space: also run the path without it and report (and, with --plot, draw) its "
+                   "sigma_min beside the one with it.")
 @output_options
 def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file, null_space=None, gain=None,
-         rest_text=None):
+         rest_text=None, compare=False):
     """Resolved-rate motion along a straight line: joint rates qdot = J_s^-1 xdot.
 
     The tool moves from the start configuration with the constant velocity
@@ -59,7 +62,9 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     Redundant arms, --null-space OBJECTIVE [--gain K] [--rest Q]: the rates at
     every step are those of `velocity --null-space` (J_s^+ xdot + (I - J_s^+ J_s)
     k grad H), the corrections the same as without, so the tool stays on the
-    line; each step adds the objective H (JSON "objective").
+    line; each step adds the objective H (JSON "objective"). --compare also runs
+    the plain path: its smallest sigma_min in the summary (JSON "compare"), and
+    with --plot its sigma_min curve beside the one with the null-space term.
 
     CSV: three blocks, a blank line apart: t,q...; t,qdot...; t,px,py,pz,sigma_min.
 
@@ -87,6 +92,8 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
         raise InputError(f"{'--gain' if gain is not None else '--rest'} goes with --null-space OBJECTIVE")
     if rest_text is not None and null_space != "posture":
         raise InputError("--rest is the rest posture of --null-space posture")
+    if compare and null_space is None:
+        raise InputError("--compare goes with --null-space OBJECTIVE (the path with it against the one without)")
     rest = None
     if null_space is not None:
         from .. import nullspace as ns
@@ -154,6 +161,13 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
     footer = [f"min sigma_min = {P.sigma_min[k_min]:.6g} at t = {P.t[k_min]:.6g}",
               f"max |qdot| = {np.abs(P.qdot[k_fast]).max():.6g} at t = {P.t[k_fast]:.6g}",
               f"max distance from the line = {P.error.max():.3g}"]
+    plain = None
+    if compare:
+        plain = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
+        data["compare"] = {"min_sigma_min": float(plain.sigma_min.min()), "stopped": plain.stopped}
+        footer.append(f"without --null-space: min sigma_min = {plain.sigma_min.min():.6g} at "
+                      f"t = {plain.t[int(np.argmin(plain.sigma_min))]:.6g}"
+                      + (f"; stopped early, {plain.stopped}" if plain.stopped else ""))
     if null_space is not None:
         k_low = int(np.argmin(P.objective))
         footer.append(f"null space: {null_space}, gain k = {gain:g}; H from {P.objective[0]:.6g} to "
@@ -168,15 +182,16 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
               f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")
               + (f", null space: {null_space}" if null_space is not None else "")]
     if plot_file:
-        _plot_path(plot_file, chain, P, names, xdot)
+        _plot_path(plot_file, chain, P, names, xdot, plain, null_space)
     return Report(data, blocks, header=header, footer=footer, status=1 if P.stopped else 0)
 
 
-def _plot_path(filename, chain, P, names, xdot):
+def _plot_path(filename, chain, P, names, xdot, plain=None, null_space=None):
     """Joint rates (one line style per joint, so curves on top of each other stay apart;
     a symmetric log scale when the largest rate is over 50 times the typical one), the
     y label in the joints' units, sigma_min (log scale), and the tool's path in the plane
-    it moves most in; a path that stopped early is marked where and why."""
+    it moves most in; a path that stopped early is marked where and why. ``plain``: the path
+    without the null-space term (--compare), its sigma_min drawn dashed beside P's."""
     from ..errors import InputError
     from ..plotting import pyplot
 
@@ -200,8 +215,11 @@ def _plot_path(filename, chain, P, names, xdot):
     fig.suptitle(f"{chain.name}: xdot = ({', '.join(f'{v:g}' for v in xdot)}) on {','.join(names)}")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    ax2.plot(P.t, P.sigma_min, color="k", label="sigma_min of J_s")
-    if (P.sigma_min > 0).all():
+    ax2.plot(P.t, P.sigma_min, color="k", label="sigma_min of J_s" + (f" ({null_space})" if plain else ""))
+    if plain is not None:
+        ax2.plot(plain.t, plain.sigma_min, "--", color="tab:gray", label="without --null-space")
+        ax2.legend(fontsize=7)
+    if (P.sigma_min > 0).all() and (plain is None or (plain.sigma_min > 0).all()):
         ax2.set_yscale("log")
     ax2.set_ylabel("sigma_min of J_s")
     ax2.set_xlabel("t (s)")
