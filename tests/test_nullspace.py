@@ -406,3 +406,14 @@ def test_grade_bad_null_space_questions(run, tmp_path, change, says):
          **change}
     res = _self_check(run, tmp_path, [q], {"a": [0, 0, 0]})
     assert res.exit_code == 2 and says in res.stderr, res.stderr
+
+
+def test_null_term_lies_in_the_null_motions_of_singularities(run):
+    q = "0.3,-0.5,0.2,-2,0.1,1.6,0.7"
+    s = run_json(run, "singularities", "panda", "-q", q)
+    v = run_json(run, "velocity", "panda", "-q", q, "--twist", "0.1,0,0,0,0,0.2", "--null-space", "posture",
+                 "--rest", "0,0,0,-1.5,0,1.5,0")
+    N = np.array(s["null_motions"])
+    assert v["null_space_dimension"] == len(N) == 1
+    qn = np.array(v["qdot_null"])
+    assert np.linalg.norm(qn) > 1e-3 and np.allclose(N.T @ (N @ qn), qn, atol=1e-12)
