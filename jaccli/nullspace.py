@@ -139,7 +139,7 @@ def null_term(Js: np.ndarray, g: np.ndarray, gain: float = DEFAULT_GAIN,
     the dimension is 0. ``Js`` (N, m, n), ``g`` (N, n); NaN entries of g give 0."""
     from .velocity import SINGULAR_RTOL
 
-    N, m, n = Js.shape
+    N, _, n = Js.shape
     _, s, Vt = np.linalg.svd(Js, full_matrices=True)  # Vt (N, n, n)
     k = s.shape[1]
     kept = s > SINGULAR_RTOL * s[:, :1]

@@ -73,7 +73,7 @@ def test_matches_a_direct_pinv_implementation(robot, rows, name):
     xi = rng.normal(size=len(rows))
     k = 0.7
     r = ns.null_space_rates(chain, Q, xi, rows, name, gain=k)
-    H, g = ns.objective(name, chain, Q, rows)
+    _, g = ns.objective(name, chain, Q, rows)
     for i in range(len(Q)):
         P = np.linalg.pinv(Js[i])
         expect = P @ xi + (np.eye(chain.dof) - P @ Js[i]) @ (k * g[i])
@@ -107,7 +107,7 @@ def test_objective_rises(robot, rows, name):
     than one along the minimum-norm rates (by about ε k |P ∇H|²), H evaluated directly."""
     chain = load(robot)
     rng = np.random.default_rng(11)
-    Q, Js = regular_configurations(chain, rows, rng, N=8)
+    Q, _ = regular_configurations(chain, rows, rng, N=8)
     k = 1.0
     still = ns.null_space_rates(chain, Q, np.zeros(len(rows)), rows, name, gain=k)
     _, g = ns.objective(name, chain, Q, rows)

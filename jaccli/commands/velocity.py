@@ -185,7 +185,7 @@ def _null_space_result(chain, Q, xi, rows, names, objective, gain, rest_text, da
     nr = ns.projected_rates(Js, xi, g, H, gain, damping)
     warnings = [(i, message, failed) for i in range(Q.shape[0])
                 for message, failed in _rate_warnings(nr.rates, xi, rows, i)]
-    warnings += [(i, f"grad H of manipulability is undefined where J_s is singular; qdot_null = 0 here", False)
+    warnings += [(i, "grad H of manipulability is undefined where J_s is singular; qdot_null = 0 here", False)
                  for i in np.flatnonzero(undefined)]
     constants.update({"rows": names, "twist": xi, "null_space": objective, "gain": gain})
     if rest is not None:
@@ -198,8 +198,8 @@ def _null_space_result(chain, Q, xi, rows, names, objective, gain, rest_text, da
         d = int(nr.null_dim[i])
         null = (f"null space of J_s: dimension {d} (rank {n - d} of {n} joints)" if d else
                 f"J_s has no null space here (rank {n} = joints): qdot_null = 0, qdot = the plain rates")
-        return [f"method: {nr.rates.method[i]} ({_method_text(nr.rates.method[i], damping)}); rows {','.join(names)}; "
-                f"twist of {where}",
+        return [(f"method: {nr.rates.method[i]} ({_method_text(nr.rates.method[i], damping)}); "
+                 f"rows {','.join(names)}; twist of {where}"),
                 f"{null}; objective {objective}, gain k = {gain:g}",
                 f"H = {H[i]:.6g}, dH/dt = grad H . qdot = {nr.rate[i]:.6g}",
                 f"residual |J_s qdot - xi| = {nr.rates.residual[i]:.3g}",
