@@ -192,6 +192,22 @@ def null_space_rates(chain: Chain, Q, xi, rows, name: str, gain: float = DEFAULT
     return projected_rates(Js, xi, g, H, gain, damping)
 
 
+def null_space_path(chain: Chain, q0, velocity, rows, duration: float, steps: int, name: str,
+                    gain: float = DEFAULT_GAIN, damping: float | None = None, rest=None):
+    """:func:`jaccli.velocity.resolved_rate_path` with the rates ``J_s⁺ ẋ + (I − J_s⁺ J_s) k ∇H(q)``
+    (:func:`null_term`, the damped inverse with ``damping``; ∇H taken as 0 where it is
+    undefined) at every stage of each RK4 step, and H at each sample in ``objective``."""
+    from .velocity import resolved_rate_path
+
+    rows = list(rows)
+
+    def null(q, Js):
+        H, g = objective(name, chain, q, rows, "base", rest)
+        return null_term(Js, np.nan_to_num(g), gain, damping)[0], H
+
+    return resolved_rate_path(chain, q0, velocity, rows, duration, steps, damping, null)
+
+
 def toward_rest(chain: Chain, Q, Td, rows, rest, tol=None, max_iter: int = 100) -> np.ndarray:
     """IK solutions ``Q`` (K, n) of the targets ``Td`` (K, 4, 4) (or one (4, 4)) moved along
     their family of solutions (the self-motion of a redundant arm) to a member nearest

@@ -234,8 +234,7 @@ def _task_error(rows, T, p_d, R_d):
 
 
 def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps: int,
-                       damping: float | None = None, null_space: str | None = None, gain: float = 1.0,
-                       rest=None) -> Path:
+                       damping: float | None = None, null=None) -> Path:
     """Move the tool with the constant task velocity ``velocity`` (on ``rows``, base axes).
 
     Desired task coordinates at time t: ``p_d = p_0 + v t`` for the selected linear rows and
@@ -247,11 +246,10 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
     within :data:`LINE_TOL`. A step that cannot get within :data:`LINE_GIVE_UP` ends the
     path (``stopped`` says when and why).
 
-    With ``null_space`` (an objective of :mod:`jaccli.nullspace`, its ``gain`` k and
-    ``rest``) the rates are ``J_s⁺ ẋ + (I − J_s⁺ J_s) k ∇H(q)`` at every stage of the RK4
-    step (:func:`jaccli.nullspace.null_term`; ∇H taken as 0 where it is undefined); the
-    Newton corrections are the same, so the tool stays on the line as without; ``objective``
-    holds H at each sample.
+    ``null(q, Js) -> (q̇_null (1, n), H (1,))``: a term added to the rates at every stage of
+    the RK4 step, and the objective recorded at each sample (``objective``); the Newton
+    corrections are the same, so the tool stays on the line as without.
+    :func:`jaccli.nullspace.null_space_path` gives ``(I − J_s⁺ J_s) k ∇H(q)``.
 
     Raises :class:`StartSingular` when J_s(q0) is singular and ``damping`` is None, and
     :class:`Unreachable` when ``velocity`` is not in the range of J_s(q0) (residual > 1e-9).
@@ -269,13 +267,7 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
     def rate(q, Js=None):
         Js = jac(q)[1] if Js is None else Js
         qdot = solve(Js, velocity, damping).qdot
-        if null_space is not None:
-            qdot = qdot + null_term(Js, np.nan_to_num(objective(null_space, chain, q, rows, "base", rest)[1]),
-                                    gain, damping)[0]
-        return qdot
-
-    if null_space is not None:
-        from .nullspace import null_term, objective
+        return qdot if null is None else qdot + null(q, Js)[0]
 
     T0, Js0 = jac(q)
     s0 = singular_values(Js0)
@@ -293,7 +285,7 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
         return p0 + v[:3] * t, rot_axis(axis, w * t)[None] @ R0
 
     out = {k: [] for k in ("t", "q", "qdot", "p", "sigma_min", "condition_number", "method", "error")}
-    if null_space is not None:
+    if null is not None:
         out["objective"] = []
     stopped = None
     for k in range(steps + 1):
@@ -302,9 +294,11 @@ def resolved_rate_path(chain: Chain, q0, velocity, rows, duration: float, steps:
         r = solve(Js, velocity, damping)
         s = singular_values(Js)
         p_d, R_d = target(t)
-        qdot = r.qdot if null_space is None else rate(q, Js)
-        if null_space is not None:
-            out["objective"].append(objective(null_space, chain, q, rows, "base", rest)[0][0])
+        qdot = r.qdot
+        if null is not None:
+            extra, H = null(q, Js)
+            qdot = qdot + extra
+            out["objective"].append(H[0])
         for name, val in (("t", t), ("q", q[0]), ("qdot", qdot[0]), ("p", T[0, :3, 3]),
                           ("sigma_min", s[0, -1]), ("condition_number", r.condition_number[0]),
                           ("method", r.method[0]),

@@ -240,7 +240,7 @@ def test_path_with_null_space_stays_on_the_line_with_the_velocity_rates():
     q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
     rows = [0, 1, 2]
     xdot = np.array([0.3, 0.0, 0.0])
-    P = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 20, null_space="posture", gain=2.0)
+    P = ns.null_space_path(chain, q0, xdot, rows, 1.0, 20, "posture", gain=2.0)
     assert P.stopped is None and P.error.max() <= vel.LINE_TOL
     assert np.allclose(P.p, P.p[0] + np.outer(P.t, xdot), atol=1e-10)
     r = ns.null_space_rates(chain, P.q, xdot, rows, "posture", gain=2.0)
@@ -266,7 +266,7 @@ def test_manipulability_keeps_panda_lines_further_from_singularities():
         plain = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 40)
         if plain.stopped or np.argmin(plain.sigma_min) == 0:
             continue
-        M = vel.resolved_rate_path(chain, q0, xdot, rows, 1.0, 40, null_space="manipulability", gain=10.0)
+        M = ns.null_space_path(chain, q0, xdot, rows, 1.0, 40, "manipulability", gain=10.0)
         assert M.stopped is None and M.error.max() <= vel.LINE_TOL
         compared.append((plain.sigma_min.min(), M.sigma_min.min()))
     assert len(compared) >= 4

@@ -114,7 +114,8 @@ def path(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot
         raise InputError(f"--velocity x --duration: the motion's length ({xdot.tolist()} for {duration:g} s) "
                          "is beyond the float range; give values of a sensible size")
     try:
-        P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping, null_space, gain or 1.0, rest)
+        P = (vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping) if null_space is None else
+             ns.null_space_path(chain, q0, xdot, rows, duration, steps, null_space, gain, damping, rest))
     except vel.StartSingular as exc:
         raise InputError(f"the start configuration is a singularity of J (rows {','.join(names)}): {exc}; "
                          f"J_s^-1 does not exist there. Start slightly away from it, or give --damping "
