@@ -112,7 +112,8 @@ def ik(chain, target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, q_te
       jaccli ik planar-3r --xyz 1.5,1,0 --zyz 60,0,0 --deg --rows vx,vy,wz --all
       jaccli ik scara --xyz 0.5,0.3,-0.1 --rpy 180,0,30 --deg --rows vx,vy,vz,wz
       jaccli ik puma560 --task position --xyz 0.4,0.1,0.2 --format csv
-      jaccli ik panda --xyz 0.5,0,0.4 --rpy 180,0,0 --deg --rest 0,-30,0,-120,0,90,45
+      jaccli ik panda --xyz 0.5,0,0.4 --rpy 180,0,0 --deg \\
+          --rest 0,-30,0,-120,0,90,45
 
     With --rest Q on a redundant arm each solution found is moved along its
     family to a nearest member (a local minimum of |q - Q| on the solutions,
