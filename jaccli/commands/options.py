@@ -596,3 +596,24 @@ def damping_option(group: str) -> Any:
     return option("--damping", type=Number(0, MAX_DAMPING, min_open=True), metavar="LAMBDA", group=group,
                   help="Damped least squares q = J^T (J J^T + LAMBDA^2 I)^-1 xi instead of "
                        "the inverse / pseudo-inverse (finite rates at a singularity).")
+
+
+NULL_SPACE = "Null space (redundant arms)"
+
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class NullSpace(Options):
+    """``--null-space OBJECTIVE``, ``--gain K`` and ``--rest Q`` (velocity, path):
+    ``null_space`` is None or a name of :data:`jaccli.nullspace.OBJECTIVES`."""
+
+    null_space: str | None = option("--null-space", type=click.Choice(["manipulability", "limits", "posture"]),
+                                    group=NULL_SPACE,
+                                    help="Redundant arms: add (I - J_s^+ J_s) k grad H, motion in the null space "
+                                         "of J_s that climbs H: manipulability sqrt(det J_s J_s^T), limits "
+                                         "(Liegeois: -(1/2n) sum ((q_i - mid_i)/range_i)^2) or posture "
+                                         "(-|q - q_rest|^2 / 2).")
+    gain: float | None = option("--gain", type=Number(0, MAX_DAMPING, min_open=True), metavar="K", group=NULL_SPACE,
+                                help="With --null-space: the gain k of the null-space term.  [default: 1]")
+    rest_text: str | None = option("--rest", metavar="VALUES", group=NULL_SPACE,
+                                   help="With --null-space posture: the rest posture q_rest, as for -q (--deg "
+                                        "applies).  [default: the middle of each joint's limits, else 0]")

@@ -12,15 +12,15 @@ import dataclasses
 import click
 import numpy as np
 
-from .options import (CONFIGURATION, CONVENTIONS, OUTPUT, Number, Output, Robot, Rows, command, damping_option,
-                      option, stderr)
+from .options import (CONFIGURATION, CONVENTIONS, OUTPUT, Number, NullSpace, Output, Robot, Rows, command,
+                      damping_option, option, stderr)
 
 
 PATH = "Path"
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class PathOptions(Robot, Rows, Output):
+class PathOptions(Robot, Rows, NullSpace, Output):
     q_text: str | None = option("-q", metavar="VALUES", group=CONFIGURATION,
                                 help="Start configuration, as for every command (see -q of fk).")
     deg: bool = option("--deg", is_flag=True, group=CONFIGURATION, help="Revolute values of -q are degrees.")
@@ -35,6 +35,9 @@ class PathOptions(Robot, Rows, Output):
     plot_file: str | None = option("--plot", type=click.Path(dir_okay=False), metavar="FILE.png", group=OUTPUT,
                                    help="Also draw the joint rates and sigma_min against t into FILE.png (needs "
                                         "matplotlib).")
+    compare: bool = option("--compare", is_flag=True, group=PATH,
+                           help="With --null-space: also run the path without it and report (and, with --plot, "
+                                "draw) its sigma_min beside the one with it.")
 
 
 @command(PathOptions, epilog=CONVENTIONS)
@@ -64,6 +67,13 @@ def path(o: PathOptions):
     are huge near A (q2 -> 0, qdot2 = 1/sin(q2/2)) and tend to (-0.5, 1) rad/s
     near B (q2 -> 180deg); sigma_min is small at both ends.
 
+    Redundant arms, --null-space OBJECTIVE [--gain K] [--rest Q]: the rates at
+    every step are those of `velocity --null-space` (J_s^+ xdot + (I - J_s^+ J_s)
+    k grad H), the corrections the same as without, so the tool stays on the
+    line; each step adds the objective H (JSON "objective"). --compare also runs
+    the plain path: its smallest sigma_min in the summary (JSON "compare"), and
+    with --plot its sigma_min curve beside the one with the null-space term.
+
     CSV: three blocks, a blank line apart: t,q...; t,qdot...; t,px,py,pz,sigma_min.
 
     \b
@@ -76,13 +86,16 @@ def path(o: PathOptions):
           --damping 0.05
       jaccli path puma560 -q 0,45,-135,0,45,0 --deg --velocity 0,0,-0.1 \\
           --task position --duration 1 --json
+      jaccli path panda -q 0,-0.3,0,-2.2,0,2,0.8 --velocity 0.3,0,0 \\
+          --task position --duration 1 --null-space manipulability --gain 10
     """
     chain = o.chain()
     o.write(_path_report(chain, o.q_text, o.deg, o.velocity_text, o.rows, o.duration, o.steps, o.damping,
-                         o.plot_file))
+                         o.plot_file, o.null_space, o.gain, o.rest_text, o.compare))
 
 
-def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file):
+def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, damping, plot_file, null_space=None,
+                 gain=None, rest_text=None, compare=False):
     """The Report of ``jaccli path`` (exit status 1 when the path stops early)."""
     from .. import velocity as vel
     from ..errors import InputError
@@ -91,6 +104,24 @@ def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, dampi
     from ..rows import names as row_names
 
     q0 = parse_q(q_text, chain, deg)
+    if null_space is None and (gain is not None or rest_text is not None):
+        raise InputError(f"{'--gain' if gain is not None else '--rest'} goes with --null-space OBJECTIVE")
+    if rest_text is not None and null_space != "posture":
+        raise InputError("--rest is the rest posture of --null-space posture")
+    if compare and null_space is None:
+        raise InputError("--compare goes with --null-space OBJECTIVE (the path with it against the one without)")
+    rest = None
+    if null_space is not None:
+        from .. import nullspace as ns
+
+        gain = ns.DEFAULT_GAIN if gain is None else gain
+        if null_space == "posture":
+            rest = ns.default_rest(chain) if rest_text is None else parse_q(rest_text, chain, deg, "--rest")
+        if null_space == "limits":
+            try:
+                ns.limits_objective(chain, q0)
+            except ns.NoLimits as e:
+                raise InputError(f"--null-space limits: {e}; try --null-space posture") from None
     names = row_names(rows)
     xdot = parse_vector(velocity_text, "--velocity", len(names), names)
     with np.errstate(over="ignore"):
@@ -99,7 +130,8 @@ def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, dampi
         raise InputError(f"--velocity x --duration: the motion's length ({xdot.tolist()} for {duration:g} s) "
                          "is beyond the float range; give values of a sensible size")
     try:
-        P = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
+        P = (vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping) if null_space is None else
+             ns.null_space_path(chain, q0, xdot, rows, duration, steps, null_space, gain, damping, rest))
     except vel.StartSingular as exc:
         raise InputError(f"the start configuration is a singularity of J (rows {','.join(names)}): {exc}; "
                          f"J_s^-1 does not exist there. Start slightly away from it, or give --damping "
@@ -126,9 +158,16 @@ def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, dampi
     steps_out = [{"t": P.t[k], "q": P.q[k], "qdot": P.qdot[k], "p": P.p[k], "sigma_min": P.sigma_min[k],
                   "condition_number": P.condition_number[k], "method": P.method[k], "error": P.error[k]}
                  for k in range(len(P.t))]
+    if null_space is not None:
+        for k, step in enumerate(steps_out):
+            step["objective"] = P.objective[k]
     data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": names, "velocity": xdot,
             "duration": duration, "damping": damping, "steps": steps_out,
             "max_error": float(P.error.max()), "stopped": P.stopped}
+    if null_space is not None:
+        data.update({"null_space": null_space, "gain": gain})
+        if rest is not None:
+            data["rest"] = rest
     labels = [str(k) for k in range(len(P.t))]
     blocks = [Block("q(t)", "q(t)", np.column_stack([P.t, P.q]), labels, ["t", *chain.variables]),
               Block("qdot(t) = J_s^-1 xdot", "\\dot{q}(t)", np.column_stack([P.t, P.qdot]), labels,
@@ -139,21 +178,37 @@ def _path_report(chain, q_text, deg, velocity_text, rows, duration, steps, dampi
     footer = [f"min sigma_min = {P.sigma_min[k_min]:.6g} at t = {P.t[k_min]:.6g}",
               f"max |qdot| = {np.abs(P.qdot[k_fast]).max():.6g} at t = {P.t[k_fast]:.6g}",
               f"max distance from the line = {P.error.max():.3g}"]
+    plain = None
+    if compare:
+        plain = vel.resolved_rate_path(chain, q0, xdot, rows, duration, steps, damping)
+        data["compare"] = {"min_sigma_min": float(plain.sigma_min.min()), "stopped": plain.stopped}
+        footer.append(f"without --null-space: min sigma_min = {plain.sigma_min.min():.6g} at "
+                      f"t = {plain.t[int(np.argmin(plain.sigma_min))]:.6g}"
+                      + (f"; stopped early, {plain.stopped}" if plain.stopped else ""))
+    if null_space is not None:
+        k_low = int(np.argmin(P.objective))
+        footer.append(f"null space: {null_space}, gain k = {gain:g}; H from {P.objective[0]:.6g} to "
+                      f"{P.objective[-1]:.6g}, min {P.objective[k_low]:.6g} at t = {P.t[k_low]:.6g}")
+        blocks[2] = Block("tool position p(t), sigma_min of J_s and the objective H", "p(t)",
+                          np.column_stack([P.t, P.p, P.sigma_min, P.objective]), labels,
+                          ["t", "px", "py", "pz", "sigma_min", "H"])
     if P.stopped:
         footer.append(f"Stopped early, {P.stopped}.")
     header = [q_line(chain, q0),
               f"xdot = ({', '.join(f'{v:g}' for v in xdot)}) on rows {','.join(names)} (base axes), "
-              f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")]
+              f"T = {duration:g}, {steps} steps" + (f", damping {damping:g}" if damping is not None else "")
+              + (f", null space: {null_space}" if null_space is not None else "")]
     if plot_file:
-        _plot_path(plot_file, chain, P, names, xdot)
+        _plot_path(plot_file, chain, P, names, xdot, plain, null_space)
     return Report(data, blocks, header=header, footer=footer, status=1 if P.stopped else 0)
 
 
-def _plot_path(filename, chain, P, names, xdot):
+def _plot_path(filename, chain, P, names, xdot, plain=None, null_space=None):
     """Joint rates (one line style per joint, so curves on top of each other stay apart;
     a symmetric log scale when the largest rate is over 50 times the typical one), the
     y label in the joints' units, sigma_min (log scale), and the tool's path in the plane
-    it moves most in; a path that stopped early is marked where and why."""
+    it moves most in; a path that stopped early is marked where and why. ``plain``: the path
+    without the null-space term (--compare), its sigma_min drawn dashed beside P's."""
     from ..errors import InputError
     from ..plotting import pyplot
 
@@ -177,8 +232,11 @@ def _plot_path(filename, chain, P, names, xdot):
     fig.suptitle(f"{chain.name}: xdot = ({', '.join(f'{v:g}' for v in xdot)}) on {','.join(names)}")
     ax.legend(fontsize=8)
     ax.grid(True, alpha=0.3)
-    ax2.plot(P.t, P.sigma_min, color="k", label="sigma_min of J_s")
-    if (P.sigma_min > 0).all():
+    ax2.plot(P.t, P.sigma_min, color="k", label="sigma_min of J_s" + (f" ({null_space})" if plain else ""))
+    if plain is not None:
+        ax2.plot(plain.t, plain.sigma_min, "--", color="tab:gray", label="without --null-space")
+        ax2.legend(fontsize=7)
+    if (P.sigma_min > 0).all() and (plain is None or (plain.sigma_min > 0).all()):
         ax2.set_yscale("log")
     ax2.set_ylabel("sigma_min of J_s")
     ax2.set_xlabel("t (s)")
