@@ -36,3 +36,15 @@ class InputError(JaccliError):
     """Bad input or usage: a missing or malformed file, a bad value, a wrong count. Exit status 2."""
 
     exit_code = 2
+
+
+class WriteError(JaccliError):
+    """Output could not be written: a full disk, an I/O error, a closed standard output
+    (a closed pipe is not an error: jaccli stops quietly). ``where`` names the output
+    (``stdout``, ``-o arm.png``). Exit status 74 (``EX_IOERR`` of sysexits.h)."""
+
+    exit_code = 74
+
+    def __init__(self, where: str, reason: str):
+        self.where = where
+        super().__init__(f"cannot write {where}: {reason}")

@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from . import drawing
+from .atomic import replacing
 from .chain import PRISMATIC, REVOLUTE
 from .errors import InputError
 
@@ -111,7 +112,8 @@ class Scene:
 
 
 def render(path: str, scene: Scene) -> None:
-    """Draw ``scene`` into ``path`` (PNG, SVG, PDF by the extension; GIF: an animation)."""
+    """Draw ``scene`` into ``path`` (PNG, SVG, PDF by the extension; GIF: an animation),
+    replacing the file only when the picture is complete (:func:`jaccli.atomic.replacing`)."""
     from .plotting import pyplot
 
     fmt = file_format(path)
@@ -129,9 +131,8 @@ def render(path: str, scene: Scene) -> None:
             _draw(ax, scene, scene.N - 1, ghosts=True)
             _finish(ax, scene, scene.N - 1)
             meta = {"Date": None} if fmt in ("svg", "pdf") else {}
-            fig.savefig(path, format=fmt, dpi=110, metadata=meta, bbox_inches="tight", pad_inches=0.12)
-    except OSError as exc:
-        raise InputError(f"-o {path}: {exc.strerror or exc}") from None
+            with replacing(path, f"-o {path}") as tmp:
+                fig.savefig(tmp, format=fmt, dpi=110, metadata=meta, bbox_inches="tight", pad_inches=0.12)
     finally:
         plt.close(fig)
 
@@ -144,7 +145,7 @@ def _animate(fig, scene: Scene, path: str) -> None:
     ax = _axes(fig, scene)
     limits = None
     writer = animation.PillowWriter(fps=10)
-    with writer.saving(fig, path, dpi=80):
+    with replacing(path, f"-o {path}") as tmp, writer.saving(fig, tmp, dpi=80):
         for k in range(scene.N):  # one frame per configuration (the caller samples at most MAX_FRAMES)
             ax.cla()
             limits = _setup(fig, ax, scene, limits)

@@ -73,13 +73,10 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
     if csv_path:
         import csv
 
-        try:
-            with open(csv_path, "w", newline="", encoding="utf-8") as fh:
-                csv.writer(fh).writerows(grading.csv_rows(task, graded))
-        except OSError as exc:
-            from ..errors import InputError
+        from ..atomic import replacing
 
-            raise InputError(f"--csv {csv_path}: cannot write: {exc.strerror or exc}") from None
+        with replacing(csv_path, f"--csv {csv_path}") as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+            csv.writer(fh).writerows(grading.csv_rows(task, graded))
     sys.exit(grading.exit_status(graded))
 
 

@@ -137,7 +137,7 @@ def _plot_path(filename, chain, P, names, xdot):
     a symmetric log scale when the largest rate is over 50 times the typical one), the
     y label in the joints' units, sigma_min (log scale), and the tool's path in the plane
     it moves most in; a path that stopped early is marked where and why."""
-    from ..errors import InputError
+    from ..atomic import replacing
     from ..plotting import pyplot
 
     plt = pyplot()
@@ -186,8 +186,7 @@ def _plot_path(filename, chain, P, names, xdot):
     ax3.legend(fontsize=8)
     fig.tight_layout()
     try:
-        fig.savefig(filename, dpi=120)
-    except OSError as exc:
-        raise InputError(f"--plot {filename}: {exc.strerror or exc}") from None
+        with replacing(filename, f"--plot {filename}") as tmp:  # the old picture stays until the new one is whole
+            fig.savefig(tmp, dpi=120)
     finally:
         plt.close(fig)

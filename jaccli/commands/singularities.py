@@ -301,10 +301,7 @@ def _grid_report(chain, rows, frame, tol, q_text, deg, grid_text, steps, plot_pa
         title = f"{chain.name}: {what} over {names[0]}, {names[1]}"
         if others:
             title += "\n" + ", ".join(value_text(chain, k, q0[k]) for k in others)
-        try:
-            plot_map(gm, chain, plot_path, title, _unit(chain))
-        except OSError as exc:
-            raise InputError(f"--plot {plot_path!r}: {exc.strerror or exc}") from None
+        plot_map(gm, chain, plot_path, title, _unit(chain))
     data = {"robot": chain.name, "joints": chain.variables, "q": q0, "rows": gm.rows, "frame": frame,
             "relative_tolerance": tol, "plot": plot_path,
             "grid": {"joints": gm.joints, "x": gm.x, "y": gm.y, "values": gm.values, "measure": gm.measure}}

@@ -274,9 +274,14 @@ def map_figure(gm: GridMap, chain: Chain, title: str, length_unit: str | None = 
 
 
 def plot_map(gm: GridMap, chain: Chain, path: str, title: str, length_unit: str | None = None) -> None:
-    """Draw :func:`map_figure` into the PNG ``path``."""
+    """Draw :func:`map_figure` into the PNG ``path``, replacing the file only when the
+    picture is complete (:func:`jaccli.atomic.replacing`)."""
+    from ..atomic import replacing
     from ..plotting import pyplot
 
     fig = map_figure(gm, chain, title, length_unit)
-    fig.savefig(path, format="png")
-    pyplot().close(fig)
+    try:
+        with replacing(path, f"--plot {path}") as tmp:
+            fig.savefig(tmp, format="png")
+    finally:
+        pyplot().close(fig)
