@@ -15,6 +15,7 @@ import sys
 
 import numpy as np
 
+from . import atomic
 from .output import WRITERS, Field, Result, _no_matrix, to_jsonable, write_latex
 
 def _orjson():
@@ -52,17 +53,20 @@ class BatchWriter:
     """Writes a batch chunk by chunk: ``write(result, Q, lines)`` per chunk of
     configurations (``Q`` (k, n), ``lines`` their input line numbers), ``close()`` at the
     end. Each chunk goes out in one write and is flushed, so a reader of the output
-    always sees whole lines and sees them before the input ends."""
+    always sees whole lines and sees them before the input ends; an interrupt waits for the
+    chunk to be out (:func:`jaccli.atomic.whole_chunk`, which also counts the lines done)."""
 
     def __init__(self, chain, out, precision: int):
         self.chain, self.out, self.precision = chain, out, precision
         self.count = 0
+        atomic.last_line = 0
 
     def write(self, result: Result, Q: np.ndarray, lines) -> None:
         text = self.text(result, Q, lines)
-        if text:
-            self.out.write(text)
-            self.out.flush()
+        with atomic.whole_chunk(lines[-1]):
+            if text:
+                self.out.write(text)
+                self.out.flush()
         self.count += len(Q)
 
     def text(self, result: Result, Q: np.ndarray, lines) -> str:  # pragma: no cover - abstract
@@ -236,15 +240,16 @@ class ReportsWriter(BatchWriter):
 
     def write(self, result: Result, Q: np.ndarray, lines) -> None:
         for i, q in enumerate(Q):
-            if self.count:
-                self.out.write("\n")
             report = result.report(i, self.chain, q)
-            if self.fmt == "latex":  # one align* per configuration; amsmath said once
-                write_latex(report, self.out, self.precision, preamble=not self.count)
-            else:
-                WRITERS[self.fmt](report, self.out, self.precision)
+            with atomic.whole_chunk(lines[i]):  # a report at a time: a chunk of tables takes long
+                if self.count:
+                    self.out.write("\n")
+                if self.fmt == "latex":  # one align* per configuration; amsmath said once
+                    write_latex(report, self.out, self.precision, preamble=not self.count)
+                else:
+                    WRITERS[self.fmt](report, self.out, self.precision)
+                self.out.flush()
             self.count += 1
-        self.out.flush()
 
 
 def batch_writer(fmt: str, chain, out=None, precision: int = 6, header: bool = True) -> BatchWriter:

@@ -32,7 +32,8 @@ Conventions:
              is fixed: phi = 0
   wrench     F = [f; n] the tool exerts on the environment, at the tool
              origin; tau = J^T F are the joint torques that hold it
-  exit       0 success, 1 a check failed, 2 bad input or usage
+  exit       0 success, 1 a check failed, 2 bad input or usage,
+             74 output not written, 130/143 SIGINT/SIGTERM
 """
 
 
