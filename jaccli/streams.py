@@ -26,6 +26,7 @@ import sys
 
 import numpy as np
 
+from . import atomic
 from .output import WRITERS as REPORT_WRITERS
 from .output import Field, Result, _no_matrix, json_text, write_latex
 
@@ -65,17 +66,20 @@ class BatchWriter:
     """Writes a run chunk by chunk: ``write(result, rows, lines)`` per chunk of input
     lines (``rows`` their parsed values, ``lines`` their line numbers), ``close()`` at the
     end. Each chunk goes out in one write and is flushed, so a reader of the output
-    always sees whole lines and sees them before the input ends."""
+    always sees whole lines and sees them before the input ends; an interrupt waits for the
+    chunk to be out (:func:`jaccli.atomic.whole_chunk`, which also counts the lines done)."""
 
     def __init__(self, out, precision: int):
         self.out, self.precision = out, precision
         self.count = 0
+        atomic.last_line = 0
 
     def write(self, result, rows, lines) -> None:
         text = self.text(result, rows, lines)
-        if text:
-            self.out.write(text)
-            self.out.flush()
+        with atomic.whole_chunk(lines[-1] if len(lines) else atomic.last_line or 0):
+            if text:
+                self.out.write(text)
+                self.out.flush()
         self.count += len(rows)
 
     def text(self, result, rows, lines) -> str:  # pragma: no cover - abstract
@@ -289,15 +293,16 @@ class ReportsWriter(BatchWriter):
 
     def write(self, result, rows, lines) -> None:
         for i, row in enumerate(rows):
-            if self.count:
-                self.out.write("\n")
             report = self.report(result, i, row, lines[i])
-            if self.fmt == "latex":  # one align* per line
-                write_latex(report, self.out, self.precision, preamble=not (self.count and self.preamble_once))
-            else:
-                REPORT_WRITERS[self.fmt](report, self.out, self.precision)
+            with atomic.whole_chunk(lines[i]):  # a report at a time: a chunk of tables takes long
+                if self.count:
+                    self.out.write("\n")
+                if self.fmt == "latex":  # one align* per line
+                    write_latex(report, self.out, self.precision, preamble=not (self.count and self.preamble_once))
+                else:
+                    REPORT_WRITERS[self.fmt](report, self.out, self.precision)
+                self.out.flush()
             self.count += 1
-        self.out.flush()
 
 
 #: The writers of a Result of configurations, by format (see :func:`batch_writer`).

@@ -209,7 +209,7 @@ def _plot_path(filename, chain, P, names, xdot, plain=None, null_space=None):
     y label in the joints' units, sigma_min (log scale), and the tool's path in the plane
     it moves most in; a path that stopped early is marked where and why. ``plain``: the path
     without the null-space term (--compare), its sigma_min drawn dashed beside P's."""
-    from ..errors import InputError
+    from ..atomic import replacing
     from ..plotting import pyplot
 
     plt = pyplot()
@@ -261,8 +261,7 @@ def _plot_path(filename, chain, P, names, xdot, plain=None, null_space=None):
     ax3.legend(fontsize=8)
     fig.tight_layout()
     try:
-        fig.savefig(filename, dpi=120)
-    except OSError as exc:
-        raise InputError(f"--plot {filename}: {exc.strerror or exc}") from None
+        with replacing(filename, f"--plot {filename}") as tmp:  # the old picture stays until the new one is whole
+            fig.savefig(tmp, dpi=120)
     finally:
         plt.close(fig)
