@@ -35,10 +35,30 @@ class JacobianOptions(PerConfiguration, Symbolic):
                                        "angles (rows vx vy vz phi_dot theta_dot psi_dot; first solution, see "
                                        "`jaccli euler-zyz --help`) or its roll-pitch-yaw (rows vx vy vz roll_dot "
                                        "pitch_dot yaw_dot; as fk --orientation rpy). Base frame only.")
+    dot: bool = option("--dot", is_flag=True, group="Jacobian",
+                       help="Also Jdot = dJ/dt along the joint rates --qdot, in the same frame (JSON Jdot; the "
+                            "table shows Jdot). With --batch each line holds q then qdot (2n values).")
+    qdot_text: str | None = option("--qdot", metavar="RATES", group="Jacobian",
+                                   help="With --dot: the joint rates (rad/s; length/s for prismatic), chain order; "
+                                        "with --batch, the same rates for every line (q only on each).")
+    hessian: bool = option("--hessian", is_flag=True, group="Jacobian",
+                           help="Also the kinematic Hessian H[k] = dJ/dq_k (JSON H, n x 6 x n; the table shows "
+                                "one 6 x n block per joint).")
 
 
-@per_configuration(JacobianOptions, symbolic=jacobian_report, epilog=CONVENTIONS)
-def jacobian(chain, Q, frame, analytic):
+def _rates(o):
+    """The joint rates jacobian needs: q-dot with --dot."""
+    from ..errors import InputError
+
+    if o.qdot_text is not None and not o.dot:
+        raise InputError("--qdot goes with --dot (the rates along which J changes)")
+    if (o.dot or o.hessian) and o.analytic:
+        raise InputError(f"{'--dot' if o.dot else '--hessian'} is for the geometric Jacobian: drop --analytic")
+    return ("qdot",) if o.dot else ()
+
+
+@per_configuration(JacobianOptions, symbolic=jacobian_report, rates=_rates, epilog=CONVENTIONS)
+def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
     """The 6xn geometric Jacobian of the tool origin.
 
     Rows are vx vy vz wx wy wz ([v; w]); column i belongs to joint i:
@@ -49,6 +69,16 @@ def jacobian(chain, Q, frame, analytic):
     B = [[0, -s_phi, c_phi s_theta], [0, c_phi, s_phi s_theta], [1, 0, c_theta]].
     At theta = 0 or 180 (|sin theta| <= 1e-12) B is singular (det B = -sin theta):
     an error, since that is the representation singularity, not a robot one.
+
+    With --dot: Jdot = dJ/dt = sum_k (dJ/dq_k) qdot_k, the time derivative of this
+    J in the same frame, in closed form: revolute column i
+    [z_i' x (O_n - O_{i-1}) + z_{i-1} x (v_n - v_{i-1}); z_i'], z_i' = w_i x z_{i-1}
+    (w_i the angular velocity of the link carrying the axis, v the velocities of
+    the tool origin and of the axis point); prismatic [z_i'; 0]. Tool frame:
+    blkdiag(R^T, R^T) (Jdot_base - [w x J]), w the tool's angular velocity.
+    With --hessian: H[k] = dJ/dq_k, the kinematic Hessian (n blocks of 6 x n;
+    sum_k H[k] qdot_k = Jdot). Haviland & Corke, "Manipulator Differential
+    Kinematics, Part II", IEEE RA Magazine 2023; as RTB jacob0_dot / hessian0.
 
     With --analytic rpy: the same with R = Rz(yaw) Ry(pitch) Rx(roll) and
     w = E [roll_dot pitch_dot yaw_dot]^T, E = [[c_y c_p, -s_y, 0], [s_y c_p, c_y, 0],
@@ -63,6 +93,8 @@ def jacobian(chain, Q, frame, analytic):
       jaccli jacobian ur5 -q 0,-90,90,0,90,0 --deg --frame tool --json
       jaccli jacobian puma560 -q 0,45,-45,0,30,0 --deg --analytic zyz
       jaccli jacobian ur5 -q 0,-90,90,0,90,0 --deg --analytic rpy
+      jaccli jacobian planar-2r -q 30,45 --deg --qdot 1,0.5 --dot
+      jaccli jacobian planar-2r -q 30,45 --deg --hessian --json
       jaccli jacobian scara --symbolic --short --format latex
       jaccli jacobian puma560 --symbolic -q q1=0,q4=0
     """
@@ -74,7 +106,28 @@ def jacobian(chain, Q, frame, analytic):
     if analytic:
         return _analytic_result(chain, pose, J, frame, analytic)
     title = f"J ({frame} frame, rows [v; w] of the tool origin)"
+    if dot or hessian:
+        return _second_order_result(chain, Q, J, frame, qdot if dot else None, hessian)
     return Result({"J": J}, constants={"frame": frame}, show=[Field("J", title, "J", TWIST_ROWS, chain.variables)])
+
+
+def _second_order_result(chain, Q, J, frame, qdot, with_hessian):
+    """jacobian --dot (J̇ along ``qdot``) and/or --hessian (H[k] = ∂J/∂q_k), with J."""
+    from ..output import TWIST_ROWS, Field, Result
+    from ..second_order import hessian, jacobian_dot
+
+    fields, matrices, show = {"J": J}, {}, []
+    if qdot is not None:
+        fields["Jdot"] = jacobian_dot(chain, Q, qdot, frame)
+        show.append(Field("Jdot", f"Jdot = dJ/dt ({frame} frame, rows [v; w] of the tool origin)", "\\dot{J}",
+                          TWIST_ROWS, chain.variables))
+    if with_hessian:
+        fields["H"] = H = hessian(chain, Q, frame)
+        for k, name in enumerate(chain.variables):
+            matrices[f"H_{name}"] = H[:, k]
+            show.append(Field(f"H_{name}", f"∂J/∂{name} ({frame} frame; H[{k + 1}] of the Hessian)",
+                              f"\\frac{{\\partial J}}{{\\partial {name}}}", TWIST_ROWS, chain.variables))
+    return Result(fields, constants={"frame": frame}, matrices=matrices, show=show)
 
 
 def _analytic_result(chain, pose, J, frame, form="zyz"):

@@ -398,7 +398,12 @@ Batch (--batch FILE, '-' for stdin): one configuration per line, as
 """
 
 
-def per_configuration(options: type, symbolic=None, modes=None, **attrs):
+#: The joint-rate options whose values a ``--batch`` line may hold after q: the
+#: :class:`jaccli.batch.Layout` block, the options field and its flag.
+RATES = {"qdot": ("qdot_text", "--qdot"), "qddot": ("qddot_text", "--qddot")}
+
+
+def per_configuration(options: type, symbolic=None, modes=None, rates=None, **attrs):
     """A command computed per configuration, its options the dataclass ``options`` (a
     :class:`PerConfiguration`, and :class:`Symbolic` when ``symbolic`` is given).
 
@@ -407,11 +412,14 @@ def per_configuration(options: type, symbolic=None, modes=None, **attrs):
     a :class:`jaccli.output.Result` with one entry per row of ``Q``; see
     :func:`configurations`. ``symbolic``: the builder of the ``--symbolic`` Report
     (:func:`closed_form`). ``modes(o)``: other forms of the command; it returns True when
-    it has handled the command line. ``attrs`` as for click.command.
+    it has handled the command line. ``rates(o)``: the joint rates (names of
+    :data:`RATES`, in that order) the command needs with the options ``o`` (it may raise
+    InputError for options that do not go together); ``f`` gets each as a keyword, an
+    (N, n) array (see :func:`configurations`). ``attrs`` as for click.command.
     """
 
     def decorate(f):
-        names = list(inspect.signature(f).parameters)[2:]
+        names = [k for k in list(inspect.signature(f).parameters)[2:] if k not in RATES]
         builder_names = list(inspect.signature(symbolic).parameters)[3:] if symbolic is not None else []
         unknown = [k for k in names + builder_names if not hasattr(options, k)]
         if unknown:
@@ -427,7 +435,8 @@ def per_configuration(options: type, symbolic=None, modes=None, **attrs):
                     from ..errors import InputError
 
                     raise InputError(f"{'--short' if o.short else '--force'} goes with --symbolic")
-            configurations(o, lambda chain, Q: f(chain=chain, Q=Q, **{k: getattr(o, k) for k in names}))
+            configurations(o, lambda chain, Q, **r: f(chain=chain, Q=Q, **{k: getattr(o, k) for k in names}, **r),
+                           rates(o) if rates is not None else ())
 
         functools.update_wrapper(main, f)
         main.__doc__ = inspect.cleandoc(f.__doc__ or "") + "\n\n" + BATCH_HELP
@@ -438,13 +447,47 @@ def per_configuration(options: type, symbolic=None, modes=None, **attrs):
     return decorate
 
 
-def configurations(o: PerConfiguration, compute) -> None:
+def configurations(o: PerConfiguration, compute, rates=()) -> None:
     """Load the robot, then ``compute(chain, Q)`` (a Result) at ``-q`` (N = 1; its Report
     written, exit 1 when a warning says it failed) or over ``--batch`` in chunks
-    (:func:`jaccli.batch.run`, written as it goes; exit with its status)."""
+    (:func:`jaccli.batch.run`, written as it goes; exit with its status).
+
+    ``rates``: names of :data:`RATES`; ``compute`` gets each as a keyword, (N, n). An
+    option given with a value (rad/s, length/s) holds for every configuration, and is
+    written with the result (as a constant); in ``--batch`` the rates of an option
+    without one come from each line, after q (:class:`jaccli.batch.Layout`, ``--deg``
+    converting them too); with ``-q`` such an option is an error.
+    """
     from ..errors import InputError
 
     chain = o.chain()
+    fixed = {}
+    for name in rates:
+        field, flag = RATES[name]
+        text = getattr(o, field)
+        if text:
+            from ..inputs import parse_vector
+
+            fixed[name] = parse_vector(text, flag, chain.dof, chain.variables)
+        elif o.batch is None:
+            raise InputError(f"give {flag} RATES (one per joint, comma-separated; with --batch they may "
+                             "come from each line instead)")
+    per_line = tuple(r for r in rates if r not in fixed)
+    given = compute
+
+    def compute(chain, Q, *R):  # the rates of the options, then those of the lines
+        import numpy as np
+
+        result = given(chain, Q, **{k: np.broadcast_to(v, Q.shape) for k, v in fixed.items()},
+                       **dict(zip(per_line, R)))
+        result.constants.update(fixed)
+        return result
+
+    layout = None
+    if per_line:
+        from ..batch import Layout
+
+        layout = Layout(chain, ("q", *per_line))
     fmt = o.output_format(o.batch is not None)
     if o.no_header and (o.batch is None or fmt != "csv"):
         raise InputError("--no-header goes with --batch FILE --format csv")
@@ -470,8 +513,8 @@ def configurations(o: PerConfiguration, compute) -> None:
     from .progress import Progress
 
     progress = Progress("configurations", unit="lines", enabled=sys.stderr.isatty() and not sys.stdout.isatty())
-    status = run(chain, o.batch, o.deg, lambda Q: finite(compute(chain, Q)), fmt, o.precision, o.keep_going,
-                 err=stderr, progress=progress, header=not o.no_header)
+    status = run(chain, o.batch, o.deg, lambda *X: finite(compute(chain, *X)), fmt, o.precision, o.keep_going,
+                 err=stderr, progress=progress, header=not o.no_header, layout=layout)
     if status:
         sys.exit(status)
 
