@@ -130,3 +130,118 @@ def test_jdot_batch_lines_hold_q_then_qdot(run, tmp_path):
 def test_jdot_bad_input(run, args, message):
     res = run("jacobian", "planar-2r", "-q", "30,45", "--deg", *args)
     assert res.exit_code == 2 and res.stderr.startswith(message) and len(res.stderr.splitlines()) == 1, res.stderr
+
+
+# ---------------------------------------------------------------- velocity --qddot
+
+
+def cli_twist(run, robot, q, qd, frame="base", point=None):
+    args = ["--point", csv(point)] if point is not None else []
+    return np.array(run_json(run, "velocity", robot, "-q", csv(q), "--qdot", csv(qd), "--frame", frame, *args)["twist"])
+
+
+@pytest.mark.parametrize("robot", ["puma560", "scara", "stanford"])
+@pytest.mark.parametrize("frame", ["base", "tool"])
+@pytest.mark.parametrize("point", [None, (0.1, -0.2, 0.3)])
+def test_acceleration_is_the_library_and_the_derivative_of_the_twist(run, robot, frame, point):
+    """[a; α] against the derivative of the command's own twist along q(t) = q + q̇t + q̈t²/2
+    (in base axes; in tool axes the same two vectors turned by Rᵀ, not the twist's derivative)."""
+    from jaccli.kinematics import fk
+    from jaccli.second_order import tool_acceleration
+
+    chain = load(robot)
+    q, qd, qdd = random_q(chain, RNG), RNG.normal(size=chain.dof), RNG.normal(size=chain.dof)
+    args = ["--point", csv(point)] if point is not None else []
+    data = run_json(run, "velocity", robot, "-q", csv(q), "--qdot", csv(qd), "--qddot", csv(qdd), "--frame", frame,
+                    *args)
+    check_schema("velocity", data)
+    assert data["qdot"] == qd.tolist() and data["qddot"] == qdd.tolist()
+    acc = np.array(data["acceleration"])
+    assert np.array_equal(acc, tool_acceleration(chain, q, qd, qdd, point, frame))
+    assert data["twist"] == cli_twist(run, robot, q, qd, frame, point).tolist()
+    plus = cli_twist(run, robot, q + H * qd + H * H / 2 * qdd, qd + H * qdd, "base", point)
+    minus = cli_twist(run, robot, q - H * qd + H * H / 2 * qdd, qd - H * qdd, "base", point)
+    want = (plus - minus) / (2 * H)
+    if frame == "tool":
+        R = fk(chain, q)[:3, :3]
+        want = np.r_[R.T @ want[:3], R.T @ want[3:]]
+    assert np.allclose(acc, want, rtol=0, atol=1e-7 * max(1.0, np.abs(want).max()))
+
+
+def test_acceleration_is_the_second_difference_of_fk(run):
+    """a = p̈: the second difference of the position `jaccli fk` prints along q(t)."""
+    chain, h = load("ur5"), 1e-4
+    q, qd, qdd = random_q(chain, RNG), RNG.normal(size=6), RNG.normal(size=6)
+
+    def p(t):
+        return np.array(run_json(run, "fk", "ur5", "-q", csv(q + qd * t + qdd * t * t / 2))["T"])[:3, 3]
+
+    data = run_json(run, "velocity", "ur5", "-q", csv(q), "--qdot", csv(qd), "--qddot", csv(qdd))
+    assert np.allclose(data["acceleration"][:3], (p(h) - 2 * p(0) + p(-h)) / h ** 2, rtol=0, atol=1e-6)
+
+
+def test_acceleration_against_pinocchio(run):
+    from test_oracles import _pin_model
+
+    chain = load("puma560")
+    pin, model, fid = _pin_model(chain)
+    pdata = model.createData()
+    for _ in range(3):
+        q, qd, qdd = random_q(chain, RNG), RNG.normal(size=6), RNG.normal(size=6)
+        pin.forwardKinematics(model, pdata, q, qd, qdd)
+        pin.updateFramePlacements(model, pdata)
+        for frame, ref in (("base", pin.LOCAL_WORLD_ALIGNED), ("tool", pin.LOCAL)):
+            data = run_json(run, "velocity", "puma560", "-q", csv(q), "--qdot", csv(qd), "--qddot", csv(qdd),
+                            "--frame", frame)
+            want = pin.getFrameClassicalAcceleration(model, pdata, fid, ref).vector
+            assert np.allclose(data["acceleration"], want, rtol=0, atol=1e-9 * max(1.0, np.abs(want).max()))
+
+
+def test_the_lecture_arm_acceleration_in_closed_form(run):
+    """Planar 2R: p = [c1 + c12, s1 + s12], so p̈ = J_v q̈ + J̇_v q̇ by hand; α = q̈1 + q̈2."""
+    q1, q2, qd1, qd2, qdd1, qdd2 = 0.4, -0.9, 1.3, 0.6, -0.5, 2.0
+    data = run_json(run, "velocity", "planar-2r", "-q", f"{q1},{q2}", "--qdot", f"{qd1},{qd2}",
+                    "--qddot", f"{qdd1},{qdd2}")
+    s1, c1, s12, c12, w, wd = np.sin(q1), np.cos(q1), np.sin(q1 + q2), np.cos(q1 + q2), qd1 + qd2, qdd1 + qdd2
+    ax = -s1 * qdd1 - c1 * qd1 ** 2 - s12 * wd - c12 * w ** 2
+    ay = c1 * qdd1 - s1 * qd1 ** 2 + c12 * wd - s12 * w ** 2
+    assert np.allclose(data["acceleration"], [ax, ay, 0, 0, 0, wd], rtol=0, atol=1e-14)
+
+
+def test_acceleration_batch_lines_hold_q_qdot_qddot(run, tmp_path):
+    from jaccli.second_order import tool_acceleration
+
+    chain = load("puma560")
+    Q, Qd, Qdd = random_q(chain, RNG, 5), RNG.normal(size=(5, 6)), RNG.normal(size=(5, 6))
+    path = tmp_path / "q_qdot_qddot.txt"
+    path.write_text("".join(csv(np.r_[q, qd, qdd]) + "\n" for q, qd, qdd in zip(Q, Qd, Qdd)))
+    res = run("velocity", "puma560", "--batch", path, "--qddot", "--point", "0,0,0.1")
+    assert res.exit_code == 0, res.stderr
+    docs = [json.loads(line) for line in res.stdout.splitlines()]
+    assert [d["qddot"] for d in docs] == Qdd.tolist() and [d["qdot"] for d in docs] == Qd.tolist()
+    for d, q, qd, qdd in zip(docs, Q, Qd, Qdd):
+        assert np.array_equal(d["acceleration"], tool_acceleration(chain, q, qd, qdd, (0, 0, 0.1)))
+    # --qdot with a value: the lines hold q and q̈; a line of the wrong width is named
+    path.write_text("".join(csv(np.r_[q, qdd]) + "\n" for q, qdd in zip(Q, Qdd)) + csv(Q[0]) + "\n")
+    res = run("velocity", "puma560", "--batch", path, "--qdot", csv(Qd[0]), "--qddot", "--keep-going")
+    assert res.exit_code == 1 and "line 6: expected 12 values (q, qddot: 6 each), got 6" in res.stderr
+    docs = [json.loads(line) for line in res.stdout.splitlines()]
+    assert len(docs) == 5 and all(d["qdot"] == Qd[0].tolist() for d in docs)
+    assert np.array_equal([d["acceleration"] for d in docs], tool_acceleration(chain, Q, Qd[0], Qdd))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--qdot", "1,2", "--qddot"], "Error: give --qddot RATES"),
+    (["--qddot", "1,2"], "Error: give --qdot RATES"),
+    (["--qdot", "1,2", "--qddot", "1,2,3"], "Error: --qddot: expected 2 values"),
+    (["--twist", "1,0", "--rows", "vx,vy", "--qddot", "1,2"], "Error: --qddot goes with --qdot"),
+    (["--qdot", "1,2", "--qddot", "1,2", "--damping", "0.1"], "Error: --qddot goes with --qdot"),
+])
+def test_acceleration_bad_input(run, args, message):
+    res = run("velocity", "planar-2r", "-q", "30,45", "--deg", *args)
+    assert res.exit_code == 2 and res.stderr.startswith(message) and len(res.stderr.splitlines()) == 1, res.stderr
+
+
+def test_a_negative_qddot_is_a_value(run):
+    data = run_json(run, "velocity", "planar-2r", "-q", "0,0", "--qdot", "0,0", "--qddot", "-1,-2")
+    assert data["qddot"] == [-1, -2] and np.allclose(data["acceleration"], [0, -4, 0, 0, 0, -3], atol=1e-15)  # J q̈, J = [[0, 0], [2, 1], …]

@@ -12,7 +12,7 @@ import dataclasses
 import click
 import numpy as np
 
-from .options import CONVENTIONS, PerConfiguration, Rows, damping_option, option, per_configuration
+from .options import CONVENTIONS, PerConfiguration, Rows, VectorOptionCommand, damping_option, option, per_configuration
 
 
 def _rate_warnings(rates, xi, rows, i):
@@ -57,10 +57,32 @@ class VelocityOptions(PerConfiguration, Rows):
                                     help="A point fixed in the tool frame, coordinates in tool axes: the twist "
                                          "is that point's, v_P = v_O + w x r, instead of the tool origin's.")
     damping: float | None = damping_option(VELOCITY)
+    qddot_text: str | None = option("--qddot", is_flag=False, flag_value="", metavar="[ACCELERATIONS]",
+                                    group=VELOCITY,
+                                    help="With --qdot: joint accelerations (rad/s^2; length/s^2), chain order: "
+                                         "adds the tool's acceleration [a; alpha] = J qddot + Jdot qdot. With "
+                                         "--batch and no value: each line holds q, qdot, qddot (3n values; q, "
+                                         "qddot when --qdot has a value).")
 
 
-@per_configuration(VelocityOptions, epilog=CONVENTIONS)
-def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
+class _Command(VectorOptionCommand):
+    optional_vectors = ("--qddot",)  # --qddot -1,0 is a value, not an option
+
+
+def _rates(o):
+    """The joint rates velocity needs: with --qddot (the acceleration), q-dot and q-ddot."""
+    from ..errors import InputError
+
+    if o.qddot_text is None:
+        return ()
+    if o.twist_text is not None or o.damping is not None or o.given & {"rows_text", "task"}:
+        raise InputError("--qddot goes with --qdot (the forward twist and acceleration), not with --twist, "
+                         "--damping, --rows or --task")
+    return ("qdot", "qddot")
+
+
+@per_configuration(VelocityOptions, rates=_rates, cls=_Command, epilog=CONVENTIONS)
+def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows, qdot=None, qddot=None):
     """Twists from joint rates (--qdot), or joint rates from a twist (--twist).
 
     Forward: xi = [v; w] = J(q) qdot, the velocity v of the tool origin and the
@@ -76,6 +98,13 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     (singular); a warning on stderr when the condition number exceeds 100
     (near a singularity) or the twist cannot be reached (residual > 1e-9 |xi|).
 
+    With --qddot: also the acceleration of the tool origin (of P with --point),
+    [a; alpha] = J qddot + Jdot qdot with base-frame J: a the classical linear
+    acceleration (the second derivative of the position; for P,
+    a_P = a + alpha x r + w x (w x r)), alpha = dw/dt. --frame tool gives the same
+    two vectors in tool axes, blkdiag(R^T, R^T) [a; alpha] (not the derivative of
+    the tool-axes twist). JSON adds acceleration.
+
     Exit status 1 when the twist cannot be reached without --damping (the rates,
     least squares, are still written): the result is not what was asked for.
 
@@ -88,6 +117,7 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
       jaccli velocity planar-2r -q 0,0 --twist 0,1 --rows vx,vy --damping 0.05
       jaccli velocity ur5 -q 0,-90,90,0,90,0 --deg --twist 0,0,0.1,0,0,0 \\
           --frame tool
+      jaccli velocity planar-2r -q 30,45 --deg --qdot 1,0.5 --qddot 0,-2
     """
     from ..errors import InputError
     from ..inputs import parse_vector
@@ -95,6 +125,8 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
     from ..rows import ROWS, names as row_names
     from .. import velocity as vel
 
+    if qddot is not None:
+        return _acceleration(chain, Q, qdot, qddot, frame, point_text)
     if (qdot_text is None) == (twist_text is None):
         raise InputError("give --qdot (forward: the twist) or --twist (inverse: the joint rates), one of them")
     point = None if point_text is None else parse_vector(point_text, "--point", 3, ["x", "y", "z"])
@@ -134,3 +166,23 @@ def velocity(chain, Q, qdot_text, twist_text, frame, point_text, damping, rows):
                   matrices={"qdot_col": rates.qdot[:, :, None]}, lines=lines, warnings=warnings,
                   show=[Field("qdot_col", f"qdot from xi ({frame} axes, rows {','.join(names)})", "\\dot{q}",
                               chain.variables, ["qdot"])])
+
+
+def _acceleration(chain, Q, qdot, qddot, frame, point_text):
+    """velocity --qdot --qddot: the twist J q̇ and the acceleration [a; α] = J q̈ + J̇ q̇
+    (:func:`jaccli.second_order.tool_acceleration`) of the tool origin or of --point."""
+    from ..inputs import parse_vector
+    from ..output import TWIST_ROWS, Field, Result
+    from ..second_order import tool_acceleration
+    from .. import velocity as vel
+
+    point = None if point_text is None else parse_vector(point_text, "--point", 3, ["x", "y", "z"])
+    xi = vel.twist(chain, Q, qdot, frame, point)
+    acc = tool_acceleration(chain, Q, qdot, qddot, point, frame)
+    where = "the tool origin" if point is None else f"point P = ({', '.join(f'{c:g}' for c in point)}) in tool axes"
+    return Result({"v": xi[:, :3], "omega": xi[:, 3:], "twist": xi, "acceleration": acc},
+                  constants={"frame": frame, **({} if point is None else {"point": point})},
+                  matrices={"xi": xi[:, :, None], "acceleration": acc[:, :, None]},
+                  show=[Field("xi", f"xi = J qdot ({frame} axes, [v; w] of {where})", "\\xi", TWIST_ROWS, ["xi"]),
+                        Field("acceleration", f"[a; alpha] = J qddot + Jdot qdot ({frame} axes, of {where})",
+                              "\\dot{\\xi}", ["ax", "ay", "az", "alpha_x", "alpha_y", "alpha_z"], ["acceleration"])])
