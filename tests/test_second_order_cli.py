@@ -245,3 +245,57 @@ def test_acceleration_bad_input(run, args, message):
 def test_a_negative_qddot_is_a_value(run):
     data = run_json(run, "velocity", "planar-2r", "-q", "0,0", "--qdot", "0,0", "--qddot", "-1,-2")
     assert data["qddot"] == [-1, -2] and np.allclose(data["acceleration"], [0, -4, 0, 0, 0, -3], atol=1e-15)  # J q̈, J = [[0, 0], [2, 1], …]
+
+
+# ---------------------------------------------------------------- singularities: the gradients
+
+
+def cli_measure(run, robot, q, key, *args):
+    return run_json(run, "singularities", robot, "-q", csv(q), *args)[key]
+
+
+@pytest.mark.parametrize("robot, rows", [("puma560", []), ("ur5", ["--task", "position"]),
+                                         ("planar-2r", ["--rows", "vx,vy"]), ("stanford", ["--rows", "vx,vy,vz,wz"])])
+def test_gradients_are_the_library_and_the_derivatives_of_the_measures(run, robot, rows):
+    from jaccli.rows import select
+    from jaccli.second_order import condition_number_gradient, manipulability_gradient
+
+    chain = load(robot)
+    q = random_q(chain, RNG)
+    data = run_json(run, "singularities", robot, "-q", csv(q), *rows)
+    check_schema("singularities", data)
+    selected = select(rows[1] if rows[:1] == ["--rows"] else None, rows[1] if rows[:1] == ["--task"] else None)
+    dw, dk = data["manipulability_gradient"], data["condition_number_gradient"]
+    assert np.array_equal(dw, manipulability_gradient(chain, q, selected))
+    assert np.array_equal(dk, condition_number_gradient(chain, q, selected))
+    for k in range(chain.dof):  # against central differences of the w and κ the command prints
+        e = H * np.eye(chain.dof)[k]
+        for key, grad in (("manipulability", dw), ("condition_number", dk)):
+            fd = (cli_measure(run, robot, q + e, key, *rows) - cli_measure(run, robot, q - e, key, *rows)) / (2 * H)
+            rounding = 1e-15 * max(1.0, data[key]) ** 2 / H  # κ's rounding error grows as eps κ²
+            assert abs(grad[k] - fd) <= 1e-6 * max(1.0, abs(fd)) + rounding, (key, k, data[key])
+
+
+def test_gradients_are_null_at_a_singularity_and_zero_with_more_rows_than_joints(run):
+    data = run_json(run, "singularities", "planar-2r", "-q", "30,0", "--deg", "--rows", "vx,vy")
+    assert data["singular"] and data["manipulability_gradient"] == [None, None]
+    assert data["condition_number_gradient"] == [None, None]
+    res = run("singularities", "planar-2r", "-q", "30,0", "--deg", "--rows", "vx,vy")
+    assert res.exit_code == 0 and "│ ∂w/∂q │ nan │ nan │" in res.stdout
+    data = run_json(run, "singularities", "planar-2r", "-q", "30,45", "--deg")  # six rows, two joints: w ≡ 0
+    assert data["manipulability"] == 0 and data["manipulability_gradient"] == [0, 0]
+
+
+def test_lecture_arm_manipulability_gradient(run):
+    """Planar 2R, rows vx, vy: w = |det J| = L1 L2 |sin q2|, so ∂w/∂q = [0, cos q2] for 0 < q2 < π."""
+    data = run_json(run, "singularities", "planar-2r", "-q", "30,45", "--deg", "--rows", "vx,vy")
+    assert np.allclose(data["manipulability_gradient"], [0, np.cos(np.pi / 4)], rtol=0, atol=1e-15)
+
+
+def test_the_plain_jacobian_path_does_not_load_the_second_order():
+    from test_startup import modules_loaded
+
+    loaded = modules_loaded("jacobian", "planar-2r", "-q", "30,45", "--deg", "--json")
+    assert "jaccli.kinematics" in loaded and "jaccli.second_order" not in loaded and "jaccli.batch" not in loaded
+    assert "jaccli.second_order" in modules_loaded("jacobian", "planar-2r", "-q", "30,45", "--qdot", "1,2", "--dot",
+                                                   "--json")

@@ -520,9 +520,10 @@ def configurations(o: PerConfiguration, compute, rates=()) -> None:
 
 
 #: Result fields where a non-finite value is an answer: the condition number of a singular
-#: J (inf in velocity, NaN "undefined" in singular.measures). Anywhere else inf or nan
+#: J (inf in velocity, NaN "undefined" in singular.measures) and the gradients of w and κ
+#: at a singularity (NaN, not differentiable). Anywhere else inf or nan
 #: means the inputs overflowed the arithmetic.
-MAY_BE_INFINITE = {"condition_number"}
+MAY_BE_INFINITE = {"condition_number", "manipulability_gradient", "condition_number_gradient"}
 
 
 def finite(result):

@@ -140,7 +140,15 @@ def singularities(chain, Q, rows, frame, tol):
     At a configuration: the singular values of J_s (the selected rows of J), its rank,
     det J_s (square selections), manipulability w, condition number, whether it is
     singular, the task directions the tool cannot move in and the joint motions that
-    do nothing, and aligned wrist axes.
+    do nothing, and aligned wrist axes. And the gradients of w and of the condition
+    number kappa = s_1/s_k over the joints (JSON manipulability_gradient,
+    condition_number_gradient): dw/dq_k = w tr((J_s J_s^T)^-1 J_s H_s[k]^T), computed
+    from the SVD J_s = U S V^T as sum_i (prod_{j!=i} s_j) u_i^T H_s[k] v_i, with
+    H_s[k] = dJ_s/dq_k (Yoshikawa 1985; Park & Kim 1998; RTB jacobm), and
+    dkappa/dq_k = (s_k ds_1 - s_1 ds_k) / s_k^2, ds_i = u_i^T H_s[k] v_i. Both are NaN
+    (null in JSON) where J_s is singular, w = prod s_i and kappa not being
+    differentiable there (kappa also NaN where s_1 or s_k is repeated); 0 when r > n
+    (w = 0 identically) and for kappa with one row.
 
     \b
     Examples:
@@ -153,9 +161,11 @@ def singularities(chain, Q, rows, frame, tol):
       jaccli singularities puma560 --symbolic --short
     """
     from ..output import Field, Result
+    from ..second_order import _gradients
     from ..singular import measures
 
     m = measures(chain, Q, rows, frame, tol)
+    dw, dk = _gradients(chain, Q, rows, frame, tol)
     N, k = m.sigma.shape
     square = m.det is not None
     shown = ([m.det] if square else []) + [m.manipulability, np.where(m.singular, np.inf, m.condition_number),
@@ -167,12 +177,17 @@ def singularities(chain, Q, rows, frame, tol):
               "det": [None] * N if m.det is None else m.det, "manipulability": m.manipulability,
               "condition_number": m.condition_number, "sigma_min": m.sigma_min, "singular": m.singular,
               "lost_directions": m.lost_directions, "null_motions": m.null_motions,
-              "wrist": [[list(p) for p in pairs] for pairs in m.wrist]}
+              "wrist": [[list(p) for p in pairs] for pairs in m.wrist],
+              "manipulability_gradient": dw, "condition_number_gradient": dk}
     show = [Field("singular_values", f"Singular values of J (rows {', '.join(m.rows)}, {frame} frame)", "\\sigma",
                   ["σ"], [f"σ{i + 1}" for i in range(k)]),
-            Field("measures", "Measures", "m", labels, ["value"], row_symbols=symbols, keys=keys)]
+            Field("measures", "Measures", "m", labels, ["value"], row_symbols=symbols, keys=keys),
+            Field("gradient", "Gradients (NaN at a singularity: not differentiable there)", "\\nabla",
+                  ["∂w/∂q", "∂κ/∂q"], chain.variables, row_symbols=["\\partial w / \\partial q",
+                                                                    "\\partial \\kappa / \\partial q"],
+                  keys=["w", "kappa"])]
     return Result(fields, constants={"rows": m.rows, "frame": frame, "relative_tolerance": tol}, show=show,
-                  matrices={"measures": np.stack(shown, axis=1)[:, :, None]},
+                  matrices={"measures": np.stack(shown, axis=1)[:, :, None], "gradient": np.stack([dw, dk], axis=1)},
                   lines=lambda i: _singularity_lines(chain, m, i))
 
 
