@@ -72,9 +72,9 @@ def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
 
     With --dot: Jdot = dJ/dt = sum_k (dJ/dq_k) qdot_k, the time derivative of this
     J in the same frame, in closed form: revolute column i
-    [z_i' x (O_n - O_{i-1}) + z_{i-1} x (v_n - v_{i-1}); z_i'], z_i' = w_i x z_{i-1}
-    (w_i the angular velocity of the link carrying the axis, v the velocities of
-    the tool origin and of the axis point); prismatic [z_i'; 0]. Tool frame:
+    [z' x (O_n - O_{i-1}) + z_{i-1} x (v_n - v_{i-1}); z'], z' = w_{i-1} x z_{i-1}
+    (w_{i-1} the angular velocity of the link carrying the axis, v_n and v_{i-1}
+    the velocities of O_n and O_{i-1}); prismatic [z'; 0]. Tool frame:
     blkdiag(R^T, R^T) (Jdot_base - [w x J]), w the tool's angular velocity.
     With --hessian: H[k] = dJ/dq_k, the kinematic Hessian (n blocks of 6 x n;
     sum_k H[k] qdot_k = Jdot). Haviland & Corke, "Manipulator Differential
