@@ -463,6 +463,45 @@ def symbolic_jacobian(robot, frame: str = "base"):
     return J
 
 
+def rate_names(model: Model) -> list[str]:
+    """The symbols of the joint rates: ``qd1`` for ``q1`` (a name ``q`` + digits), else
+    ``NAME_dot``."""
+    import re
+
+    return [f"qd{v[1:]}" if re.fullmatch(r"q\d+", v) else f"{v}_dot" for v in model.variables]
+
+
+def symbolic_jacobian_dot(robot, frame: str = "base"):
+    """J̇ = Σ_k (∂J/∂q_k) q̇_k of :func:`symbolic_jacobian` (same ``frame``), the rates
+    the real symbols :func:`rate_names`. Each entry is written as a sum over its products
+    of sines and cosines, each with its coefficient factored, as the lecture writes it:
+    −L1 cos(q1) qd1 − L2 cos(q1 + q2) (qd1 + qd2)."""
+    sp = sympy()
+    model = as_model(robot)
+    J = symbolic_jacobian(model, frame)
+    rates = [sp.Symbol(name, real=True) for name in rate_names(model)]
+    Jd = sp.zeros(*J.shape)
+    for k, (q, qd) in enumerate(zip(model.q, rates)):
+        _tick("Jdot", k, len(rates))
+        Jd += J.diff(q) * qd
+    return Jd.applyfunc(_by_trig)
+
+
+def _by_trig(e):
+    """``e`` expanded, its terms grouped by their product of sines and cosines, each
+    group's coefficient factored."""
+    sp = sympy()
+    groups: dict = {}
+    for term in sp.Add.make_args(sp.expand(e)):
+        trig = sp.Mul(*[f for f in sp.Mul.make_args(term) if f.has(sp.sin, sp.cos)])
+        groups[trig] = groups.get(trig, 0) + term / trig
+    out = []
+    for trig, c in groups.items():
+        c = sp.factor(c)
+        out.append(-(sp.factor(-c) * trig) if c.could_extract_minus_sign() else c * trig)
+    return sp.Add(*out)
+
+
 def jacobian_at_joint(model: Model, k: int):
     """J with the reference point at the origin of joint k's frame (the frame after
     ``pre_k``) and both halves in that frame's axes: column i is

@@ -299,3 +299,54 @@ def test_the_plain_jacobian_path_does_not_load_the_second_order():
     assert "jaccli.kinematics" in loaded and "jaccli.second_order" not in loaded and "jaccli.batch" not in loaded
     assert "jaccli.second_order" in modules_loaded("jacobian", "planar-2r", "-q", "30,45", "--qdot", "1,2", "--dot",
                                                    "--json")
+
+
+# ---------------------------------------------------------------- jacobian --symbolic --dot
+
+
+def _numeric(data, values):
+    """A --symbolic --json matrix at ``values`` (symbol name -> number), file parameters
+    at their file values."""
+    sp = pytest.importorskip("sympy")
+    subs = {name: s["value"] for name, s in data["symbols"].items() if s["kind"] == "parameter"}
+    subs.update(values)
+    return np.array([[float(sp.sympify(e).subs(subs)) for e in row] for row in data["Jdot"]])
+
+
+def test_symbolic_jdot_of_the_lecture_arm_has_the_lecture_s_form(run):
+    sp = pytest.importorskip("sympy")
+    data = run_json(run, "jacobian", "planar-2r", "--symbolic", "--dot")
+    check_schema("symbolic", data)
+    assert data["Jdot"][0] == ["-L1*qd1*cos(q1) - L2*(qd1 + qd2)*cos(q1 + q2)", "-L2*(qd1 + qd2)*cos(q1 + q2)"]
+    assert data["Jdot"][1] == ["-L1*qd1*sin(q1) - L2*(qd1 + qd2)*sin(q1 + q2)", "-L2*(qd1 + qd2)*sin(q1 + q2)"]
+    assert data["symbols"]["qd2"] == {"kind": "joint rate", "of": "q2", "joint_type": "revolute", "unit": "rad/s"}
+    L1, L2, q1, q2, qd1, qd2 = sp.symbols("L1 L2 q1 q2 qd1 qd2", real=True)
+    Jv = sp.Matrix([[-L1 * sp.sin(q1) - L2 * sp.sin(q1 + q2), -L2 * sp.sin(q1 + q2)],
+                    [L1 * sp.cos(q1) + L2 * sp.cos(q1 + q2), L2 * sp.cos(q1 + q2)]])
+    want = Jv.diff(q1) * qd1 + Jv.diff(q2) * qd2  # the lecture's J_v, differentiated here
+    got = sp.Matrix([[sp.sympify(e, locals={"L1": L1, "L2": L2, "q1": q1, "q2": q2, "qd1": qd1, "qd2": qd2})
+                      for e in row] for row in data["Jdot"][:2]])
+    assert sp.simplify(got - want) == sp.zeros(2, 2)
+    res = run("jacobian", "planar-2r", "--symbolic", "--dot", "--short", "--format", "latex")
+    assert r"- L_{1} c_{1} \dot{q}_{1} - L_{2} c_{12} \left(\dot{q}_{1} + \dot{q}_{2}\right)" in res.stdout
+
+
+@pytest.mark.parametrize("robot", ["puma560", "stanford", "scara"])
+@pytest.mark.parametrize("frame", ["base", "tool"])
+def test_symbolic_jdot_is_the_numeric_one(run, robot, frame):
+    chain = load(robot)
+    data = run_json(run, "jacobian", robot, "--symbolic", "--dot", "--frame", frame)
+    check_schema("symbolic", data)
+    q, qd = random_q(chain, RNG), RNG.normal(size=chain.dof)
+    rates = [name for name, s in data["symbols"].items() if s["kind"] == "joint rate"]
+    values = {**dict(zip(chain.variables, q)), **dict(zip(rates, qd))}
+    assert np.allclose(_numeric(data, values), jacobian_dot(chain, q, qd, frame), rtol=0, atol=1e-12)
+
+
+def test_symbolic_jdot_with_a_joint_fixed_keeps_its_rate(run):
+    """-q q2=0 fixes q2 after differentiating: the qd2 terms stay."""
+    chain = load("planar-2r")
+    data = run_json(run, "jacobian", "planar-2r", "--symbolic", "--dot", "-q", "q2=0")
+    q1, qd = 0.7, np.array([0.3, -1.2])
+    got = _numeric(data, {"q1": q1, "qd1": qd[0], "qd2": qd[1]})
+    assert np.allclose(got, jacobian_dot(chain, [q1, 0.0], qd), rtol=0, atol=1e-14) and abs(got[0, 1]) > 0.1

@@ -62,8 +62,10 @@ def display(e, model: Model, style: str = "str", short: bool = False) -> str:
     e = e.xreplace({r: _decimal(sp, r) for r in e.atoms(sp.Rational) if r.q != 1})
     if short:
         e = shortened(e, model, style)
-    if style == "latex":  # fx → f_{x}, as the lecture writes the wrench
+    if style == "latex":  # fx → f_{x}, as the lecture writes the wrench; qd2 → \dot{q}_{2}
         names = {sym: f"{sym.name[0]}_{{{sym.name[1]}}}" for sym in e.free_symbols if sym.name in WRENCH}
+        names.update({sym: f"\\dot{{q}}_{{{sym.name[2:]}}}" for sym in e.free_symbols
+                      if sym.name[:2] == "qd" and sym.name[2:].isdigit()})
         return sp.latex(e, symbol_names=names)
     return sp.sstr(e)
 

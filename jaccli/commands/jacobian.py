@@ -15,12 +15,21 @@ import numpy as np
 from .options import CONVENTIONS, PerConfiguration, Symbolic, option, per_configuration
 
 
-def jacobian_report(model, fmt: str, short: bool, frame: str = "base"):
-    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]."""
+def jacobian_report(model, fmt: str, short: bool, frame: str = "base", dot: bool = False):
+    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]; with --dot
+    J̇ in the joint variables and their rates (symbols qd1, …)."""
     from ..output import TWIST_ROWS
-    from ..symbolic import symbolic_jacobian
+    from ..symbolic import rate_names, symbolic_jacobian, symbolic_jacobian_dot
     from .closed_forms import report
 
+    if dot:
+        rates = rate_names(model)
+        title = f"Jdot = dJ/dt ({frame} frame, rows [v; w] of the tool origin; rates {', '.join(rates)})"
+        symbols = {**model.symbols(), **{r: {"kind": "joint rate", "of": v, "joint_type": t,
+                                             "unit": "rad/s" if t == "revolute" else "length/s"}
+                                         for r, v, t in zip(rates, model.variables, model.types)}}
+        return report(model, [("Jdot", title, "\\dot{J}", TWIST_ROWS, model.variables,
+                               symbolic_jacobian_dot(model, frame))], fmt, short, {"frame": frame, "symbols": symbols})
     title = f"J ({frame} frame, rows [v; w] of the tool origin)"
     return report(model, [("J", title, "J", TWIST_ROWS, model.variables, symbolic_jacobian(model, frame))],
                   fmt, short, {"frame": frame})
@@ -79,6 +88,9 @@ def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
     With --hessian: H[k] = dJ/dq_k, the kinematic Hessian (n blocks of 6 x n;
     sum_k H[k] qdot_k = Jdot). Haviland & Corke, "Manipulator Differential
     Kinematics, Part II", IEEE RA Magazine 2023; as RTB jacob0_dot / hessian0.
+    --symbolic --dot: Jdot in closed form in the joint variables, their rates
+    (symbols qd1, qd2, ...; NAME_dot for a joint not named q<digits>) and the
+    parameters, grouped by products of sines and cosines.
 
     With --analytic rpy: the same with R = Rz(yaw) Ry(pitch) Rx(roll) and
     w = E [roll_dot pitch_dot yaw_dot]^T, E = [[c_y c_p, -s_y, 0], [s_y c_p, c_y, 0],
@@ -97,6 +109,7 @@ def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
       jaccli jacobian planar-2r -q 30,45 --deg --hessian --json
       jaccli jacobian scara --symbolic --short --format latex
       jaccli jacobian puma560 --symbolic -q q1=0,q4=0
+      jaccli jacobian planar-2r --symbolic --dot --short
     """
     from ..kinematics import forward, jacobian_from_pose
     from ..output import TWIST_ROWS, Field, Result
