@@ -350,3 +350,74 @@ def test_symbolic_jdot_with_a_joint_fixed_keeps_its_rate(run):
     q1, qd = 0.7, np.array([0.3, -1.2])
     got = _numeric(data, {"q1": q1, "qd1": qd[0], "qd2": qd[1]})
     assert np.allclose(got, jacobian_dot(chain, [q1, 0.0], qd), rtol=0, atol=1e-14) and abs(got[0, 1]) > 0.1
+
+
+# ---------------------------------------------------------------- grade: jdot and acceleration
+
+
+def _grade(run, tmp_path, questions, answers):
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"rtol": 1e-10, "atol": 1e-10, "questions": questions, "answers": answers}))
+    res = run("grade", path, "--json")
+    assert res.exit_code in (0, 1), res.stderr
+    data = json.loads(res.stdout)
+    check_schema("grade", data)
+    return {c["id"]: c for c in data["submissions"][0]["questions"]}
+
+
+def _jdot_2r(L1, L2, q1, q2, qd1, qd2):
+    c1, s1, c12, s12, w = np.cos(q1), np.sin(q1), np.cos(q1 + q2), np.sin(q1 + q2), qd1 + qd2
+    return [[-L1 * c1 * qd1 - L2 * c12 * w, -L2 * c12 * w], [-L1 * s1 * qd1 - L2 * s12 * w, -L2 * s12 * w]]
+
+
+def _acc_2r(L1, L2, q1, q2, qd1, qd2, qdd1, qdd2):
+    c1, s1, c12, s12, w, wd = np.cos(q1), np.sin(q1), np.cos(q1 + q2), np.sin(q1 + q2), qd1 + qd2, qdd1 + qdd2
+    return [-L1 * (s1 * qdd1 + c1 * qd1 ** 2) - L2 * (s12 * wd + c12 * w ** 2),
+            L1 * (c1 * qdd1 - s1 * qd1 ** 2) + L2 * (c12 * wd - s12 * w ** 2), 0, 0, 0, wd]
+
+
+def test_grade_jdot_and_acceleration_against_the_lecture_arm(run, tmp_path):
+    L1, L2, q1, q2, qd, qdd = 1.0, 0.5, 0.4, 1.1, [0.8, -1.5], [2.0, 0.3]
+    common = {"robot": "planar-2r", "parameters": {"L1": L1, "L2": L2}, "q": [q1, q2], "qdot": qd}
+    questions = [
+        {"id": "jd", "quantity": "jdot", "rows": ["vx", "vy"], **common},
+        {"id": "jd_wrong", "quantity": "jdot", "rows": ["vx", "vy"], **common},
+        {"id": "jd_expr", "quantity": "jdot", "task": "planar", **common},
+        {"id": "acc", "quantity": "acceleration", "qddot": qdd, **common},
+        {"id": "acc_expr", "quantity": "acceleration", "qddot": qdd, **common},
+        {"id": "acc_wrong", "quantity": "acceleration", "qddot": qdd, **common},
+    ]
+    right = _jdot_2r(L1, L2, q1, q2, *qd)
+    a = _acc_2r(L1, L2, q1, q2, *qd, *qdd)
+    answers = {
+        "jd": right,
+        "jd_wrong": [[-L1 * np.cos(q1) * qd[0], 0], right[1]],  # the (q̇1 + q̇2) terms forgotten
+        "jd_expr": ["-L1*qd1*cos(q1) - L2*(qd1 + qd2)*cos(q1 + q2)", "-L2*(qd1 + qd2)*cos(q1 + q2)"],
+        "acc": a,
+        "acc_expr": ["-L1*(sin(q1)*qdd1 + cos(q1)*qd1^2) - L2*(sin(q1+q2)*(qdd1+qdd2) + cos(q1+q2)*(qd1+qd2)^2)",
+                     "L1*(cos(q1)*qdd1 - sin(q1)*qd1^2) + L2*(cos(q1+q2)*(qdd1+qdd2) - sin(q1+q2)*(qd1+qd2)^2)",
+                     0, 0, 0, "qdd1 + qdd2"],
+        "acc_wrong": [a[0] + L2 * (qd[0] + qd[1]) ** 2 * np.cos(q1 + q2), *a[1:]],  # no centripetal term
+    }
+    answers["jd_expr"] = [answers["jd_expr"], ["-L1*qd1*sin(q1) - L2*(qd1 + qd2)*sin(q1 + q2)",
+                                               "-L2*(qd1 + qd2)*sin(q1 + q2)"], [0, 0]]
+    checks = _grade(run, tmp_path, questions, answers)
+    assert {k: c["verdict"] for k, c in checks.items()} == {
+        "jd": "correct", "jd_wrong": "wrong", "jd_expr": "correct", "acc": "correct", "acc_expr": "correct",
+        "acc_wrong": "wrong"}
+    assert checks["jd_wrong"]["message"] == "entries [0][0], [0][1]" and "entry [0]" in checks["acc_wrong"]["message"]
+    assert checks["jd_expr"]["message"].startswith("agrees at")
+
+
+@pytest.mark.parametrize("question, message", [
+    ({"quantity": "jdot"}, "qdot"),
+    ({"quantity": "acceleration", "qdot": [1, 2]}, "qddot"),
+    ({"quantity": "acceleration", "qdot": [1, 2], "qddot": [1]}, "qddot needs 2 values"),
+    ({"quantity": "jdot", "qdot": [1, 2], "wrench": [0, 0, 0, 0, 0, 0]}, "jdot does not take wrench"),
+])
+def test_grade_refuses_bad_second_order_questions(run, tmp_path, question, message):
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"questions": [{"id": "x", "robot": "planar-2r", "q": [0, 0], **question}],
+                                "answers": {"x": 0}}))
+    res = run("grade", path)
+    assert res.exit_code == 2 and message in res.stderr and res.stderr.startswith("Error:"), res.stderr

@@ -38,7 +38,7 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
     """Check homework answers against computed values: one file or a whole class.
 
     ASSIGNMENT lists questions (robot, q, quantity: fk, jacobian, det, singular,
-    singularities, euler_zyz, tau, qdot, twist); each SUBMISSION gives
+    singularities, euler_zyz, tau, qdot, twist, ik, jdot, acceleration); each SUBMISSION gives
     `answers: {id: value}`. Without SUBMISSIONS the assignment's own answers
     are checked. Numbers agree when |given - expected| <= atol + rtol*|expected|
     elementwise; Euler angles are compared as rotations; expression answers

@@ -117,7 +117,7 @@ def _expected_shape(q: Question):
     chain = q.chain()
     n, r = chain.dof, len(q.opts["rows"])
     return {"fk": (4, 4), "jacobian": (r, n), "det": (), "euler_zyz": (3,), "tau": (n,),
-            "qdot": (n,), "twist": (6,), "ik": (n,)}[q.quantity]
+            "qdot": (n,), "twist": (6,), "ik": (n,), "jdot": (r, n), "acceleration": (6,)}[q.quantity]
 
 
 def _needs_q(q: Question):
@@ -227,6 +227,19 @@ def point_text(point: dict, parameters: bool = True, q: Question | None = None) 
     return text
 
 
+def _rates(q: Question, chain) -> dict:
+    """The question's joint rates by name, for expression answers: ``qd1`` (``qdd1``) for
+    joint ``q1`` of ``qdot`` (``qddot``), ``NAME_dot`` (``NAME_ddot``) for other names, as
+    ``jacobian --symbolic --dot`` names them."""
+    out = {}
+    for key, short, suffix in (("qdot", "qd", "_dot"), ("qddot", "qdd", "_ddot")):
+        if key in q.opts:
+            for name, v in zip(chain.variables, q.opts[key]):
+                digits = name[1:]
+                out[short + digits if name[:1] == "q" and digits.isdigit() else name + suffix] = float(v)
+    return out
+
+
 def grade_expression(q: Question, answer, points: list[Sample], check: Check) -> bool:
     """Evaluate the answer at every sample point and compare with the quantity there."""
     max_error = 0.0
@@ -234,6 +247,7 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
     for s in points:
         names = dict(s.parameters)
         names.update({v: s.Q[:, k] for k, v in enumerate(s.chain.variables)})
+        names.update(_rates(q, s.chain))
         given = evaluate_answer(answer, names, len(s.Q))
         if not _shape_ok(q, given[0], check):
             return False

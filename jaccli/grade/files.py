@@ -332,6 +332,8 @@ def _options(raw: dict, chain, where: str) -> dict:
         opts["wrench"] = _vector(raw["wrench"], 6, where, "wrench")
     if "qdot" in raw:
         opts["qdot"] = _vector(raw["qdot"], chain.dof, where, "qdot")
+    if "qddot" in raw:
+        opts["qddot"] = _vector(raw["qddot"], chain.dof, where, "qddot")
     if "point" in raw:
         opts["point"] = _vector(raw["point"], 3, where, "point")
     if "damping" in raw:

@@ -63,6 +63,22 @@ def expected_twist(chain, Q, opts):
     return twist(chain, Q, opts["qdot"], opts["frame"], opts.get("point"))
 
 
+def expected_jdot(chain, Q, opts):
+    """J̇ = Σ_k (∂J/∂q_k) q̇_k along ``qdot`` in ``frame`` axes, the selected rows:
+    :func:`jaccli.second_order.jacobian_dot`, (N, r, n)."""
+    from ..second_order import jacobian_dot
+
+    return jacobian_dot(chain, Q, opts["qdot"], opts["frame"])[:, opts["rows"]]
+
+
+def expected_acceleration(chain, Q, opts):
+    """[a; α] = J q̈ + J̇ q̇ of the tool origin or of ``point`` (tool axes), in ``frame`` axes:
+    :func:`jaccli.second_order.tool_acceleration`, (N, 6)."""
+    from ..second_order import tool_acceleration
+
+    return tool_acceleration(chain, Q, opts["qdot"], opts["qddot"], opts.get("point"), opts["frame"])
+
+
 def expected_qdot(chain, Q, opts):
     """q̇ for the wanted twist on the selected rows: J_rows⁻¹ ξ (square, regular), else
     pinv(J_rows) ξ, or damped least squares with ``damping``: :func:`jaccli.velocity.joint_rates`,
@@ -113,5 +129,7 @@ QUANTITIES = {
     "qdot": Quantity(expected_qdot, "numeric", ("twist", "rows", "task", "frame", "point", "damping")),
     "twist": Quantity(expected_twist, "numeric", ("qdot", "frame", "point")),
     "ik": Quantity(expected_ik, "ik", ("rows", "task", "T", "xyz", "rpy", "zyz", "quat")),
+    "jdot": Quantity(expected_jdot, "numeric", ("qdot", "frame", "rows", "task")),
+    "acceleration": Quantity(expected_acceleration, "numeric", ("qdot", "qddot", "frame", "point")),
 }
 OPTION_KEYS = set().union(*(spec.options for spec in QUANTITIES.values()))  # every question option
