@@ -421,3 +421,21 @@ def test_grade_refuses_bad_second_order_questions(run, tmp_path, question, messa
                                 "answers": {"x": 0}}))
     res = run("grade", path)
     assert res.exit_code == 2 and message in res.stderr and res.stderr.startswith("Error:"), res.stderr
+
+
+def test_a_path_at_constant_velocity_has_joint_accelerations_minus_j_inv_jdot_qdot(run):
+    """docs/path.md: ẍ = 0 along the line, so q̈ = −J_s⁻¹ J̇_s q̇; against differences of
+    the joint rates the path reports."""
+    from jaccli.kinematics import jacobian
+
+    chain = load("planar-2r")
+    data = run_json(run, "path", "planar-2r", "-q", "-20,60", "--deg", "--velocity", "-1,0", "--rows", "vx,vy",
+                    "--duration", "0.5", "--steps", "500")
+    steps, dt = data["steps"], 0.5 / 500
+    for k in (100, 250, 400):
+        fd = (np.array(steps[k + 1]["qdot"]) - np.array(steps[k - 1]["qdot"])) / (2 * dt)
+        q, qd = np.array(steps[k]["q"]), np.array(steps[k]["qdot"])
+        qdd = -np.linalg.solve(jacobian(chain, q)[:2], jacobian_dot(chain, q, qd)[:2] @ qd)
+        assert np.allclose(fd, qdd, rtol=1e-5, atol=1e-5)
+        res = run("velocity", "planar-2r", "-q", csv(q), "--qdot", csv(qd), "--qddot", csv(qdd), "--json")
+        assert np.allclose(json.loads(res.stdout)["acceleration"][:2], 0, atol=1e-12)
