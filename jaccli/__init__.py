@@ -29,24 +29,28 @@ _API = {
     "Chain": "chain",
     "fk": "kinematics", "jacobian": "kinematics", "link_frames": "kinematics", "forward": "kinematics",
     "twist": "velocity", "joint_rates": "velocity",
+    "jacobian_dot": "second_order", "tool_acceleration": "second_order", "hessian": "second_order",
+    "manipulability_gradient": "second_order", "condition_number_gradient": "second_order",
     "joint_torques": "statics", "recursive_torques": "statics", "gravity_torques": "statics",
     "measures": "singular",
     "matrix_to_zyz": "euler", "zyz_to_matrix": "euler", "matrix_to_rpy": "orientation",
     "JaccliError": "errors", "InputError": "errors",
 }
 # modules reached as attributes: jaccli.ik.solve, jaccli.singular.search, ...
-_MODULES = ("ik", "singular", "statics", "velocity", "euler", "orientation", "drawing", "symbolic")
+_MODULES = ("ik", "singular", "statics", "velocity", "euler", "orientation", "drawing", "symbolic", "second_order")
 
 __all__ = ["__version__", *_API, *_MODULES]
 
 if TYPE_CHECKING:
-    from . import drawing, euler, ik, orientation, singular, statics, symbolic, velocity
+    from . import drawing, euler, ik, orientation, second_order, singular, statics, symbolic, velocity
     from .chain import Chain
     from .errors import InputError, JaccliError
     from .euler import matrix_to_zyz, zyz_to_matrix
     from .kinematics import fk, forward, jacobian, link_frames
     from .orientation import matrix_to_rpy
     from .robotfile import load
+    from .second_order import (condition_number_gradient, hessian, jacobian_dot, manipulability_gradient,
+                               tool_acceleration)
     from .singular import measures
     from .statics import gravity_torques, joint_torques, recursive_torques
     from .velocity import joint_rates, twist

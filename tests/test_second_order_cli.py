@@ -439,3 +439,13 @@ def test_a_path_at_constant_velocity_has_joint_accelerations_minus_j_inv_jdot_qd
         assert np.allclose(fd, qdd, rtol=1e-5, atol=1e-5)
         res = run("velocity", "planar-2r", "-q", csv(q), "--qdot", csv(qd), "--qddot", csv(qdd), "--json")
         assert np.allclose(json.loads(res.stdout)["acceleration"][:2], 0, atol=1e-12)
+
+
+def test_the_front_door_has_the_second_order():
+    import jaccli
+    from jaccli import second_order
+
+    for name in ("jacobian_dot", "tool_acceleration", "hessian", "manipulability_gradient",
+                 "condition_number_gradient"):
+        assert getattr(jaccli, name) is getattr(second_order, name)
+    assert jaccli.second_order is second_order
