@@ -31,10 +31,14 @@ from .options import SEED, Number, stderr
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON (schemas/grade.schema.json).")
 @click.option("--precision", type=click.IntRange(1, 17), default=4, show_default=True,
               help="Significant digits of expected and given values in the table.")
+@click.option("--within-limits", is_flag=True,
+              help="singularities questions: grade only the configurations within the joint "
+                   "limits, as a question's limits: true.")
 @click.option("--allow-paths", is_flag=True,
               help="Let the assignment's robot paths leave its folder (absolute paths, ../); "
                    "refused by default.")
-def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precision, allow_paths):
+def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precision, within_limits,
+          allow_paths):
     """Check homework answers against computed values: one file or a whole class.
 
     ASSIGNMENT lists questions (robot, q, quantity: fk, jacobian, det, singular,
@@ -61,7 +65,7 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
     from .. import grade as grading
     from ..output import write
 
-    task = grading.load_assignment(assignment, rtol, atol, allow_paths)
+    task = grading.load_assignment(assignment, rtol, atol, allow_paths, within_limits)
     graded = grading.grade_files(task, list(submissions), seed)
     report = grading.report(task, graded, seed)
     if not as_json:

@@ -135,6 +135,7 @@ class Question:
     rtol: float
     atol: float
     links: dict = field(default_factory=dict)  # URDF: {"base": link, "tip": link}
+    limits: bool = False  # singularities: grade only the configurations within the joint limits
     _chain: object = None
     _cache: dict = field(default_factory=dict)  # robot parameters, random points, singular sets
 
@@ -171,8 +172,9 @@ class Assignment:
 
 
 def load_assignment(path: str, rtol: float | None = None, atol: float | None = None,
-                    allow_paths: bool = False) -> Assignment:
-    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's.
+                    allow_paths: bool = False, within_limits: bool = False) -> Assignment:
+    """Read an assignment; ``rtol``/``atol`` (the command line) override every question's;
+    ``within_limits`` (``--within-limits``) sets every question's ``limits``.
 
     A question's ``robot`` is a built-in name or a path relative to the assignment's
     folder; one that leaves that folder (``../``, an absolute path, a symbolic link out)
@@ -190,6 +192,7 @@ def load_assignment(path: str, rtol: float | None = None, atol: float | None = N
             raise InputError(f"{where}: id {qid!r} is used twice")
         seen.add(qid)
         questions.append(_question(raw, where, base, data, rtol, atol, allow_paths))
+        questions[-1].limits = questions[-1].limits or within_limits
     return Assignment(label, questions, data.get("answers"))
 
 
@@ -245,7 +248,7 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_pa
                          f"{chain.dof} joints (give rows or task, e.g. rows: vx,vy for a planar 2R)")
     return Question(
         id=str(raw["id"]), robot=robot, parameters=params, links=links, q=q, unit=unit, quantity=quantity, opts=opts,
-        points=_points_of(raw.get("points", 1), where),
+        points=_points_of(raw.get("points", 1), where), limits=bool(raw.get("limits", False)),
         rtol=_tolerance(where, "rtol", rtol, raw.get("rtol"), doc.get("rtol"), DEFAULT_RTOL),
         atol=_tolerance(where, "atol", atol, raw.get("atol"), doc.get("atol"), DEFAULT_ATOL),
         _chain=chain)

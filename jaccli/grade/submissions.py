@@ -30,7 +30,7 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
         return check
     try:
         if q.kind == "set":
-            ok = grade_singularities(q, answer, seed, check)
+            ok = grade_singularities(q, answer, seed, check, q.limits)
         elif q.kind == "bool":
             ok = grade_bool(q, answer, check)
         else:

@@ -1,0 +1,157 @@
+"""`jaccli grade`, singularities questions: careful answers within the tolerance are right.
+
+The true families come from closed forms written out here (Corke's Puma 560, a 3-joint
+URDF arm with an elbow offset); the answers are those closed forms rounded to a number of
+significant figures, in degrees or radians, and the expected verdict is whether the
+rounding stays within the question's stated tolerance (atol + rtol·|value|, in the
+question's unit).
+"""
+
+import json
+import math
+
+import pytest
+
+from jaccli import grade as grading
+
+A2, A3, D4 = 0.4318, 0.0203, 0.4318  # Corke's Puma 560
+ELBOW = math.atan2(-D4, A3)  # a3 sin q3 + d4 cos q3 = 0: q3 = -87.3084°, and + 180°
+SHOULDER = "cos(q2) + {c}*cos(q2+q3) - sin(q2+q3) = 0"  # (a2 c2 + a3 c23 − d4 s23) / a2, d4 = a2
+
+
+def sig(x: float, figures: int) -> float:
+    return float(f"{x:.{figures}g}")
+
+
+def grade(tmp_path, robot, answers: dict, **question):
+    """The checks of one submission: one singularities question per answer."""
+    doc = {"questions": [{"id": k, "robot": robot, "quantity": "singularities", **question} for k in answers]}
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps(doc))
+    task = grading.load_assignment(str(path), allow_paths=True)
+    return {c.id: c for c in grading.grade_submission(task, answers, "hw", 0).checks}
+
+
+def angle(v: float, unit: str, figures: int) -> str:
+    return f"{sig(math.degrees(v), figures)}" if unit == "deg" else f"{sig(v, figures)}"
+
+
+def within(error: float, value: float, margin: float = 1.0) -> bool:
+    return error <= margin * (1e-3 + 1e-3 * abs(value))  # the default atol, rtol
+
+
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+def test_puma_families_rounded(tmp_path, unit):
+    """Each root rounded to 2–6 figures: right when the rounding is within the tolerance
+    (with a margin either side of it), wrong when it is beyond."""
+    answers, want = {}, {}
+    for figures in (2, 3, 4, 6):
+        roots = [ELBOW, ELBOW + math.pi]
+        shown = [angle(r, unit, figures) for r in roots]
+        to_unit = math.degrees if unit == "deg" else float
+        errors = [abs(float(t) - to_unit(r)) for t, r in zip(shown, roots)]
+        if all(within(e, to_unit(r), 0.8) for e, r in zip(errors, roots)):
+            want[f"f{figures}"] = "correct"
+        elif any(not within(e, to_unit(r), 1.25) for e, r in zip(errors, roots)):
+            want[f"f{figures}"] = "wrong"
+        else:
+            continue  # at the tolerance itself: either verdict is fair
+        half = "180" if unit == "deg" else "pi"
+        answers[f"f{figures}"] = [f"q3 = {shown[0]}", f"q3 = {shown[1]}", "q5 = 0", f"q5 = {half}",
+                                  SHOULDER.format(c=sig(A3 / A2, max(figures, 2)))]
+    assert set(want.values()) == {"correct", "wrong"}  # both verdicts are exercised
+    got = grade(tmp_path, "puma560", answers, unit=unit)
+    assert {k: c.verdict for k, c in got.items()} == want, {k: c.message for k, c in got.items()}
+
+
+def test_puma_coefficient_and_degrees(tmp_path):
+    """unit: deg applies to every angle: `q5 = 180`, `q5 = pi` (pi is 180°), `-87.3deg`;
+    a coefficient far off its value is wrong, and so is a root one degree off."""
+    base = ["q3 = -87.31", "q3 = 92.69deg", "q5 = 0"]
+    answers = {"exact": [f"q3 = atan2({A3}, {D4}) - pi/2", "q3 = atan2(-0.4318, 0.0203) + pi", "q5 = 0",
+                         "q5 = 180", SHOULDER.format(c=A3 / A2)],
+               "pi": base + ["q5 = pi", SHOULDER.format(c=0.047)],
+               "coefficient": base + ["q5 = 180", SHOULDER.format(c=0.06)],
+               "no_coefficient": base + ["q5 = 180", SHOULDER.format(c=0)],
+               "one_degree": base + ["q5 = 179", SHOULDER.format(c=0.047)],
+               "radians_as_degrees": base + ["q5 = 3.1416", SHOULDER.format(c=0.047)]}
+    got = grade(tmp_path, "puma560", answers, unit="deg")
+    assert {k: c.verdict for k, c in got.items()} == {
+        "exact": "correct", "pi": "correct", "coefficient": "wrong", "no_coefficient": "wrong",
+        "one_degree": "wrong", "radians_as_degrees": "wrong"}, {k: c.message for k, c in got.items()}
+    assert "misses" in got["one_degree"].message and "q5 = 180°" in got["one_degree"].message
+
+
+def test_what_the_search_prints_is_right(run, tmp_path):
+    """The families `jaccli singularities puma560 --search` prints, as printed (·, −, °,
+    ±), and rounded to 4 figures, are right on a question in degrees and one in radians."""
+    res = run("singularities", "puma560", "--search")
+    assert res.exit_code == 0
+    printed = [line.split("│")[2].strip() for line in res.stdout.splitlines() if line.startswith("│")
+               and line.split("│")[1].strip().isdigit() and "=" in line.split("│")[2]]
+    assert any("°" in c for c in printed) and any("·" in c for c in printed), printed
+
+    def four(text):
+        import re
+        return re.sub(r"\d+\.\d+", lambda m: f"{float(m.group()):.4g}", text)
+
+    answers = {"deg": printed, "rad": printed, "deg4": [four(c) for c in printed]}
+    for unit in ("deg", "rad"):
+        got = grade(tmp_path, "puma560", {k: v for k, v in answers.items() if k.startswith(unit[:3])}, unit=unit)
+        assert {c.verdict for c in got.values()} == {"correct"}, {k: c.message for k, c in got.items()}
+
+
+def test_planar_2r_in_degrees(tmp_path):
+    got = grade(tmp_path, "planar-2r", {"a": ["q2 = 0", "q2 = 180"], "b": "q2 = 0 or q2 = -180deg",
+                                        "c": ["q2 = 0", "q2 = 181"], "d": ["q2 = 0", "q2 = 3.14159"]},
+                unit="deg", rows="vx,vy")
+    assert {k: c.verdict for k, c in got.items()} == {"a": "correct", "b": "correct", "c": "wrong", "d": "wrong"}
+
+
+# A yaw-pitch-pitch arm: link 2 of length 1 along x, the tool at (0.4, 0, 0.1) from joint 3.
+# Elbow: the tool vector R_y(q3)(0.4, 0, 0.1) parallel to link 2: −0.4 sin q3 + 0.1 cos q3 = 0,
+# q3 = atan(0.25) (and + 180°); shoulder: the tool on the axis of joint 1:
+# cos q2 + 0.4 cos(q2+q3) + 0.1 sin(q2+q3) = 0.
+URDF_3R = """<robot name="ypp">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tcp"/>
+  <joint name="q1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
+  <joint name="q2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 1 0"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
+  <joint name="q3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3.2" upper="3.2" effort="1" velocity="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="l3"/><child link="tcp"/><origin xyz="0.4 0 0.1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("unit", ["deg", "rad"])
+def test_urdf_arm_rounded(tmp_path, unit):
+    (tmp_path / "ypp.urdf").write_text(URDF_3R)
+    elbow = math.atan(0.25)
+    shoulder = "cos(q2) + 0.4*cos(q2+q3) + 0.1*sin(q2+q3) = 0"
+    exact = [f"q3 = {angle(elbow, unit, 12)}", f"q3 = {angle(elbow - math.pi, unit, 12)}", shoulder]
+    rounded = [f"q3 = {angle(elbow, unit, 4)}", f"q3 = {angle(elbow - math.pi, unit, 4)}", shoulder]
+    off = 0.5 if unit == "deg" else 0.01  # beyond 1e-3 + 1e-3·|q3|
+    shifted = [f"q3 = {float(angle(elbow, unit, 12)) + off}", exact[1], shoulder]
+    got = grade(tmp_path, "ypp.urdf", {"exact": exact, "rounded": rounded, "shifted": shifted,
+                                       "sign": [f"q3 = -{angle(elbow, unit, 6)}", exact[1], shoulder]},
+                unit=unit, rows="vx,vy,vz", tip="tcp")
+    assert {k: c.verdict for k, c in got.items()} == {"exact": "correct", "rounded": "correct",
+                                                      "shifted": "wrong", "sign": "wrong"}, \
+        {k: c.message for k, c in got.items()}
+
+
+def test_within_limits(run, tmp_path):
+    """Puma q5 = ±180° lies outside the joint limits: `q5 = 0` alone is right only when the
+    question grades within the limits (`limits: true`, `--within-limits`)."""
+    answer = ["q3 = -87.31", "q5 = 0", SHOULDER.format(c=0.047)]
+    assert grade(tmp_path, "puma560", {"s": answer}, unit="deg")["s"].verdict == "wrong"
+    check = grade(tmp_path, "puma560", {"s": answer}, unit="deg", limits=True)["s"]
+    assert check.verdict == "correct" and "within the joint limits" in check.message
+    assert grade(tmp_path, "puma560", {"s": answer[1:]}, unit="deg", limits=True)["s"].verdict == "wrong"
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"questions": [{"id": "s", "robot": "puma560", "quantity": "singularities",
+                                               "unit": "deg"}], "answers": {"s": answer}}))
+    assert run("grade", path).exit_code == 1
+    assert run("grade", path, "--within-limits").exit_code == 0
