@@ -476,14 +476,14 @@ def test_many_submissions_csv_and_a_broken_file(run, tmp_path):
         assert any(line.startswith(f"Error: {tmp_path / name}") for line in res.stderr.splitlines())
     assert "Summary: 5 submissions: 2 graded, 3 not graded" in res.stdout
     rows = list(csv.reader(out.read_text().splitlines()))
-    assert rows[0] == ["name", "file", "det", "T", "total", "status"]
-    assert rows[1] == ["Alice", subs[0], "2", "1", "3", "graded"]  # the file's student: as the name
-    assert rows[2] == [subs[1], subs[1], "0", "1", "1", "graded"]  # no student: the file
-    assert rows[3][:5] == [str(broken), str(broken), "", "", ""] and len(rows) == 6
+    assert rows[0] == ["name", "file", "det", "T", "total", "max_points", "status"]
+    assert rows[1] == ["Alice", subs[0], "2", "1", "3", "3", "graded"]  # the file's student: as the name
+    assert rows[2] == ["bob", subs[1], "0", "1", "1", "3", "graded"]  # no student: the file's stem
+    assert rows[3][:5] == ["carol", str(broken), "", "", ""] and len(rows) == 6
     for row, name in zip(rows[3:], ("carol.yaml:2", "dave.json", "erin.json")):  # not graded, with the reason
-        assert row[-1].startswith("not graded: ") and name in row[-1] and row[-2] == ""
+        assert row[-1].startswith("not graded: ") and name in row[-1] and row[-3] == ""
     code, data = grade_json(run, task, *subs, broken)
-    assert code == 2 and [s["status"] for s in data["submissions"]] == ["graded", "graded", "error"]
+    assert code == 2 and [s["status"] for s in data["submissions"]] == ["graded", "graded", "not graded"]
     assert "carol.yaml:2" in data["submissions"][2]["error"]
     assert data["summary"] == {"submissions": 3, "graded": 2, "not_graded": 1, "all_correct": 1, "errors": 1,
                                "max_points": 3}
@@ -501,8 +501,8 @@ def test_one_unreadable_submission_keeps_its_csv_row(run, tmp_path):
     res = run("grade", task, good, bad, "--csv", out)
     assert res.exit_code == 2 and "Summary: 2 submissions: 1 graded, 1 not graded" in res.stdout
     rows = list(csv.reader(out.read_text().splitlines()))
-    assert rows[1] == ["Ann", good, "1", "1", "graded"]
-    assert rows[2][1:4] == [str(bad), "", ""] and rows[2][4].startswith(f"not graded: {bad}")
+    assert rows[1] == ["Ann", good, "1", "1", "1", "graded"]
+    assert rows[2][1:4] == [str(bad), "", ""] and rows[2][5].startswith(f"not graded: {bad}")
 
 
 def test_degree_questions_show_values_and_points_in_degrees(run, tmp_path):

@@ -155,3 +155,47 @@ def test_within_limits(run, tmp_path):
                                                "unit": "deg"}], "answers": {"s": answer}}))
     assert run("grade", path).exit_code == 1
     assert run("grade", path, "--within-limits").exit_code == 0
+
+
+# ---------------------------------------------------------------- one report, three forms
+
+
+def test_json_csv_and_gradescope_agree(run, tmp_path):
+    """The same name (student, else the file's stem), file, points, maximum and status
+    words in the JSON report, the CSV and Gradescope's results.json; a malformed
+    submission has its row, with the reason, and no points."""
+    import csv
+
+    task = tmp_path / "hw.json"
+    task.write_text(json.dumps({"questions": [
+        {"id": "det", "robot": "planar-2r", "quantity": "det", "rows": "vx,vy", "points": 2},
+        {"id": "s", "robot": "planar-2r", "quantity": "singularities", "rows": "vx,vy", "unit": "deg"}]}))
+    alice = tmp_path / "alice.json"
+    alice.write_text(json.dumps({"student": "Alice", "answers": {"det": "L1*L2*sin(q2)", "s": ["q2 = 0", "q2 = 180"]}}))
+    bob = tmp_path / "bob.json"
+    bob.write_text(json.dumps({"answers": {"det": "L1*L2*cos(q2)", "s": "sin(q2) = 0"}}))
+    carol = tmp_path / "carol.yaml"
+    carol.write_text("answers: {det: [1, 2\n")
+    out = tmp_path / "grades.csv"
+    res = run("grade", task, alice, bob, carol, "--json", "--csv", out)
+    assert res.exit_code == 2
+    subs = json.loads(res.stdout)["submissions"]
+    rows = list(csv.reader(out.read_text().splitlines()))
+    assert rows[0] == ["name", "file", "det", "s", "total", "max_points", "status"]
+    assert [s["name"] for s in subs] == [r[0] for r in rows[1:]] == ["Alice", "bob", "carol"]
+    assert [s["file"] for s in subs] == [r[1] for r in rows[1:]] == [str(alice), str(bob), str(carol)]
+    assert [s["status"] for s in subs] == [r[-1].split(":")[0] for r in rows[1:]] == ["graded", "graded", "not graded"]
+    assert [r[-2] for r in rows[1:]] == ["3"] * 3 and [s["max_points"] for s in subs] == [3] * 3
+    assert rows[1][2:5] == ["2", "1", "3"] and rows[2][2:5] == ["0", "1", "1"] and rows[3][2:5] == ["", "", ""]
+    assert [s["points"] for s in subs] == [3, 1, None] and "carol.yaml:2" in rows[3][-1]
+    for sub, path in ((subs[0], alice), (subs[1], bob), (subs[2], carol)):
+        results = tmp_path / "results.json"
+        run("grade", task, path, "--gradescope", results)
+        gs = json.loads(results.read_text())
+        assert gs["score"] == (sub["points"] or 0) and sub["name"] in gs["output"]
+        assert [(t["name"], t["score"], t["max_score"]) for t in gs["tests"]] == [
+            (c["id"], c["points"], c["max_points"]) for c in sub["questions"]]
+        assert all(t["output"].startswith(c["verdict"]) for t, c in zip(gs["tests"], sub["questions"]))
+    assert "not graded" in gs["output"] and "carol.yaml:2" in gs["output"]
+    res = run("grade", task, alice, bob, "--gradescope", tmp_path / "r.json")
+    assert res.exit_code == 2 and res.stderr.startswith("Error: --gradescope writes one submission")

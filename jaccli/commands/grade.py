@@ -26,8 +26,11 @@ from .options import SEED, Number, stderr
               help="Seed of the random points where expression answers are checked.")
 @click.option("--csv", "csv_path", type=click.Path(dir_okay=False), default=None,
               help="Also write one row per submission, graded or not, to FILE: name (the "
-                   "file's student, else the file), file, each question's points, total, "
-                   "status (graded, or not graded: reason).")
+                   "file's student, else the file's stem), file, each question's points, total, "
+                   "max_points, status (graded, or not graded: reason).")
+@click.option("--gradescope", "gradescope_path", type=click.Path(dir_okay=False), default=None,
+              help="Also write Gradescope's autograder results.json for the one submission to "
+                   "FILE: score, output, and per question a test (name, score, max_score, output).")
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON (schemas/grade.schema.json).")
 @click.option("--precision", type=click.IntRange(1, 17), default=4, show_default=True,
               help="Significant digits of expected and given values in the table.")
@@ -37,8 +40,8 @@ from .options import SEED, Number, stderr
 @click.option("--allow-paths", is_flag=True,
               help="Let the assignment's robot paths leave its folder (absolute paths, ../); "
                    "refused by default.")
-def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precision, within_limits,
-          allow_paths):
+def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, as_json, precision,
+          within_limits, allow_paths):
     """Check homework answers against computed values: one file or a whole class.
 
     ASSIGNMENT lists questions (robot, q, quantity: fk, jacobian, det, singular,
@@ -61,10 +64,15 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
       jaccli grade examples/grade/assignment.yaml examples/grade/student.yaml
       jaccli grade hw3.yaml submissions/*.yaml --csv grades.csv
       jaccli grade hw3.yaml alice.yaml --rtol 1e-2 --json
+      jaccli grade hw3.yaml answers.yaml --gradescope results.json
     """
     from .. import grade as grading
     from ..output import write
 
+    from ..errors import InputError
+
+    if gradescope_path and len(submissions) > 1:
+        raise InputError(f"--gradescope writes one submission's results; {len(submissions)} submissions given")
     task = grading.load_assignment(assignment, rtol, atol, allow_paths, within_limits)
     graded = grading.grade_files(task, list(submissions), seed)
     report = grading.report(task, graded, seed)
@@ -81,9 +89,15 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, as_json, precisio
             with open(csv_path, "w", newline="", encoding="utf-8") as fh:
                 csv.writer(fh).writerows(grading.csv_rows(task, graded))
         except OSError as exc:
-            from ..errors import InputError
-
             raise InputError(f"--csv {csv_path}: cannot write: {exc.strerror or exc}") from None
+    if gradescope_path:
+        import json
+
+        try:
+            with open(gradescope_path, "w", encoding="utf-8") as fh:
+                json.dump(grading.gradescope(task, graded[0]), fh, indent=2)
+        except OSError as exc:
+            raise InputError(f"--gradescope {gradescope_path}: cannot write: {exc.strerror or exc}") from None
     sys.exit(grading.exit_status(graded))
 
 

@@ -30,7 +30,7 @@ The stages a submission passes through, one module each:
 * :mod:`.answers`: evaluating answers and comparing them with the expected values;
 * :mod:`.singular_sets`: ``singularities`` answers against the robot's singular set;
 * :mod:`.submissions`: one submission's answers dispatched to their comparisons;
-* :mod:`.report`: the report (table, JSON), the CSV rows and the exit status.
+* :mod:`.report`: the report (table, JSON), the CSV rows, Gradescope's results.json and the exit status.
 """
 
 from __future__ import annotations
@@ -39,9 +39,9 @@ from .answers import Check
 from .files import DEFAULT_ATOL, DEFAULT_RTOL, Assignment, Question, load_answers, load_assignment
 from .points import PARAMETER_DRAWS, Q_DRAWS, Sample, samples
 from .quantities import QUANTITIES
-from .report import csv_rows, exit_status, report
+from .report import csv_rows, exit_status, gradescope, report
 from .submissions import Graded, grade_answer, grade_files, grade_submission
 
 __all__ = ["Assignment", "Check", "DEFAULT_ATOL", "DEFAULT_RTOL", "Graded", "PARAMETER_DRAWS", "QUANTITIES",
-           "Q_DRAWS", "Question", "Sample", "csv_rows", "exit_status", "grade_answer", "grade_files",
+           "Q_DRAWS", "Question", "Sample", "csv_rows", "exit_status", "grade_answer", "gradescope", "grade_files",
            "grade_submission", "load_answers", "load_assignment", "report", "samples"]

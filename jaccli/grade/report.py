@@ -2,7 +2,7 @@
 
 In: the :class:`Assignment` and the :class:`Graded` submissions. Out: a
 :class:`jaccli.output.Report` (``schemas/grade.schema.json``), CSV rows (name, file, each
-question's points, total, status), and the exit status (0 all correct, 1 otherwise, 2 a file
+question's points, total, max_points, status), Gradescope's results.json, and the exit status (0 all correct, 1 otherwise, 2 a file
 that could not be graded). The tables are the command's (:mod:`jaccli.commands.grade`).
 """
 
@@ -70,13 +70,27 @@ def scores(assignment: Assignment, g: Graded) -> list[str]:
 
 def csv_rows(assignment: Assignment, graded: list[Graded]) -> list[list[str]]:
     """Header and one row per submission, graded or not: name (the file's ``student``,
-    else the file), file, each question's points, total, status (``graded`` or
-    ``not graded: reason``)."""
-    rows = [["name", "file"] + [q.id for q in assignment.questions] + ["total", "status"]]
+    else the file's stem, as JSON's ``name``), file, each question's points, total,
+    max_points, status (``graded`` or ``not graded: reason``)."""
+    rows = [["name", "file"] + [q.id for q in assignment.questions] + ["total", "max_points", "status"]]
+    maximum = points_text(sum(q.points for q in assignment.questions))
     for g in graded:
-        status = f"not graded: {g.error}" if g.error else "graded"
-        rows.append([g.student or g.name, g.name] + scores(assignment, g) + [status])
+        status = f"{g.status}: {g.error}" if g.error else g.status
+        rows.append([g.label, g.name] + scores(assignment, g) + [maximum, status])
     return rows
+
+
+def gradescope(assignment: Assignment, g: Graded) -> dict:
+    """Gradescope's autograder ``results.json`` for one submission: ``score``, ``output``
+    (who, the points, or why not graded) and ``tests``, one per question: ``name`` (the
+    question id), ``score``, ``max_score``, ``output`` (the verdict and its message)."""
+    maximum = sum(q.points for q in assignment.questions)
+    if g.error:
+        return {"score": 0.0, "output": f"{g.label}: {g.status}: {g.error}", "tests": []}
+    tests = [{"name": c.id, "score": c.points, "max_score": c.max_points,
+              "output": f"{c.verdict}: {c.message}" if c.message else c.verdict} for c in g.checks]
+    return {"score": g.points, "output": f"{g.label}: {points_text(g.points)} / {points_text(maximum)} points",
+            "tests": tests}
 
 
 def exit_status(graded: list[Graded]) -> int:

@@ -60,7 +60,7 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
 class Graded:
     """One submission's result: its checks, or the error that kept it from being graded."""
 
-    name: str
+    name: str  # the file
     student: str | None = None
     checks: list[Check] = field(default_factory=list)
     error: str | None = None
@@ -74,9 +74,21 @@ class Graded:
     def all_correct(self) -> bool:
         return self.error is None and all(c.verdict == "correct" for c in self.checks)
 
+    @property
+    def label(self) -> str:
+        """Who the submission is in every report: its ``student:``, else the file's stem."""
+        from pathlib import Path
+
+        return self.student or Path(self.name).stem or self.name
+
+    @property
+    def status(self) -> str:
+        """``graded`` or ``not graded`` (the reason is :attr:`error`), in every report."""
+        return "not graded" if self.error else "graded"
+
     def as_dict(self, assignment: Assignment) -> dict:
-        return {"name": self.name, "student": self.student, "status": "error" if self.error else "graded",
-                "error": self.error, "points": self.points,
+        return {"name": self.label, "file": self.name, "student": self.student, "status": self.status,
+                "error": self.error, "points": None if self.error else self.points,
                 "max_points": sum(q.points for q in assignment.questions),
                 "all_correct": self.all_correct, "unknown_answers": self.unknown,
                 "questions": [c.as_dict() for c in self.checks]}
