@@ -9,11 +9,13 @@ question's unit).
 
 import json
 import math
+import pathlib
 
 import pytest
 
 from jaccli import grade as grading
 
+WRIST = pathlib.Path(__file__).resolve().parents[1] / "examples" / "grade" / "wrist.yaml"
 A2, A3, D4 = 0.4318, 0.0203, 0.4318  # Corke's Puma 560
 ELBOW = math.atan2(-D4, A3)  # a3 sin q3 + d4 cos q3 = 0: q3 = -87.3084°, and + 180°
 SHOULDER = "cos(q2) + {c}*cos(q2+q3) - sin(q2+q3) = 0"  # (a2 c2 + a3 c23 − d4 s23) / a2, d4 = a2
@@ -199,3 +201,54 @@ def test_json_csv_and_gradescope_agree(run, tmp_path):
     assert "not graded" in gs["output"] and "carol.yaml:2" in gs["output"]
     res = run("grade", task, alice, bob, "--gradescope", tmp_path / "r.json")
     assert res.exit_code == 2 and res.stderr.startswith("Error: --gradescope writes one submission")
+
+
+# ---------------------------------------------------------------- hints for slips
+
+
+def _fk_2r(q1, q2, L1=1.0, L2=1.0):
+    c1, s1, c12, s12 = math.cos(q1), math.sin(q1), math.cos(q1 + q2), math.sin(q1 + q2)
+    return [[c12, -s12, 0, L1 * c1 + L2 * c12], [s12, c12, 0, L1 * s1 + L2 * s12], [0, 0, 1, 0], [0, 0, 0, 1]]
+
+
+def _j_2r(q1, q2, L1=1.0, L2=1.0):
+    """The lecture's planar 2R, rows vx, vy, wz, in base axes."""
+    s1, c1, s12, c12 = math.sin(q1), math.cos(q1), math.sin(q1 + q2), math.cos(q1 + q2)
+    return [[-L1 * s1 - L2 * s12, -L2 * s12], [L1 * c1 + L2 * c12, L2 * c12], [1.0, 1.0]]
+
+
+def _graded(tmp_path, questions, answers):
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"questions": questions}))
+    task = grading.load_assignment(str(path), allow_paths=True)
+    return {c.id: c for c in grading.grade_submission(task, answers, "hw", 0).checks}
+
+
+def test_hints_for_slips(tmp_path):
+    import numpy as np
+
+    q = [0.4, -1.1]
+    T, J = np.array(_fk_2r(*q)), np.array(_j_2r(*q))
+    c12, s12 = math.cos(q[0] + q[1]), math.sin(q[0] + q[1])
+    R = np.array([[c12, -s12], [s12, c12]])  # the tool's axes in the plane: J in tool axes is Rᵀ J
+    J_tool = np.vstack([R.T @ J[:2], J[2:]])
+    flipped = J.copy()
+    flipped[:, 1] *= -1
+    wrist = [30, 50, -20]  # the wrist's ZYZ angles are its joint angles
+    base = {"robot": "planar-2r", "q": q, "rtol": 1e-6, "atol": 1e-6}
+    questions = [{"id": "T_t", "quantity": "fk", **base}, {"id": "minus", "quantity": "fk", **base},
+                 {"id": "col", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "order", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "frame", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "euler", "quantity": "euler_zyz", "robot": str(WRIST), "q": wrist, "unit": "deg"},
+                 {"id": "T_tool", "quantity": "fk", **base}, {"id": "right", "quantity": "fk", **base}]
+    answers = {"T_t": T.T.tolist(), "minus": (-T).tolist(), "col": flipped.tolist(),
+               "order": J[[2, 0, 1]].tolist(), "frame": J_tool.tolist(),
+               "euler": [math.radians(a) for a in wrist], "T_tol": T.tolist(), "right": T.tolist()}
+    got = _graded(tmp_path, questions, answers)
+    says = {"T_t": "transposed", "minus": "opposite sign", "col": "sign of column 1", "order": "another order",
+            "frame": "tool axes", "euler": "radians", "T_tool": "did you mean 'T_tol'"}
+    for k, phrase in says.items():
+        assert got[k].verdict in ("wrong", "missing") and phrase in (got[k].hint or ""), (k, got[k].message)
+        assert phrase in got[k].message
+    assert got["right"].verdict == "correct" and got["right"].hint is None

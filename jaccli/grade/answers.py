@@ -38,11 +38,12 @@ class Check:
     expected: object = None
     given: object = None
     point: dict | None = None  # where an expression answer fails: {"q": {...}, "parameters": {...}}
+    hint: str | None = None  # the slip under which a wrong answer would be right (:func:`slip_hint`)
 
     def as_dict(self) -> dict:
         return {"id": self.id, "quantity": self.quantity, "verdict": self.verdict, "points": self.points,
                 "max_points": self.max_points, "max_error": self.max_error, "message": self.message,
-                "expected": self.expected, "given": self.given, "point": self.point}
+                "expected": self.expected, "given": self.given, "point": self.point, "hint": self.hint}
 
 
 class Invalid(Exception):
@@ -140,7 +141,66 @@ def grade_numbers(q: Question, answer, check: Check) -> bool:
         given = np.where(revolute, np.radians(given), given)
     ok = _judge(q, given, q.expected_at_q(), check)
     check.given = as_given  # shown in the question's unit, as the student wrote it
+    if not ok:
+        check.hint = slip_hint(q, as_given, given, q.expected_at_q())
+        if check.hint:
+            check.message += f"; hint: {check.hint}"
     return ok
+
+
+def _revolute(q: Question) -> np.ndarray:
+    return np.array([j.type == REVOLUTE for j in q.chain().variable_joints])
+
+
+def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected) -> str | None:
+    """The known slip under which a wrong numeric answer would be right, or None.
+
+    ``written`` is the answer as written (the question's unit), ``given`` as compared.
+    Tried in order: angles in the other unit (radians for degrees or back: euler_zyz, ik),
+    the matrix transposed, the whole answer's sign, one row's or one column's sign, the
+    rows in another order, J in the other frame (base ↔ tool). None of these changes the
+    verdict."""
+    def right(candidate) -> bool:
+        candidate = np.asarray(candidate, dtype=float)
+        if candidate.shape != _expected_shape(q):
+            return False
+        return not _compare(q, candidate[None], np.asarray(expected)[None])[1].any()
+
+    if q.kind in ("rotation", "ik") and written.shape == given.shape:
+        other = "radians" if q.unit == "deg" else "degrees"
+        if q.kind == "rotation":
+            candidate = written if q.unit == "deg" else np.radians(written)
+        else:
+            candidate = np.where(_revolute(q), written if q.unit == "deg" else np.radians(written), written)
+        if right(candidate):
+            return f"right if read in {other}: the question's angles are in {'degrees' if q.unit == 'deg' else 'radians'}"
+    if q.kind != "numeric" or given.shape != _expected_shape(q):
+        return None
+    if given.ndim == 2 and given.shape[0] == given.shape[1] and right(given.T):
+        return "right when transposed (rows and columns swapped)"
+    if right(-given):
+        return "right with the opposite sign"
+    if given.ndim == 2:
+        for axis, what in ((0, "row"), (1, "column")):
+            for i in range(given.shape[axis]):
+                flipped = given.copy()
+                (flipped[i] if axis == 0 else flipped[:, i])[...] *= -1
+                if right(flipped):
+                    return f"right with the sign of {what} {i} changed"
+        if given.shape[0] <= 6:
+            import itertools
+
+            for order in itertools.permutations(range(given.shape[0])):
+                if list(order) != sorted(order) and right(given[list(order)]):
+                    return f"right with the rows in another order: given rows {list(order)} are the expected rows in order"
+    if q.quantity == "jacobian" and q.q is not None:
+        from .quantities import expected_jacobian
+
+        other = "tool" if q.opts["frame"] == "base" else "base"
+        J = expected_jacobian(q.chain(), q.q[None], {**q.opts, "frame": other})[0]
+        if not _close(given, J, q.rtol, q.atol)[1].any():
+            return f"right in {other} axes: the question asks for J in {q.opts['frame']} axes"
+    return None
 
 
 def _shape_ok(q: Question, given, check: Check) -> bool:

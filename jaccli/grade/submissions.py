@@ -101,8 +101,26 @@ def grade_submission(assignment: Assignment, answers: dict, name: str, seed: int
     ids = {q.id for q in assignment.questions}
     result.unknown = sorted(set(answers) - ids)
     for q in assignment.questions:
-        result.checks.append(grade_answer(q, answers.get(q.id), seed))
+        check = grade_answer(q, answers.get(q.id), seed)
+        if check.verdict == "missing":
+            near = [k for k in result.unknown if edit_distance(k, q.id) <= 2]
+            if near:
+                check.hint = f"did you mean {near[0]!r}? it answers no question"
+                check.message += f"; {check.hint}"
+        result.checks.append(check)
     return result
+
+
+def edit_distance(a: str, b: str) -> int:
+    """Levenshtein distance (insertions, deletions, substitutions) between two keys."""
+    if len(a) > 100 or len(b) > 100:
+        return max(len(a), len(b))
+    row = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        prev, row[0] = row[0], i
+        for j, cb in enumerate(b, 1):
+            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (ca != cb))
+    return row[-1]
 
 
 def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Graded]:
