@@ -252,3 +252,28 @@ def test_hints_for_slips(tmp_path):
         assert got[k].verdict in ("wrong", "missing") and phrase in (got[k].hint or ""), (k, got[k].message)
         assert phrase in got[k].message
     assert got["right"].verdict == "correct" and got["right"].hint is None
+
+
+def test_hints_for_expression_answers(tmp_path):
+    J = [["-L1*sin(q1) - L2*sin(q1+q2)", "-L2*sin(q1+q2)"], ["L1*cos(q1) + L2*cos(q1+q2)", "L2*cos(q1+q2)"]]
+    Jt = [list(r) for r in zip(*J)]
+    minus = [[f"-({e})" for e in row] for row in J]
+    questions = [{"id": k, "robot": "planar-2r", "quantity": "jacobian", "rows": "vx,vy"} for k in ("t", "m", "ok")]
+    got = _graded(tmp_path, questions, {"t": Jt, "m": minus, "ok": J})
+    assert got["t"].verdict == "wrong" and "transposed" in got["t"].hint
+    assert got["m"].verdict == "wrong" and "opposite sign" in got["m"].hint
+    assert got["ok"].verdict == "correct" and got["ok"].hint is None
+
+
+def test_did_you_mean_for_assignment_keys_and_quantities(run, tmp_path):
+    for raw, says, not_said in (({"quantiy": "fk"}, "did you mean 'quantity' for 'quantiy'?", "wrench"),
+                                ({"quantity": "jacobain"}, "did you mean 'jacobian'?", None),
+                                ({"quantity": "fk", "pionts": 2}, "did you mean 'points' for 'pionts'?", None)):
+        path = tmp_path / "hw.json"
+        path.write_text(json.dumps({"questions": [{"id": "a", "robot": "planar-2r", **raw}]}))
+        res = run("grade", path)
+        assert res.exit_code == 2 and says in res.stderr, res.stderr
+        assert not_said is None or not_said not in res.stderr
+    path.write_text(json.dumps({"questions": [{"id": "a", "robot": "planar-2r", "quantity": "fk", "q": [0, 0]}],
+                                "answer": {"a": 1}}))
+    assert "did you mean 'answers' for 'answer'?" in run("grade", path).stderr

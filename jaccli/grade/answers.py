@@ -142,7 +142,7 @@ def grade_numbers(q: Question, answer, check: Check) -> bool:
     ok = _judge(q, given, q.expected_at_q(), check)
     check.given = as_given  # shown in the question's unit, as the student wrote it
     if not ok:
-        check.hint = slip_hint(q, as_given, given, q.expected_at_q())
+        check.hint = slip_hint(q, as_given[None], given[None], q.expected_at_q()[None])
         if check.hint:
             check.message += f"; hint: {check.hint}"
     return ok
@@ -152,53 +152,57 @@ def _revolute(q: Question) -> np.ndarray:
     return np.array([j.type == REVOLUTE for j in q.chain().variable_joints])
 
 
-def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected) -> str | None:
-    """The known slip under which a wrong numeric answer would be right, or None.
+def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected, chain=None, Q=None) -> str | None:
+    """The known slip under which a wrong answer would be right, or None.
 
-    ``written`` is the answer as written (the question's unit), ``given`` as compared.
-    Tried in order: angles in the other unit (radians for degrees or back: euler_zyz, ik),
-    the matrix transposed, the whole answer's sign, one row's or one column's sign, the
-    rows in another order, J in the other frame (base ↔ tool). None of these changes the
-    verdict."""
+    ``written`` is the answer as written (the question's unit), ``given`` as compared,
+    ``expected`` the expected value, each for M points (M, *shape) (the configurations Q
+    of ``chain``, for the other frame). Tried in order: angles in the other unit (radians
+    for degrees or back: euler_zyz, ik), the matrix transposed, the whole answer's sign, one
+    row's or one column's sign, the rows in another order, J in the other frame (base ↔
+    tool). None of these changes the verdict."""
+    expected = np.asarray(expected)
+    want = _expected_shape(q)
+
     def right(candidate) -> bool:
         candidate = np.asarray(candidate, dtype=float)
-        if candidate.shape != _expected_shape(q):
-            return False
-        return not _compare(q, candidate[None], np.asarray(expected)[None])[1].any()
+        return candidate.shape[1:] == want and not _compare(q, candidate, expected)[1].any()
 
     if q.kind in ("rotation", "ik") and written.shape == given.shape:
-        other = "radians" if q.unit == "deg" else "degrees"
         if q.kind == "rotation":
             candidate = written if q.unit == "deg" else np.radians(written)
         else:
             candidate = np.where(_revolute(q), written if q.unit == "deg" else np.radians(written), written)
         if right(candidate):
-            return f"right if read in {other}: the question's angles are in {'degrees' if q.unit == 'deg' else 'radians'}"
-    if q.kind != "numeric" or given.shape != _expected_shape(q):
+            other, unit = ("radians", "degrees") if q.unit == "deg" else ("degrees", "radians")
+            return f"right if read in {other}: the question's angles are in {unit}"
+    if q.kind != "numeric" or given.shape[1:] != want:
         return None
-    if given.ndim == 2 and given.shape[0] == given.shape[1] and right(given.T):
+    if given.ndim == 3 and want[0] == want[1] and right(np.swapaxes(given, 1, 2)):
         return "right when transposed (rows and columns swapped)"
     if right(-given):
         return "right with the opposite sign"
-    if given.ndim == 2:
-        for axis, what in ((0, "row"), (1, "column")):
+    if given.ndim == 3:
+        for axis, what in ((1, "row"), (2, "column")):
             for i in range(given.shape[axis]):
                 flipped = given.copy()
-                (flipped[i] if axis == 0 else flipped[:, i])[...] *= -1
+                (flipped[:, i] if axis == 1 else flipped[:, :, i])[...] *= -1
                 if right(flipped):
                     return f"right with the sign of {what} {i} changed"
-        if given.shape[0] <= 6:
+        if want[0] <= 6:
             import itertools
 
-            for order in itertools.permutations(range(given.shape[0])):
-                if list(order) != sorted(order) and right(given[list(order)]):
+            for order in itertools.permutations(range(want[0])):
+                if list(order) != sorted(order) and right(given[:, list(order)]):
                     return f"right with the rows in another order: given rows {list(order)} are the expected rows in order"
-    if q.quantity == "jacobian" and q.q is not None:
+    if q.quantity == "jacobian":
         from .quantities import expected_jacobian
 
         other = "tool" if q.opts["frame"] == "base" else "base"
-        J = expected_jacobian(q.chain(), q.q[None], {**q.opts, "frame": other})[0]
-        if not _close(given, J, q.rtol, q.atol)[1].any():
+        if chain is None:
+            chain, Q = q.chain(), (q.q[None] if q.q is not None else None)
+        if Q is not None and not _close(given, expected_jacobian(chain, Q, {**q.opts, "frame": other}),
+                                        q.rtol, q.atol)[1].any():
             return f"right in {other} axes: the question asks for J in {q.opts['frame']} axes"
     return None
 
@@ -310,7 +314,21 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
             check.given, check.expected = shown, _shown_expected(q, s.expected[i])
             where = _where_bad(q, bad[i])
             check.message = f"wrong at {point_text(check.point, q=q)}" + (f": {where}" if where else "")
+            check.hint = _hint_everywhere(q, answer, points)
+            if check.hint:
+                check.message += f"; hint: {check.hint}"
             return False
     check.max_error = max_error
     check.message = f"agrees at {n} random points"
     return True
+
+
+def _hint_everywhere(q: Question, answer, points: list[Sample]) -> str | None:
+    """:func:`slip_hint` of an expression answer: the slip that makes it right at every
+    sample point."""
+    hints = set()
+    for s in points:
+        names = {**s.parameters, **{v: s.Q[:, k] for k, v in enumerate(s.chain.variables)}}
+        given = evaluate_answer(answer, names, len(s.Q))
+        hints.add(slip_hint(q, given, given, s.expected, s.chain, s.Q))
+    return hints.pop() if len(hints) == 1 else None

@@ -114,12 +114,42 @@ def schema_problems(data) -> list[tuple[list, str]]:
 
 
 def _short_message(err) -> str:
-    """:func:`jaccli.robotfile.schema_message`, with what a whole file needs said plainly."""
+    """:func:`jaccli.robotfile.schema_message`, with what a whole file needs said plainly,
+    and a did-you-mean for a misspelt key or quantity (:func:`did_you_mean`)."""
     from ..robotfile import schema_message
 
     if err.validator == "anyOf" and not err.path and isinstance(err.instance, dict):
         return "needs a 'questions' list (an assignment) or an 'answers' mapping (a submission)"
-    return schema_message(err)
+    message = schema_message(err)
+    if err.validator == "additionalProperties" and isinstance(err.instance, dict):
+        allowed = [k for k in err.schema.get("properties", {}) if k not in err.instance]
+        near = [f"{m!r} for {k!r}" for k in err.instance if k not in err.schema.get("properties", {})
+                for m in [did_you_mean(str(k), allowed)] if m]
+        if near:
+            message += f" (did you mean {', '.join(near)}?)"
+    elif err.validator == "enum" and isinstance(err.instance, str):
+        word = did_you_mean(err.instance, [str(v) for v in err.validator_value])
+        if word:
+            message += f" (did you mean {word!r}?)"
+    return message
+
+
+def did_you_mean(word: str, candidates) -> str | None:
+    """The candidate nearest ``word`` within edit distance 2, or None."""
+    best = min(candidates, key=lambda c: edit_distance(word, c), default=None)
+    return best if best is not None and edit_distance(word, best) <= 2 else None
+
+
+def edit_distance(a: str, b: str) -> int:
+    """Levenshtein distance (insertions, deletions, substitutions) between two keys."""
+    if len(a) > 100 or len(b) > 100:
+        return max(len(a), len(b))
+    row = list(range(len(b) + 1))
+    for i, ca in enumerate(a, 1):
+        prev, row[0] = row[0], i
+        for j, cb in enumerate(b, 1):
+            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (ca != cb))
+    return row[-1]
 
 
 @dataclass

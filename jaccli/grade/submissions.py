@@ -14,7 +14,7 @@ import numpy as np
 from ..errors import InputError
 from ..expr import ExprError
 from .answers import Check, Invalid, grade_bool, grade_expression, grade_numbers, names_in
-from .files import Assignment, Question, Unreadable, load_answers
+from .files import Assignment, Question, Unreadable, edit_distance, load_answers
 from .points import samples
 from .singular_sets import grade_singularities
 
@@ -110,17 +110,6 @@ def grade_submission(assignment: Assignment, answers: dict, name: str, seed: int
         result.checks.append(check)
     return result
 
-
-def edit_distance(a: str, b: str) -> int:
-    """Levenshtein distance (insertions, deletions, substitutions) between two keys."""
-    if len(a) > 100 or len(b) > 100:
-        return max(len(a), len(b))
-    row = list(range(len(b) + 1))
-    for i, ca in enumerate(a, 1):
-        prev, row[0] = row[0], i
-        for j, cb in enumerate(b, 1):
-            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (ca != cb))
-    return row[-1]
 
 
 def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Graded]:
