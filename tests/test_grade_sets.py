@@ -277,3 +277,34 @@ def test_did_you_mean_for_assignment_keys_and_quantities(run, tmp_path):
     path.write_text(json.dumps({"questions": [{"id": "a", "robot": "planar-2r", "quantity": "fk", "q": [0, 0]}],
                                 "answer": {"a": 1}}))
     assert "did you mean 'answers' for 'answer'?" in run("grade", path).stderr
+
+
+def test_more_slips_and_slip_points(tmp_path):
+    import numpy as np
+
+    q = [0.4, -1.1]
+    J = np.array(_j_2r(*q))
+    wrist = [30, 50, -20]  # ZYZ angles; the other solution is (210, -50, 160)
+    base = {"robot": "planar-2r", "q": q, "rtol": 1e-6, "atol": 1e-6}
+    questions = [{"id": "row", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "col", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "other", "quantity": "euler_zyz", "robot": str(WRIST), "q": wrist, "unit": "deg"},
+                 {"id": "sign", "quantity": "jacobian", "rows": "vx,vy,wz", "points": 2, **base},
+                 {"id": "wrong", "quantity": "jacobian", "rows": "vx,vy,wz", **base},
+                 {"id": "T_tool", "quantity": "fk", **base}]
+    answers = {"row": J[[0, 2]].tolist(), "col": J[:, :1].tolist(), "other": [210, 50, 160],
+               "sign": (-J).tolist(), "wrong": (2 * J).tolist(), "T_tol": _fk_2r(*q)}
+    got = _graded(tmp_path, questions, answers)
+    assert "row 1 is missing" in got["row"].hint and "column 1 is missing" in got["col"].hint
+    assert "other solution" in got["other"].hint and "−θ" in got["other"].hint
+    assert got["wrong"].hint is None and "would be right here" in got["T_tool"].hint
+    assert {c.points for c in got.values()} == {0}  # hints earn nothing by default
+    for c in got.values():
+        assert c.verdict in ("wrong", "missing")
+    path = tmp_path / "hw.json"
+    path.write_text(json.dumps({"slip_points": 0.5, "questions": questions}))
+    task = grading.load_assignment(str(path), allow_paths=True)
+    graded = {c.id: c for c in grading.grade_submission(task, answers, "hw", 0).checks}
+    assert {k: c.points for k, c in graded.items()} == {"row": 0.5, "col": 0.5, "other": 0.5, "sign": 1.0,
+                                                        "wrong": 0.0, "T_tool": 0.5}
+    assert {c.verdict for c in graded.values()} == {"wrong", "missing"}

@@ -168,6 +168,21 @@ def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected, cha
         candidate = np.asarray(candidate, dtype=float)
         return candidate.shape[1:] == want and not _compare(q, candidate, expected)[1].any()
 
+    if q.kind == "rotation" and given.shape[1:] == want:
+        for k, part in ((1, "−θ"), (0, "φ + π"), (2, "ψ + π")):
+            candidate = given.copy()
+            if k == 1:
+                candidate[:, 1] *= -1
+            else:
+                candidate[:, k] += np.pi
+            if right(candidate):
+                return f"the other solution (φ + π, −θ, ψ + π) written without its {part}"
+    if q.kind == "numeric" and given.ndim == 3 and len(want) == 2:
+        for axis, what in ((1, "row"), (2, "column")):
+            if given.shape[axis] == want[axis - 1] - 1 and given.shape[3 - axis] == want[2 - axis]:
+                for i in range(want[axis - 1]):
+                    if not _close(given, np.delete(expected, i, axis=axis), q.rtol, q.atol)[1].any():
+                        return f"{what} {i} is missing (the rest is right)"
     if q.kind in ("rotation", "ik") and written.shape == given.shape:
         if q.kind == "rotation":
             candidate = written if q.unit == "deg" else np.radians(written)
@@ -301,6 +316,9 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
         names.update({v: s.Q[:, k] for k, v in enumerate(s.chain.variables)})
         given = evaluate_answer(answer, names, len(s.Q))
         if not _shape_ok(q, given[0], check):
+            check.hint = _hint_everywhere(q, answer, points)
+            if check.hint:
+                check.message += f"; hint: {check.hint}"
             return False
         assert s.expected is not None  # sampled with compute=True
         err, bad = _compare(q, given, s.expected)

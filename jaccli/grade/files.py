@@ -166,6 +166,7 @@ class Question:
     atol: float
     links: dict = field(default_factory=dict)  # URDF: {"base": link, "tip": link}
     limits: bool = False  # singularities: grade only the configurations within the joint limits
+    slip_points: float = 0.0  # the share of the points a wrong answer with a slip hint earns
     _chain: object = None
     _cache: dict = field(default_factory=dict)  # robot parameters, random points, singular sets
 
@@ -279,6 +280,7 @@ def _question(raw: dict, where: str, base: Path, doc: dict, rtol, atol, allow_pa
     return Question(
         id=str(raw["id"]), robot=robot, parameters=params, links=links, q=q, unit=unit, quantity=quantity, opts=opts,
         points=_points_of(raw.get("points", 1), where), limits=bool(raw.get("limits", False)),
+        slip_points=_share(where, raw.get("slip_points", doc.get("slip_points", 0))),
         rtol=_tolerance(where, "rtol", rtol, raw.get("rtol"), doc.get("rtol"), DEFAULT_RTOL),
         atol=_tolerance(where, "atol", atol, raw.get("atol"), doc.get("atol"), DEFAULT_ATOL),
         _chain=chain)
@@ -292,6 +294,17 @@ def _points_of(entry, where) -> float:
     if not math.isfinite(points):
         raise InputError(f"{where}: points must be a finite number, got {entry!r}")
     return points
+
+
+def _share(where, entry) -> float:
+    """slip_points: a share of a question's points, in [0, 1]."""
+    try:
+        share = value(entry, {}, None)
+    except ExprError as exc:
+        raise InputError(f"{where}: slip_points: {exc}") from None
+    if not 0 <= share <= 1:
+        raise InputError(f"{where}: slip_points is a share of the question's points, in [0, 1]; got {share:g}")
+    return share
 
 
 def _tolerance(where, key, *candidates) -> float:

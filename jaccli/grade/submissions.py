@@ -53,6 +53,8 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
         return check
     if ok:
         check.verdict, check.points = "correct", q.points
+    elif check.hint:
+        check.points = q.slip_points * q.points  # 0 unless the assignment gives slip_points
     return check
 
 
@@ -105,7 +107,11 @@ def grade_submission(assignment: Assignment, answers: dict, name: str, seed: int
         if check.verdict == "missing":
             near = [k for k in result.unknown if edit_distance(k, q.id) <= 2]
             if near:
-                check.hint = f"did you mean {near[0]!r}? it answers no question"
+                if grade_answer(q, answers[near[0]], seed).verdict == "correct":
+                    check.hint = f"did you mean {near[0]!r}? it answers no question, and would be right here"
+                    check.points = q.slip_points * q.points
+                else:
+                    check.hint = f"did you mean {near[0]!r}? it answers no question"
                 check.message += f"; {check.hint}"
         result.checks.append(check)
     return result
