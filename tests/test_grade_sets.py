@@ -308,3 +308,58 @@ def test_more_slips_and_slip_points(tmp_path):
     assert {k: c.points for k, c in graded.items()} == {"row": 0.5, "col": 0.5, "other": 0.5, "sign": 1.0,
                                                         "wrong": 0.0, "T_tool": 0.5}
     assert {c.verdict for c in graded.values()} == {"wrong", "missing"}
+
+
+# ---------------------------------------------------------------- a different problem for every student
+
+VARIANT = {"seed": 7, "questions": [{
+    "id": "T", "text": "fk with L1 = {L1} at q = {q}", "robot": "planar-2r", "quantity": "fk", "unit": "deg",
+    "parameters": {"L1": {"range": [0.5, 1.5], "step": 0.1}, "L2": 0.5},
+    "q": [{"range": [10, 80], "step": 5}, 45]}]}
+
+
+def _drawn(seed, student, qid, key, lo, hi, step):
+    """The documented draw: lo + k·step, k = SHA-256(seed, student, question, key) mod count."""
+    import hashlib
+
+    count = int(round((hi - lo) / step)) + 1
+    digest = hashlib.sha256("\0".join(map(str, (seed, student, qid, key))).encode()).digest()
+    return lo + step * (int.from_bytes(digest[:8], "big") % count)
+
+
+def test_variants_sheets_and_grading(run, tmp_path, monkeypatch):
+    task = tmp_path / "hw.json"
+    task.write_text(json.dumps(VARIANT))
+    students = ["alice", "bob", "carol", "dave"]
+    sheets = {}
+    for who in students:
+        res = run("grade", task, "--sheet", who, "--json")
+        assert res.exit_code == 0, res.stderr
+        sheets[who] = json.loads(res.stdout)["questions"][0]
+        assert run("grade", task, "--sheet", who, "--json").stdout == res.stdout  # the same on every run
+        L1, q1 = sheets[who]["parameters"]["L1"], sheets[who]["q"][0]
+        assert L1 == pytest.approx(_drawn(7, who, "T", "L1", 0.5, 1.5, 0.1))
+        assert q1 == pytest.approx(_drawn(7, who, "T", "q[0]", 10, 80, 5))
+        assert f"L1 = {L1:g}" in sheets[who]["text"]
+    assert len({(s["parameters"]["L1"], s["q"][0]) for s in sheets.values()}) > 1
+    a, b = sheets["alice"], sheets["bob"]
+    assert (a["parameters"]["L1"], a["q"][0]) != (b["parameters"]["L1"], b["q"][0])
+    mine = _fk_2r(math.radians(a["q"][0]), math.radians(45), a["parameters"]["L1"], 0.5)
+    subs = []
+    for who in ("alice", "bob", None):
+        path = tmp_path / f"{who}.json"
+        path.write_text(json.dumps({"answers": {"T": mine}, **({"student": who} if who else {})}))
+        subs.append(path)
+    res = run("grade", task, *subs, "--json")
+    data = json.loads(res.stdout)["submissions"]
+    assert [s["status"] for s in data] == ["graded", "graded", "not graded"]
+    assert data[0]["questions"][0]["verdict"] == "correct" and data[1]["questions"][0]["verdict"] == "wrong"
+    assert "no 'student'" in data[2]["error"]
+    latex = run("grade", task, "--sheet", "alice", "--format", "latex").stdout
+    assert latex.startswith("\\documentclass") and "\\end{document}" in latex
+    roster = tmp_path / "ids.txt"
+    roster.write_text("alice\nbob\n")
+    monkeypatch.chdir(tmp_path)
+    res = run("grade", task, "--roster", roster)
+    assert res.exit_code == 0 and (tmp_path / "sheet-alice.txt").exists() and (tmp_path / "sheet-bob.txt").exists()
+    assert f"L1 = {a['parameters']['L1']:g}" in (tmp_path / "sheet-alice.txt").read_text()

@@ -31,6 +31,14 @@ from .options import SEED, Number, stderr
 @click.option("--gradescope", "gradescope_path", type=click.Path(dir_okay=False), default=None,
               help="Also write Gradescope's autograder results.json for the one submission to "
                    "FILE: score, output, and per question a test (name, score, max_score, output).")
+@click.option("--sheet", "sheet_id", default=None, metavar="ID",
+              help="Print student ID's problem sheet (each question with that student's values) "
+                   "instead of grading.")
+@click.option("--roster", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="With no --sheet: write one problem sheet per student id in FILE (one a line) "
+                   "to sheet-ID.txt (.tex, .json) in the current folder.")
+@click.option("--format", "sheet_format", type=click.Choice(["text", "latex"]), default="text", show_default=True,
+              help="Of the problem sheets: plain text or a LaTeX document.")
 @click.option("--json", "as_json", is_flag=True, help="The report as JSON (schemas/grade.schema.json).")
 @click.option("--precision", type=click.IntRange(1, 17), default=4, show_default=True,
               help="Significant digits of expected and given values in the table.")
@@ -40,8 +48,8 @@ from .options import SEED, Number, stderr
 @click.option("--allow-paths", is_flag=True,
               help="Let the assignment's robot paths leave its folder (absolute paths, ../); "
                    "refused by default.")
-def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, as_json, precision,
-          within_limits, allow_paths):
+def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, sheet_id, roster, sheet_format,
+          as_json, precision, within_limits, allow_paths):
     """Check homework answers against computed values: one file or a whole class.
 
     ASSIGNMENT lists questions (robot, q, quantity: fk, jacobian, det, singular,
@@ -65,6 +73,7 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, 
       jaccli grade hw3.yaml submissions/*.yaml --csv grades.csv
       jaccli grade hw3.yaml alice.yaml --rtol 1e-2 --json
       jaccli grade hw3.yaml answers.yaml --gradescope results.json
+      jaccli grade hw3.yaml --sheet s1234567 --format latex
     """
     from .. import grade as grading
     from ..output import write
@@ -73,6 +82,9 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, 
 
     if gradescope_path and len(submissions) > 1:
         raise InputError(f"--gradescope writes one submission's results; {len(submissions)} submissions given")
+    if sheet_id is not None or roster:
+        _sheets(assignment, sheet_id, roster, sheet_format, as_json, allow_paths)
+        return
     task = grading.load_assignment(assignment, rtol, atol, allow_paths, within_limits)
     graded = grading.grade_files(task, list(submissions), seed)
     report = grading.report(task, graded, seed)
@@ -99,6 +111,39 @@ def grade(assignment, submissions, rtol, atol, seed, csv_path, gradescope_path, 
         except OSError as exc:
             raise InputError(f"--gradescope {gradescope_path}: cannot write: {exc.strerror or exc}") from None
     sys.exit(grading.exit_status(graded))
+
+
+def _sheets(assignment, sheet_id, roster, sheet_format, as_json, allow_paths) -> None:
+    """--sheet ID: print one student's problem sheet; --roster FILE: write one per student."""
+    import json
+    import re
+
+    from ..errors import InputError
+    from ..grade import load_assignment
+    from ..grade.sheets import sheet, sheet_latex, sheet_text
+
+    def render(student: str) -> str:
+        data = sheet(load_assignment(assignment, allow_paths=allow_paths, student=student))
+        if as_json:
+            return json.dumps(data, indent=2) + "\n"
+        return sheet_latex(data) if sheet_format == "latex" else sheet_text(data)
+
+    if sheet_id is not None:
+        click.echo(render(str(sheet_id)), nl=False)
+        return
+    with open(roster, encoding="utf-8") as fh:
+        ids = [line.strip() for line in fh if line.strip()]
+    if not ids:
+        raise InputError(f"--roster {roster}: no student ids (one a line)")
+    ext = "json" if as_json else "tex" if sheet_format == "latex" else "txt"
+    for student in ids:
+        name = f"sheet-{re.sub(r'[^A-Za-z0-9_.-]', '_', student)}.{ext}"
+        try:
+            with open(name, "w", encoding="utf-8") as out:
+                out.write(render(student))
+        except OSError as exc:
+            raise InputError(f"--roster: cannot write {name}: {exc.strerror or exc}") from None
+        click.echo(name)
 
 
 def _tables(task, graded, precision: int) -> list:

@@ -167,6 +167,8 @@ class Question:
     links: dict = field(default_factory=dict)  # URDF: {"base": link, "tip": link}
     limits: bool = False  # singularities: grade only the configurations within the joint limits
     slip_points: float = 0.0  # the share of the points a wrong answer with a slip hint earns
+    text: str | None = None  # the question as the students read it
+    values: dict = field(default_factory=dict)  # parameters and q as the file gives them (a student's drawn)
     _chain: object = None
     _cache: dict = field(default_factory=dict)  # robot parameters, random points, singular sets
 
@@ -200,12 +202,58 @@ class Assignment:
     path: str
     questions: list[Question]
     answers: dict | None  # the file's own answers (self-check), or None
+    student: str | None = None  # whose values a variant assignment holds (None: each range's low end)
+    variants: bool = False  # some parameter or q value is a range: each student has their own
+    reload: Any = None  # (student) -> the Assignment with that student's values
+    data: dict = field(default_factory=dict)  # the file as read
+
+
+def draw(seed, student: str, qid: str, key: str, spec: dict, where: str) -> float:
+    """A student's value of ``{range: [lo, hi], step: s}``: lo + k·s, k from SHA-256 of the
+    assignment's seed, the student id, the question id and the key (the same on every run
+    and machine), k in 0 … floor((hi − lo)/s)."""
+    import hashlib
+
+    try:
+        lo, hi = (value(v, {}, None) for v in spec["range"])
+        step = value(spec["step"], {}, None)
+    except ExprError as exc:
+        raise InputError(f"{where}: {key}: {exc}") from None
+    if not (step > 0 and hi >= lo) or (hi - lo) / step > 1e9:
+        raise InputError(f"{where}: {key}: a range needs lo <= hi and a step > 0 (at most 1e9 steps)")
+    count = int(np.floor((hi - lo) / step + 1e-9)) + 1
+    digest = hashlib.sha256("\0".join(map(str, (seed, student, qid, key))).encode()).digest()
+    return round(lo + step * (int.from_bytes(digest[:8], "big") % count), 12)
+
+
+def _with_values(raw: dict, seed, student: str | None, where: str) -> tuple[dict, bool]:
+    """The question with each range in ``parameters`` and ``q`` replaced by the student's
+    value (its low end without a student), and whether there was any."""
+    def pick(entry, key):
+        if not isinstance(entry, dict):
+            return entry
+        if student is None:
+            draw(seed, "", str(raw["id"]), key, entry, where)  # checks the range
+            return value(entry["range"][0], {}, None)
+        return draw(seed, student, str(raw["id"]), key, entry, where)
+
+    out = dict(raw)
+    any_range = any(isinstance(v, dict) for v in (raw.get("parameters") or {}).values()) or \
+        any(isinstance(v, dict) for v in raw.get("q") or [])
+    if raw.get("parameters"):
+        out["parameters"] = {k: pick(v, str(k)) for k, v in raw["parameters"].items()}
+    if raw.get("q"):
+        out["q"] = [pick(v, f"q[{i}]") for i, v in enumerate(raw["q"])]
+    return out, any_range
 
 
 def load_assignment(path: str, rtol: float | None = None, atol: float | None = None,
-                    allow_paths: bool = False, within_limits: bool = False) -> Assignment:
+                    allow_paths: bool = False, within_limits: bool = False,
+                    student: str | None = None) -> Assignment:
     """Read an assignment; ``rtol``/``atol`` (the command line) override every question's;
-    ``within_limits`` (``--within-limits``) sets every question's ``limits``.
+    ``within_limits`` (``--within-limits``) sets every question's ``limits``. A parameter
+    or q value given as ``{range: [lo, hi], step: s}`` takes ``student``'s value
+    (:func:`draw`), or its low end without one.
 
     A question's ``robot`` is a built-in name or a path relative to the assignment's
     folder; one that leaves that folder (``../``, an absolute path, a symbolic link out)
@@ -215,16 +263,24 @@ def load_assignment(path: str, rtol: float | None = None, atol: float | None = N
     if "questions" not in data:
         raise InputError(f"{label}: no 'questions' (an assignment lists questions; answers alone are a submission)")
     base = Path(path).parent
-    questions, seen = [], set()
+    questions, seen, variants = [], set(), False
     for k, raw in enumerate(data["questions"]):
         where = f"{label}: questions[{k}] ({raw['id']})"
         qid = str(raw["id"])
         if qid in seen:
             raise InputError(f"{where}: id {qid!r} is used twice")
         seen.add(qid)
+        raw, ranged = _with_values(raw, data.get("seed", 0), student, where)
+        variants |= ranged
         questions.append(_question(raw, where, base, data, rtol, atol, allow_paths))
         questions[-1].limits = questions[-1].limits or within_limits
-    return Assignment(label, questions, data.get("answers"))
+        questions[-1].text = raw.get("text")
+        questions[-1].values = {"parameters": dict(raw.get("parameters") or {}), "q": raw.get("q")}
+
+    def reload(who: str) -> Assignment:
+        return load_assignment(path, rtol, atol, allow_paths, within_limits, who)
+
+    return Assignment(label, questions, data.get("answers"), student, variants, reload, data)
 
 
 def _robot_path(robot: str, base: Path, allow_paths: bool, where: str) -> str:

@@ -124,7 +124,10 @@ def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Gra
         if assignment.answers is None:
             raise InputError(f"{assignment.path}: no submissions given and the assignment has no 'answers' "
                              "to self-check")
-        return [grade_submission(assignment, assignment.answers, assignment.path, seed)]
+        student = assignment.data.get("student")
+        if assignment.variants and student:
+            return [grade_submission(assignment.reload(student), assignment.answers, assignment.path, seed, student)]
+        return [grade_submission(assignment, assignment.answers, assignment.path, seed, student)]
     out = []
     for path in paths:
         try:
@@ -132,5 +135,10 @@ def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Gra
         except InputError as exc:
             out.append(Graded(path, error=exc.message))
             continue
-        out.append(grade_submission(assignment, answers, path, seed, student))
+        if assignment.variants and not student:
+            out.append(Graded(path, error=f"{path}: no 'student': each student has their own values on this "
+                                          "assignment, so a submission says whose answers it holds (student: ID)"))
+            continue
+        task = assignment.reload(student) if assignment.variants else assignment
+        out.append(grade_submission(task, answers, path, seed, student))
     return out
