@@ -363,3 +363,27 @@ def test_variants_sheets_and_grading(run, tmp_path, monkeypatch):
     res = run("grade", task, "--roster", roster)
     assert res.exit_code == 0 and (tmp_path / "sheet-alice.txt").exists() and (tmp_path / "sheet-bob.txt").exists()
     assert f"L1 = {a['parameters']['L1']:g}" in (tmp_path / "sheet-alice.txt").read_text()
+
+
+def test_hints_for_the_other_dh_convention_and_radians_in_a_condition(tmp_path):
+    """fk of the planar 2R (standard DH: T = Rz(q1) Tx(L1) Rz(q2) Tx(L2)) worked with the
+    modified convention gets its hint; so does a singular set in radians on a degree question."""
+    import numpy as np
+
+    q = [0.4, -1.1]
+    # the same table read as modified DH: A_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i) with
+    # a_0 = L1, a_1 = L2 (and no a_2): T = Tx(L1)·Rz(q1)·Tx(L2)·Rz(q2)
+    def rz(a):
+        return np.array([[math.cos(a), -math.sin(a), 0, 0], [math.sin(a), math.cos(a), 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+
+    def tx(d):
+        T = np.eye(4)
+        T[0, 3] = d
+        return T
+
+    modified = tx(1) @ rz(q[0]) @ tx(1) @ rz(q[1])
+    questions = [{"id": "T", "robot": "planar-2r", "quantity": "fk", "q": q, "rtol": 1e-6, "atol": 1e-6},
+                 {"id": "s", "robot": "planar-2r", "quantity": "singularities", "rows": "vx,vy", "unit": "deg"}]
+    got = _graded(tmp_path, questions, {"T": modified.tolist(), "s": ["q2 = 0", "q2 = 3.14159"]})
+    assert got["T"].verdict == "wrong" and "modified DH" in (got["T"].hint or ""), got["T"].message
+    assert got["s"].verdict == "wrong" and "radians" in (got["s"].hint or ""), got["s"].message

@@ -210,6 +210,15 @@ def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected, cha
             for order in itertools.permutations(range(want[0])):
                 if list(order) != sorted(order) and right(given[:, list(order)]):
                     return f"right with the rows in another order: given rows {list(order)} are the expected rows in order"
+    if q.quantity == "fk" and q.q is not None:
+        other_dh = _other_dh(q)
+        if other_dh is not None:
+            from .quantities import expected_fk
+
+            chain, convention = other_dh
+            if not _close(given, expected_fk(chain, q.q[None], q.opts), q.rtol, q.atol)[1].any():
+                mine = "modified" if convention == "standard" else "standard"
+                return f"right with {convention} DH: the robot's table is {mine} DH"
     if q.quantity == "jacobian":
         from .quantities import expected_jacobian
 
@@ -220,6 +229,28 @@ def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected, cha
                                         q.rtol, q.atol)[1].any():
             return f"right in {other} axes: the question asks for J in {q.opts['frame']} axes"
     return None
+
+
+def _other_dh(q: Question):
+    """The question's robot read with the other DH convention (standard ↔ modified) and
+    that convention, or None (a URDF, a chain-form file, a file that does not load so)."""
+    import yaml
+
+    from ..errors import InputError
+    from ..robotfile import is_urdf, load_text, parse_yaml, resolve
+
+    try:
+        text, label = resolve(q.robot)
+        if is_urdf(label, text):
+            return None
+        data = parse_yaml(text, label)
+        mine = data.get("convention", "standard")
+        if mine not in ("standard", "modified"):
+            return None
+        data["convention"] = "modified" if mine == "standard" else "standard"
+        return load_text(yaml.safe_dump(data), label, q.parameters), data["convention"]
+    except (InputError, ValueError, TypeError, AttributeError):
+        return None
 
 
 def _shape_ok(q: Question, given, check: Check) -> bool:

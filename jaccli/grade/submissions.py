@@ -7,7 +7,7 @@ file from being graded).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -31,6 +31,12 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
     try:
         if q.kind == "set":
             ok = grade_singularities(q, answer, seed, check, q.limits)
+            if not ok:
+                other = replace(q, unit="rad" if q.unit == "deg" else "deg")
+                if grade_singularities(other, answer, seed, Check(q.id, q.quantity, "wrong", 0.0, q.points), q.limits):
+                    check.hint = (f"right if read in {'radians' if q.unit == 'deg' else 'degrees'}: the question's "
+                                  f"angles are in {'degrees' if q.unit == 'deg' else 'radians'}")
+                    check.message += f"; hint: {check.hint}"
         elif q.kind == "bool":
             ok = grade_bool(q, answer, check)
         else:
