@@ -38,11 +38,12 @@ class Check:
     expected: object = None
     given: object = None
     point: dict | None = None  # where an expression answer fails: {"q": {...}, "parameters": {...}}
+    hint: str | None = None  # the slip under which a wrong answer would be right (:func:`slip_hint`)
 
     def as_dict(self) -> dict:
         return {"id": self.id, "quantity": self.quantity, "verdict": self.verdict, "points": self.points,
                 "max_points": self.max_points, "max_error": self.max_error, "message": self.message,
-                "expected": self.expected, "given": self.given, "point": self.point}
+                "expected": self.expected, "given": self.given, "point": self.point, "hint": self.hint}
 
 
 class Invalid(Exception):
@@ -140,7 +141,116 @@ def grade_numbers(q: Question, answer, check: Check) -> bool:
         given = np.where(revolute, np.radians(given), given)
     ok = _judge(q, given, q.expected_at_q(), check)
     check.given = as_given  # shown in the question's unit, as the student wrote it
+    if not ok:
+        check.hint = slip_hint(q, as_given[None], given[None], q.expected_at_q()[None])
+        if check.hint:
+            check.message += f"; hint: {check.hint}"
     return ok
+
+
+def _revolute(q: Question) -> np.ndarray:
+    return np.array([j.type == REVOLUTE for j in q.chain().variable_joints])
+
+
+def slip_hint(q: Question, written: np.ndarray, given: np.ndarray, expected, chain=None, Q=None) -> str | None:
+    """The known slip under which a wrong answer would be right, or None.
+
+    ``written`` is the answer as written (the question's unit), ``given`` as compared,
+    ``expected`` the expected value, each for M points (M, *shape) (the configurations Q
+    of ``chain``, for the other frame). Tried in order: angles in the other unit (radians
+    for degrees or back: euler_zyz, ik), the matrix transposed, the whole answer's sign, one
+    row's or one column's sign, the rows in another order, J in the other frame (base ↔
+    tool). None of these changes the verdict."""
+    expected = np.asarray(expected)
+    want = _expected_shape(q)
+
+    def right(candidate) -> bool:
+        candidate = np.asarray(candidate, dtype=float)
+        return candidate.shape[1:] == want and not _compare(q, candidate, expected)[1].any()
+
+    if q.kind == "rotation" and given.shape[1:] == want:
+        for k, part in ((1, "−θ"), (0, "φ + π"), (2, "ψ + π")):
+            candidate = given.copy()
+            if k == 1:
+                candidate[:, 1] *= -1
+            else:
+                candidate[:, k] += np.pi
+            if right(candidate):
+                return f"the other solution (φ + π, −θ, ψ + π) written without its {part}"
+    if q.kind == "numeric" and given.ndim == 3 and len(want) == 2:
+        for axis, what in ((1, "row"), (2, "column")):
+            if given.shape[axis] == want[axis - 1] - 1 and given.shape[3 - axis] == want[2 - axis]:
+                for i in range(want[axis - 1]):
+                    if not _close(given, np.delete(expected, i, axis=axis), q.rtol, q.atol)[1].any():
+                        return f"{what} {i} is missing (the rest is right)"
+    if q.kind in ("rotation", "ik") and written.shape == given.shape:
+        if q.kind == "rotation":
+            candidate = written if q.unit == "deg" else np.radians(written)
+        else:
+            candidate = np.where(_revolute(q), written if q.unit == "deg" else np.radians(written), written)
+        if right(candidate):
+            other, unit = ("radians", "degrees") if q.unit == "deg" else ("degrees", "radians")
+            return f"right if read in {other}: the question's angles are in {unit}"
+    if q.kind != "numeric" or given.shape[1:] != want:
+        return None
+    if given.ndim == 3 and want[0] == want[1] and right(np.swapaxes(given, 1, 2)):
+        return "right when transposed (rows and columns swapped)"
+    if right(-given):
+        return "right with the opposite sign"
+    if given.ndim == 3:
+        for axis, what in ((1, "row"), (2, "column")):
+            for i in range(given.shape[axis]):
+                flipped = given.copy()
+                (flipped[:, i] if axis == 1 else flipped[:, :, i])[...] *= -1
+                if right(flipped):
+                    return f"right with the sign of {what} {i} changed"
+        if want[0] <= 6:
+            import itertools
+
+            for order in itertools.permutations(range(want[0])):
+                if list(order) != sorted(order) and right(given[:, list(order)]):
+                    return f"right with the rows in another order: given rows {list(order)} are the expected rows in order"
+    if q.quantity == "fk" and q.q is not None:
+        other_dh = _other_dh(q)
+        if other_dh is not None:
+            from .quantities import expected_fk
+
+            chain, convention = other_dh
+            if not _close(given, expected_fk(chain, q.q[None], q.opts), q.rtol, q.atol)[1].any():
+                mine = "modified" if convention == "standard" else "standard"
+                return f"right with {convention} DH: the robot's table is {mine} DH"
+    if q.quantity == "jacobian":
+        from .quantities import expected_jacobian
+
+        other = "tool" if q.opts["frame"] == "base" else "base"
+        if chain is None:
+            chain, Q = q.chain(), (q.q[None] if q.q is not None else None)
+        if Q is not None and not _close(given, expected_jacobian(chain, Q, {**q.opts, "frame": other}),
+                                        q.rtol, q.atol)[1].any():
+            return f"right in {other} axes: the question asks for J in {q.opts['frame']} axes"
+    return None
+
+
+def _other_dh(q: Question):
+    """The question's robot read with the other DH convention (standard ↔ modified) and
+    that convention, or None (a URDF, a chain-form file, a file that does not load so)."""
+    import yaml
+
+    from ..errors import InputError
+    from ..robotfile import is_urdf, load_text, parse_yaml, resolve
+
+    try:
+        text, label = resolve(q.robot)
+        if is_urdf(label, text):
+            return None
+        data = parse_yaml(text, label)
+        mine = data.get("convention", "standard")
+        if mine not in ("standard", "modified"):
+            return None
+        data["convention"] = "modified" if mine == "standard" else "standard"
+        return load_text(yaml.safe_dump(data), label, q.parameters), data["convention"]
+    except (InputError, ValueError, TypeError, AttributeError):
+        return None
 
 
 def _shape_ok(q: Question, given, check: Check) -> bool:
@@ -251,6 +361,9 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
         names.update(_rates(q, s.chain))
         given = evaluate_answer(answer, names, len(s.Q))
         if not _shape_ok(q, given[0], check):
+            check.hint = _hint_everywhere(q, answer, points)
+            if check.hint:
+                check.message += f"; hint: {check.hint}"
             return False
         assert s.expected is not None  # sampled with compute=True
         err, bad = _compare(q, given, s.expected)
@@ -264,7 +377,21 @@ def grade_expression(q: Question, answer, points: list[Sample], check: Check) ->
             check.given, check.expected = shown, _shown_expected(q, s.expected[i])
             where = _where_bad(q, bad[i])
             check.message = f"wrong at {point_text(check.point, q=q)}" + (f": {where}" if where else "")
+            check.hint = _hint_everywhere(q, answer, points)
+            if check.hint:
+                check.message += f"; hint: {check.hint}"
             return False
     check.max_error = max_error
     check.message = f"agrees at {n} random points"
     return True
+
+
+def _hint_everywhere(q: Question, answer, points: list[Sample]) -> str | None:
+    """:func:`slip_hint` of an expression answer: the slip that makes it right at every
+    sample point."""
+    hints = set()
+    for s in points:
+        names = {**s.parameters, **{v: s.Q[:, k] for k, v in enumerate(s.chain.variables)}}
+        given = evaluate_answer(answer, names, len(s.Q))
+        hints.add(slip_hint(q, given, given, s.expected, s.chain, s.Q))
+    return hints.pop() if len(hints) == 1 else None

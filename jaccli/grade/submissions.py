@@ -7,14 +7,14 @@ file from being graded).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..errors import InputError
 from ..expr import ExprError
 from .answers import Check, Invalid, grade_bool, grade_expression, grade_numbers, names_in
-from .files import Assignment, Question, Unreadable, load_answers
+from .files import Assignment, Question, Unreadable, edit_distance, load_answers
 from .points import samples
 from .singular_sets import grade_singularities
 
@@ -30,7 +30,13 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
         return check
     try:
         if q.kind == "set":
-            ok = grade_singularities(q, answer, seed, check)
+            ok = grade_singularities(q, answer, seed, check, q.limits)
+            if not ok:
+                other = replace(q, unit="rad" if q.unit == "deg" else "deg")
+                if grade_singularities(other, answer, seed, Check(q.id, q.quantity, "wrong", 0.0, q.points), q.limits):
+                    check.hint = (f"right if read in {'radians' if q.unit == 'deg' else 'degrees'}: the question's "
+                                  f"angles are in {'degrees' if q.unit == 'deg' else 'radians'}")
+                    check.message += f"; hint: {check.hint}"
         elif q.kind == "bool":
             ok = grade_bool(q, answer, check)
         else:
@@ -53,6 +59,8 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
         return check
     if ok:
         check.verdict, check.points = "correct", q.points
+    elif check.hint:
+        check.points = q.slip_points * q.points  # 0 unless the assignment gives slip_points
     return check
 
 
@@ -60,7 +68,7 @@ def grade_answer(q: Question, answer, seed: int) -> Check:
 class Graded:
     """One submission's result: its checks, or the error that kept it from being graded."""
 
-    name: str
+    name: str  # the file
     student: str | None = None
     checks: list[Check] = field(default_factory=list)
     error: str | None = None
@@ -74,9 +82,21 @@ class Graded:
     def all_correct(self) -> bool:
         return self.error is None and all(c.verdict == "correct" for c in self.checks)
 
+    @property
+    def label(self) -> str:
+        """Who the submission is in every report: its ``student:``, else the file's stem."""
+        from pathlib import Path
+
+        return self.student or Path(self.name).stem or self.name
+
+    @property
+    def status(self) -> str:
+        """``graded`` or ``not graded`` (the reason is :attr:`error`), in every report."""
+        return "not graded" if self.error else "graded"
+
     def as_dict(self, assignment: Assignment) -> dict:
-        return {"name": self.name, "student": self.student, "status": "error" if self.error else "graded",
-                "error": self.error, "points": self.points,
+        return {"name": self.label, "file": self.name, "student": self.student, "status": self.status,
+                "error": self.error, "points": None if self.error else self.points,
                 "max_points": sum(q.points for q in assignment.questions),
                 "all_correct": self.all_correct, "unknown_answers": self.unknown,
                 "questions": [c.as_dict() for c in self.checks]}
@@ -89,8 +109,19 @@ def grade_submission(assignment: Assignment, answers: dict, name: str, seed: int
     ids = {q.id for q in assignment.questions}
     result.unknown = sorted(set(answers) - ids)
     for q in assignment.questions:
-        result.checks.append(grade_answer(q, answers.get(q.id), seed))
+        check = grade_answer(q, answers.get(q.id), seed)
+        if check.verdict == "missing":
+            near = [k for k in result.unknown if edit_distance(k, q.id) <= 2]
+            if near:
+                if grade_answer(q, answers[near[0]], seed).verdict == "correct":
+                    check.hint = f"did you mean {near[0]!r}? it answers no question, and would be right here"
+                    check.points = q.slip_points * q.points
+                else:
+                    check.hint = f"did you mean {near[0]!r}? it answers no question"
+                check.message += f"; {check.hint}"
+        result.checks.append(check)
     return result
+
 
 
 def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Graded]:
@@ -99,7 +130,10 @@ def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Gra
         if assignment.answers is None:
             raise InputError(f"{assignment.path}: no submissions given and the assignment has no 'answers' "
                              "to self-check")
-        return [grade_submission(assignment, assignment.answers, assignment.path, seed)]
+        student = assignment.data.get("student")
+        if assignment.variants and student:
+            return [grade_submission(assignment.reload(student), assignment.answers, assignment.path, seed, student)]
+        return [grade_submission(assignment, assignment.answers, assignment.path, seed, student)]
     out = []
     for path in paths:
         try:
@@ -107,5 +141,10 @@ def grade_files(assignment: Assignment, paths: list[str], seed: int) -> list[Gra
         except InputError as exc:
             out.append(Graded(path, error=exc.message))
             continue
-        out.append(grade_submission(assignment, answers, path, seed, student))
+        if assignment.variants and not student:
+            out.append(Graded(path, error=f"{path}: no 'student': each student has their own values on this "
+                                          "assignment, so a submission says whose answers it holds (student: ID)"))
+            continue
+        task = assignment.reload(student) if assignment.variants else assignment
+        out.append(grade_submission(task, answers, path, seed, student))
     return out
