@@ -81,6 +81,7 @@ class Chain:
     table: tuple[dict, ...] = ()  # the parsed rows, for ``info``
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
     parameters: dict = field(default_factory=dict)  # the file's named parameters, after -p overrides
+    xacro_args: dict = field(default_factory=dict)  # a xacro robot's arguments: defaults and --xacro-arg values
 
     @property
     def variables(self) -> list[str]:

@@ -19,6 +19,7 @@ import math
 import os
 import stat
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -126,16 +127,27 @@ def is_urdf(label: str, text: str) -> bool:
     return Path(label).suffix.lower() in (".urdf", ".xml") or text.lstrip("\ufeff \t\r\n").startswith("<")
 
 
+def is_xacro(label: str, text: str) -> bool:
+    """A xacro file: its name ends in .xacro, or XML with xacro elements came on standard
+    input. (A .urdf or .xml file with xacro elements is refused by :mod:`jaccli.urdf`
+    with the advice to expand it or name it .xacro.)"""
+    if label.lower().endswith(".xacro"):
+        return True
+    return label == "<stdin>" and is_urdf(label, text) and "<xacro:" in text
+
+
 def load(spec: str, overrides: dict[str, str] | None = None, base: str | None = None,
-         tip: str | None = None, cache: bool = True) -> Chain:
+         tip: str | None = None, cache: bool = True, xacro: Xacro | None = None) -> Chain:
     """Read, validate and compile the ROBOT ``spec``; ``overrides`` are ``-p NAME=VALUE``.
 
     A URDF (see :func:`is_urdf`) goes to :func:`jaccli.urdf.load_urdf` with the chain
     from link ``base`` to link ``tip``, through the cache of compiled chains
     (:mod:`jaccli.cache`) unless ``cache`` is False; ``base``/``tip`` are an error for
-    YAML files, whose chain is the whole file.
+    YAML files, whose chain is the whole file. A xacro file (:func:`is_xacro`) is
+    expanded first under :mod:`jaccli.xacrofile`'s rules, with ``xacro``'s arguments,
+    packages and environment values.
     """
-    return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache)
+    return load_text(*resolve(spec), overrides, base=base, tip=tip, cache=cache, xacro=xacro)
 
 
 def _no_parameters(overrides: dict, label: str) -> str:
@@ -143,8 +155,16 @@ def _no_parameters(overrides: dict, label: str) -> str:
 
 
 def load_text(text: str, label: str, overrides: dict[str, str] | None = None, base: str | None = None,
-              tip: str | None = None, cache: bool = True) -> Chain:
+              tip: str | None = None, cache: bool = True, xacro: Xacro | None = None) -> Chain:
     """:func:`load` of a ROBOT already read (:func:`resolve`)."""
+    xacro = xacro or Xacro()
+    if is_xacro(label, text):
+        if overrides:
+            raise InputError(f"-p {next(iter(overrides))}: {label} is a xacro file, which has no -p parameters; "
+                             "give its arguments with --xacro-arg NAME:=VALUE")
+        return _xacro_load(text, label, base, tip, cache, xacro)
+    if xacro.given():
+        raise InputError(f"{xacro.given()}: {label} is not a xacro file (a name ending in .xacro)")
     if is_urdf(label, text):
         if overrides:
             raise InputError(_no_parameters(overrides, label))
@@ -156,6 +176,74 @@ def load_text(text: str, label: str, overrides: dict[str, str] | None = None, ba
                          "file; --base and --tip select a chain inside a URDF")
     return _through_cache(yaml_key(text), cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
                           lambda: _yaml_read(text, label, overrides))
+
+
+# ---------------------------------------------------------------- xacro
+
+
+@dataclass(frozen=True)
+class Xacro:
+    """What a xacro robot is expanded with: ``args`` (``--xacro-arg NAME:=VALUE``),
+    ``packages`` (``--package PKG=PATH``), ``env`` (``--xacro-env NAME=VALUE``)."""
+
+    args: tuple[tuple[str, str], ...] = ()
+    packages: tuple[tuple[str, str], ...] = ()
+    env: tuple[tuple[str, str], ...] = ()
+
+    def given(self) -> str | None:
+        """The first of the options given, as written on the command line, or None."""
+        for option, items in (("--xacro-arg", self.args), ("--package", self.packages), ("--xacro-env", self.env)):
+            if items:
+                return option
+        return None
+
+
+XACRO_RULES = 1
+"""Bump when jaccli/xacrofile.py changes what an expansion gives: part of a xacro entry's key."""
+
+
+def xacro_expand(text: str, label: str, xacro: Xacro):
+    """The :class:`jaccli.xacrofile.Expansion` of a xacro robot read as (``text``, ``label``)."""
+    from .xacrofile import expand
+
+    path = None if label == "<stdin>" else label
+    return expand(path, text, label, dict(xacro.args), dict(xacro.packages), dict(xacro.env),
+                  os.environ.get("ROS_PACKAGE_PATH"), MAX_BYTES)
+
+
+def _xacro_load(text: str, label: str, base, tip, cache: bool, xacro: Xacro) -> Chain:
+    """A xacro robot through the cache. Its key: the text, the file's real path, the
+    arguments, packages and environment values given, ROS_PACKAGE_PATH, --base, --tip;
+    its entry: the URDF entry of the expansion with every file the expansion read (real
+    path, sha256) and the packages it resolved. An entry is used only while each of those
+    files has the same contents and each package still resolves to the same folder."""
+    from dataclasses import replace
+
+    ros = os.environ.get("ROS_PACKAGE_PATH")
+    path = None if label == "<stdin>" else os.path.realpath(label)
+    key = store.key(text, f"xacro-{XACRO_RULES}", path, base, tip, [list(a) for a in xacro.args],
+                    [list(p) for p in xacro.packages], [list(e) for e in xacro.env], ros)
+
+    def from_entry(entry):
+        from .xacrofile import Packages, unchanged
+
+        if not unchanged(entry["files"], MAX_BYTES):
+            raise ValueError("a file the expansion read has changed")
+        finder = Packages(dict(xacro.packages), path, ros)
+        if any(finder.find(pkg) != where for pkg, where in entry["packages"].items()):
+            raise ValueError("a package resolves elsewhere")
+        return replace(_urdf_from_entry(entry["urdf"], label), xacro_args=dict(entry["arguments"]))
+
+    def build():
+        expansion = xacro_expand(text, label, xacro)
+        chain, urdf_entry = _urdf_read(expansion.text, label, base, tip)
+        chain = replace(chain, xacro_args=dict(expansion.arguments))
+        entry = None if urdf_entry is None else {
+            "files": expansion.files, "packages": expansion.packages, "arguments": expansion.arguments,
+            "urdf": urdf_entry}
+        return chain, entry
+
+    return _through_cache(key, cache, from_entry, build)
 
 
 # ---------------------------------------------------------------- cached chains
@@ -583,6 +671,8 @@ def problems(spec: str, overrides: dict[str, str] | None = None) -> list[str]:
     ``-p NAME=VALUE`` ``overrides`` applied; [] when valid."""
     try:
         text, label = resolve(spec)
+        if is_xacro(label, text):
+            text = xacro_expand(text, label, Xacro()).text
         if is_urdf(label, text):
             from .urdf import problems as urdf_problems
 

@@ -26,8 +26,8 @@ def test_ik_and_singularities_keep_every_option():
     def names(command):
         return {o for p in main.commands[command].params for o in p.opts + p.secondary_opts}
 
-    robot = {"-p", "--param", "--base", "--tip", "--no-cache", "--rows", "--task", "--format", "--json",
-             "--precision"}
+    robot = {"-p", "--param", "--base", "--tip", "--xacro-arg", "--package", "--xacro-env", "--no-cache", "--rows",
+             "--task", "--format", "--json", "--precision"}
     assert names("ik") == robot | {"robot", "target", "--T", "--xyz", "--rpy", "--zyz", "--quat", "-q", "--deg",
                                    "--tol", "--max-iter", "--restarts", "--seed", "--all", "--batch",
                                    "--orientation", "--keep-going"}

@@ -9,7 +9,7 @@ import math
 
 import click
 
-from .options import CONVENTIONS, Command, load_robot, output_options, robot_arguments
+from .options import CONVENTIONS, Command, load_robot, output_options, robot_arguments, xacro_options
 
 
 KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF chain", "chain": "chain form"}
@@ -18,7 +18,7 @@ KINDS = {"standard": "standard DH", "modified": "modified DH", "urdf": "URDF cha
 @click.command(cls=Command, epilog=CONVENTIONS)
 @robot_arguments
 @output_options
-def info(robot, params, base, tip, no_cache):
+def info(robot, params, base, tip, xacro_args, packages, xacro_env, no_cache):
     """The parsed robot: joints, types, DH values or URDF origins, limits, mimics, DOF.
 
     Also the file's named parameters with their values (after -p), and each link's mass
@@ -32,6 +32,9 @@ def info(robot, params, base, tip, no_cache):
     tree instead: each link under its parent with the joint's type, the leaves, and the
     DOF of the chain from the base to each leaf (--json: the same as a flat list).
 
+    A xacro file is shown as the URDF it expands to, with its arguments (<xacro:arg>)
+    and their values: the defaults, or those given with --xacro-arg.
+
     \b
     Examples:
       jaccli info puma560
@@ -40,24 +43,40 @@ def info(robot, params, base, tip, no_cache):
       jaccli info tests/data/urdf/panda.urdf --tip panda_hand
     """
     from ..errors import InputError
-    from ..robotfile import is_urdf, resolve
+    from ..robotfile import is_urdf, is_xacro, resolve, xacro_expand
 
     resolved = resolve(robot)
+    xacro = xacro_options(xacro_args, packages, xacro_env)
     try:
-        chain = load_robot(robot, params, base, tip, no_cache, resolved=resolved)
+        chain = load_robot(robot, params, base, tip, no_cache, resolved=resolved, xacro=xacro)
     except InputError:
         text, label = resolved
         if tip is None and not params and is_urdf(label, text):
             from ..urdf import tree
 
+            arguments = {}
+            if is_xacro(label, text):
+                expansion = xacro_expand(text, label, xacro)
+                text, arguments = expansion.text, expansion.arguments
             found = tree(text, label, base)
             if len(found["leaves"]) > 1:
-                return _tree_report(found)
+                return _tree_report(found, _xacro_lines(arguments, xacro))
         raise
-    return _chain_report(chain)
+    return _chain_report(chain, _xacro_lines(chain.xacro_args, xacro))
 
 
-def _chain_report(chain):
+def _xacro_lines(arguments: dict, xacro) -> list[str]:
+    """The header line of a xacro robot's arguments, ``name = value`` (given ones marked)."""
+    from ..output import escape_markup
+
+    if not arguments:
+        return []
+    given = dict(xacro.args)
+    return ["Xacro arguments: " + ", ".join(
+        escape_markup(f"{k} = {v!r}" + (" (--xacro-arg)" if k in given else "")) for k, v in arguments.items())]
+
+
+def _chain_report(chain, extra=()):
     from ..output import Report, escape_markup
 
     rows = [dict(r) for r in chain.table]
@@ -69,6 +88,9 @@ def _chain_report(chain):
         kind += f" {chain.table[0]['parent']} -> {chain.table[-1]['tip']}"
     report = Report(data, header=[f"[bold]{escape_markup(chain.name)}[/bold]: {chain.dof} DOF, "
                                   f"{kind}, from {escape_markup(chain.source)}"])
+    if chain.xacro_args:
+        data["xacro_args"] = dict(chain.xacro_args)
+    report.header += list(extra)
     if chain.parameters:
         report.header.append("Parameters: " + ", ".join(f"{escape_markup(k)} = {_fmt_length(v)}"
                                                          for k, v in chain.parameters.items()))
@@ -174,7 +196,7 @@ TREE_LINES = 32  # lines of the tree shown in a table; --json has every link
 WIDTH = 80
 
 
-def _tree_report(found):
+def _tree_report(found, extra=()):
     """The tree of a URDF (:func:`jaccli.urdf.tree`): each link indented under its parent
     (two spaces a level, at most 12 levels drawn; deeper ones carry their depth), the
     joint to it and its type, leaves marked with the DOF from the base; long lines wrap
@@ -211,5 +233,5 @@ def _tree_report(found):
     if len(by_dof) > 6:
         footer.append(f"  ... and {len(by_dof) - 6} more")
     header = [f"[bold]{escape_markup(found['robot'])}[/bold]: URDF tree below {escape_markup(found['base'])}, "
-              f"{len(links)} links, {len(leaves)} leaves, from {escape_markup(found['source'])}"]
+              f"{len(links)} links, {len(leaves)} leaves, from {escape_markup(found['source'])}"] + list(extra)
     return Report(data, header=header, footer=footer)

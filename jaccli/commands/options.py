@@ -233,6 +233,15 @@ class Robot(Options):
                               help="URDF only: the chain's first link (default: the root).")
     tip: str | None = option("--tip", metavar="LINK", group=ROBOT,
                              help="URDF only: the chain's last link (default: the only leaf below --base).")
+    xacro_args: tuple[str, ...] = option("--xacro-arg", multiple=True, metavar="NAME:=VALUE", group=ROBOT,
+                                         help="xacro only: the value of a <xacro:arg> (repeatable; jaccli info "
+                                              "lists a file's arguments).")
+    packages: tuple[str, ...] = option("--package", multiple=True, metavar="PKG=PATH", group=ROBOT,
+                                       help="xacro only: the folder of package PKG for $(find PKG), searched "
+                                            "before ROS_PACKAGE_PATH and the file's own tree (repeatable).")
+    xacro_env: tuple[str, ...] = option("--xacro-env", multiple=True, metavar="NAME=VALUE", group=ROBOT,
+                                        help="xacro only: a value for $(env NAME)/$(optenv NAME); the process "
+                                             "environment is never read (repeatable).")
     no_cache: bool = option("--no-cache", is_flag=True, group=ROBOT,
                             help="Read the file, not its cached chain (URDF) or parsed data (YAML), and cache "
                                  "nothing (also JACCLI_NO_CACHE=1; the cache is in $XDG_CACHE_HOME/jaccli or "
@@ -240,7 +249,8 @@ class Robot(Options):
 
     def chain(self):
         """The loaded chain (:func:`load_robot`)."""
-        return load_robot(self.robot, self.params, self.base, self.tip, self.no_cache)
+        return load_robot(self.robot, self.params, self.base, self.tip, self.no_cache,
+                          xacro=xacro_options(self.xacro_args, self.packages, self.xacro_env))
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -318,8 +328,9 @@ def robot_options(f):
 
     @robot_arguments
     @functools.wraps(f)
-    def wrapper(robot, params, base=None, tip=None, no_cache=False, **kw):
-        return f(chain=load_robot(robot, params, base, tip, no_cache), **kw)
+    def wrapper(robot, params, base=None, tip=None, no_cache=False, xacro_args=(), packages=(), xacro_env=(), **kw):
+        return f(chain=load_robot(robot, params, base, tip, no_cache,
+                                  xacro=xacro_options(xacro_args, packages, xacro_env)), **kw)
 
     return wrapper
 
@@ -340,18 +351,47 @@ def output_options(f):
     return wrapper
 
 
-def load_robot(robot, params=(), base=None, tip=None, no_cache=False, resolved=None):
-    """The chain of a ROBOT argument (``-p`` items, ``--base``/``--tip``), its loading
-    warnings written to stderr (``Warning: FILE: ...``). ``resolved``: its (text, label)
-    when already read (:func:`jaccli.robotfile.resolve`)."""
+def load_robot(robot, params=(), base=None, tip=None, no_cache=False, resolved=None, xacro=None):
+    """The chain of a ROBOT argument (``-p`` items, ``--base``/``--tip``, ``xacro`` a
+    :class:`jaccli.robotfile.Xacro`), its loading warnings written to stderr
+    (``Warning: FILE: ...``). ``resolved``: its (text, label) when already read
+    (:func:`jaccli.robotfile.resolve`)."""
     from ..robotfile import load, load_text
 
     overrides, use = parse_params(params), not no_cache
-    chain = (load(robot, overrides, base=base, tip=tip, cache=use) if resolved is None
-             else load_text(*resolved, overrides, base=base, tip=tip, cache=use))
+    chain = (load(robot, overrides, base=base, tip=tip, cache=use, xacro=xacro) if resolved is None
+             else load_text(*resolved, overrides, base=base, tip=tip, cache=use, xacro=xacro))
     for warning in chain.warnings:
         stderr(f"Warning: {chain.source}: {warning}")
     return chain
+
+
+def xacro_options(args=(), packages=(), env=()):
+    """``--xacro-arg NAME:=VALUE``, ``--package PKG=PATH`` (PATH a folder) and
+    ``--xacro-env NAME=VALUE`` as a :class:`jaccli.robotfile.Xacro`; each name once."""
+    import os
+
+    from ..errors import InputError
+    from ..robotfile import Xacro
+
+    def pairs(option, items, sep, example):
+        out = {}
+        for item in items:
+            name, found, value = item.partition(sep)
+            name = name.strip()
+            if not found or not name:
+                raise InputError(f"{option} {item!r}: expected {example}")
+            if name in out:
+                raise InputError(f"{option} {name}: given twice; give each once")
+            out[name] = value
+        return tuple(out.items())
+
+    found = pairs("--package", packages, "=", "PKG=PATH, e.g. --package ur_description=./ur_description")
+    for name, path in found:
+        if not os.path.isdir(path):
+            raise InputError(f"--package {name}={path}: not a folder")
+    return Xacro(args=pairs("--xacro-arg", args, ":=", "NAME:=VALUE, e.g. --xacro-arg ur_type:=ur5e"),
+                 packages=found, env=pairs("--xacro-env", env, "=", "NAME=VALUE"))
 
 
 def parse_params(params) -> dict[str, str]:

@@ -1,0 +1,328 @@
+"""xacro robots (jaccli/xacrofile.py): a workspace-style package read as documented, and
+hostile files, generated, that must end in one ``Error:`` line in seconds without running
+code, reading files outside the packages or reading the environment."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+pytest.importorskip("xacro")
+
+from jaccli.cli import main  # noqa: E402
+
+FEW = settings(max_examples=20, derandomize=True, deadline=None,
+               suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+
+NS = 'xmlns:xacro="http://www.ros.org/wiki/xacro"'
+
+# A planar 2R arm: tip x = L1 cos q1 + L2 cos(q1 + q2), y = L1 sin q1 + L2 sin(q1 + q2).
+ARM = f"""<?xml version="1.0"?>
+<robot name="arm" {NS}>
+  <xacro:arg name="L1" default="0.5"/>
+  <xacro:include filename="$(find arm_description)/urdf/macros.xacro"/>
+  <xacro:property name="cfg" value="${{xacro.load_yaml('$(find arm_description)/config/arm.yaml')}}"/>
+  <link name="base"/>
+  <xacro:link_with_joint name="j1" parent="base" child="upper" x="0"/>
+  <xacro:link_with_joint name="j2" parent="upper" child="fore" x="$(arg L1)"/>
+  <link name="tip"/>
+  <joint name="tool" type="fixed"><parent link="fore"/><child link="tip"/>
+    <origin xyz="${{cfg['L2']}} 0 0"/></joint>
+</robot>
+"""
+MACROS = f"""<?xml version="1.0"?>
+<robot {NS}>
+  <xacro:macro name="link_with_joint" params="name parent child x">
+    <link name="${{child}}"/>
+    <joint name="${{name}}" type="revolute"><parent link="${{parent}}"/><child link="${{child}}"/>
+      <origin xyz="${{x}} 0 0"/><axis xyz="0 0 1"/>
+      <limit lower="${{-pi}}" upper="${{pi}}" effort="1" velocity="1"/></joint>
+  </xacro:macro>
+</robot>
+"""
+
+
+def run(*args, input=None):
+    return CliRunner().invoke(main, [str(a) for a in args], input=input, catch_exceptions=False)
+
+
+def workspace(tmp_path, L2="0.3"):
+    """ws/src/arm_description as ROS lays it out: package.xml, urdf/, config/."""
+    pkg = tmp_path / "ws" / "src" / "arm_description"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "config").mkdir()
+    (pkg / "package.xml").write_text("<package><name>arm_description</name></package>")
+    (pkg / "urdf" / "arm.urdf.xacro").write_text(ARM)
+    (pkg / "urdf" / "macros.xacro").write_text(MACROS)
+    (pkg / "config" / "arm.yaml").write_text(f"L2: {L2}\n")
+    return pkg
+
+
+def tip_xy(res):
+    assert res.exit_code == 0, res.stderr
+    T = np.array(json.loads(res.stdout)["T"])
+    return T[:2, 3]
+
+
+def planar(L1, L2, q1, q2):
+    return np.array([L1 * math.cos(q1) + L2 * math.cos(q1 + q2), L1 * math.sin(q1) + L2 * math.sin(q1 + q2)])
+
+
+def test_a_workspace_package_reads_as_documented(tmp_path):
+    pkg = workspace(tmp_path)
+    robot = pkg / "urdf" / "arm.urdf.xacro"
+    q = (0.3, -0.8)
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0.3,-0.8", "--json")), planar(0.5, 0.3, *q))
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0.3,-0.8", "--json", "--xacro-arg", "L1:=1.25")),
+                       planar(1.25, 0.3, *q))
+    # --base/--tip on the expanded URDF
+    res = run("fk", robot, "--base", "upper", "--tip", "tip", "-q", "0.7", "--json")
+    assert np.allclose(tip_xy(res), [0.5 + 0.3 * math.cos(0.7), 0.3 * math.sin(0.7)])
+    # info lists the arguments with their values
+    res = run("info", robot, "--xacro-arg", "L1:=2")
+    assert res.exit_code == 0, res.stderr
+    assert "Xacro arguments: L1 = '2' (--xacro-arg)" in res.stdout
+    assert json.loads(run("info", robot, "--json").stdout)["xacro_args"] == {"L1": "0.5"}
+
+
+def test_a_file_moved_out_of_its_tree_needs_package(tmp_path):
+    pkg = workspace(tmp_path)
+    alone = tmp_path / "elsewhere"
+    alone.mkdir()
+    moved = alone / "arm.urdf.xacro"
+    moved.write_text(ARM)
+    res = run("fk", moved, "-q", "0,0", "--json")
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, res.stderr
+    for word in ("$(find arm_description)", "no package 'arm_description'", "--package arm_description=PATH"):
+        assert word in res.stderr, res.stderr
+    res = run("fk", moved, "-q", "0.3,-0.8", "--json", "--package", f"arm_description={pkg}")
+    assert np.allclose(tip_xy(res), planar(0.5, 0.3, 0.3, -0.8))
+
+
+def test_ros_package_path_finds_a_package(tmp_path, monkeypatch):
+    pkg = workspace(tmp_path)
+    alone = tmp_path / "elsewhere"
+    alone.mkdir()
+    (alone / "arm.urdf.xacro").write_text(ARM)
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(pkg.parent))
+    assert np.allclose(tip_xy(run("fk", alone / "arm.urdf.xacro", "-q", "0.3,-0.8", "--json")),
+                       planar(0.5, 0.3, 0.3, -0.8))
+
+
+def test_the_cache_sees_an_edited_yaml_file(tmp_path):
+    pkg = workspace(tmp_path)
+    robot = pkg / "urdf" / "arm.urdf.xacro"
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [0.8, 0])
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [0.8, 0])  # from the cache
+    (pkg / "config" / "arm.yaml").write_text("L2: 0.7\n")
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [1.2, 0])
+    (pkg / "urdf" / "macros.xacro").write_text(MACROS.replace('<origin xyz="${x} 0 0"/>',
+                                                              '<origin xyz="${2*x} 0 0"/>'))
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [1.7, 0])
+
+
+def test_a_warm_call_does_not_expand_again(tmp_path, monkeypatch):
+    from jaccli import xacrofile
+    from jaccli.robotfile import load
+
+    robot = str(workspace(tmp_path) / "urdf" / "arm.urdf.xacro")
+    cold = load(robot)
+
+    def refuse(*a, **k):
+        raise AssertionError("expanded again")
+
+    monkeypatch.setattr(xacrofile, "expand", refuse)
+    warm = load(robot)
+    assert warm.variables == cold.variables and warm.xacro_args == {"L1": "0.5"}
+    with pytest.raises(AssertionError):
+        load(robot, cache=False)
+
+
+# ---------------------------------------------------------------- hostile files
+
+
+def one_error(res, *says, seconds=None):
+    lines = res.stderr.splitlines()
+    assert res.exit_code == 2, (res.exit_code, res.stdout[-300:], res.stderr[-500:])
+    assert len(lines) == 1 and lines[0].startswith("Error: "), res.stderr[-1000:]
+    for word in says:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+def robot_with(body: str, extra: str = "") -> str:
+    return f"""<robot name="evil" {NS}>{extra}
+  <link name="base"/><link name="tip"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="tip"/>
+    <origin xyz="{body} 0 0"/><axis xyz="0 0 1"/></joint>
+</robot>
+"""
+
+
+ESCAPES = [
+    "python.vars(python)",
+    "python.type(python.vars)",
+    "''.__class__.__mro__[1].__subclasses__()",
+    "().__class__.__base__.__subclasses__()",
+    "[c for c in ().__class__.__base__.__subclasses__()]",
+    "(lambda: 0)()",
+    "vars()",
+    "type(1)",
+    "getattr(math, 'sqrt')",
+    "open('MARKER', 'w').write('x')",
+    "__import__('os').system('touch MARKER')",
+    "'{0.__class__}'.format(1)",
+    "xacro.abs_filename('x')",
+    "xacro.load_yaml.__globals__",
+    "math.__dict__",
+    "str.mro()",
+    "map(print, [1])",
+    "dict(a=1)",
+    "list.__subclasses__()",
+    "python.map",
+    "xacro.message('x')",
+    "_x",
+    "f'{1}'",
+    "(x := 1)",
+    "{1: 2}",
+    "sum.__self__",
+    "load_yaml.__self__",
+    "math.sqrt.__self__",
+]
+PLACES = [
+    lambda e: robot_with("${" + e + "}"),
+    lambda e: robot_with("${p}", f'<xacro:property name="p" value="${{{e}}}"/>'),
+    lambda e: robot_with("0", f'<xacro:macro name="m" params="v"><link name="${{v}}"/></xacro:macro>'
+                              f'<xacro:m v="${{{e}}}"/>'),
+    lambda e: robot_with("$(eval " + e + ")"),
+    lambda e: robot_with("0", f'<xacro:if value="${{{e}}}"><link name="x"/></xacro:if>'),
+]
+
+
+@FEW
+@given(st.sampled_from(ESCAPES), st.sampled_from(range(len(PLACES))))
+def test_escape_attempts_are_refused(tmp_path_factory, expr, place):
+    folder = tmp_path_factory.mktemp("evil")
+    marker = folder / "MARKER"
+    robot = folder / "evil.urdf.xacro"
+    robot.write_text(PLACES[place](expr.replace("MARKER", str(marker))))
+    t0 = time.perf_counter()
+    res = run("info", robot)
+    line = one_error(res, str(robot))
+    assert time.perf_counter() - t0 < 5
+    assert not marker.exists()
+    if "$(eval" not in PLACES[place]("X"):
+        assert ":" in line.split(str(robot), 1)[1][:8]  # the line of the expression is named
+
+
+def test_the_refusal_names_file_line_and_expression(tmp_path):
+    robot = tmp_path / "evil.urdf.xacro"
+    robot.write_text(robot_with("${python.vars(python)}"))
+    line = one_error(run("info", robot))
+    assert line.startswith(f"Error: {robot}:4: ${{python.vars(python)}}: python.*"), line
+
+
+def outside_files(tmp_path):
+    """A package, and a secret beside it that is no package of the robot."""
+    secret = tmp_path / "private"
+    secret.mkdir()
+    (secret / "secret.xacro").write_text(f'<robot {NS}><link name="SECRET_LINK_NAME"/></robot>')
+    (secret / "secret.yaml").write_text("x: SECRET_YAML_VALUE\n")
+    pkg = tmp_path / "ws" / "evil_description"
+    pkg.mkdir(parents=True)
+    (pkg / "package.xml").write_text("<package><name>evil_description</name></package>")
+    (pkg / "link.xacro").symlink_to(secret / "secret.xacro")
+    (pkg / "link.yaml").symlink_to(secret / "secret.yaml")
+    return pkg, secret
+
+
+def test_includes_and_yaml_outside_the_packages_are_refused(tmp_path):
+    pkg, secret = outside_files(tmp_path)
+    attempts = [
+        f'<xacro:include filename="{secret}/secret.xacro"/>',
+        '<xacro:include filename="../../private/secret.xacro"/>',
+        '<xacro:include filename="link.xacro"/>',  # a symbolic link out of the package
+        f'<xacro:include filename="{secret}/*.xacro"/>',
+        '<xacro:include filename="/etc/passwd"/>',
+        '<xacro:include filename="/dev/zero"/>',
+        f'<xacro:property name="y" value="${{xacro.load_yaml(\'{secret}/secret.yaml\')}}"/>'
+        '<link name="${y.x}"/>',
+        '<xacro:property name="y" value="${load_yaml(\'link.yaml\')}"/><link name="${y.x}"/>',
+    ]
+    for attempt in attempts:
+        robot = pkg / "evil.urdf.xacro"
+        robot.write_text(robot_with("0", attempt))
+        res = run("info", robot, "--json")
+        line = one_error(res)
+        assert "SECRET" not in res.stdout + res.stderr, attempt
+        assert "outside the packages" in line or "regular file" in line, line
+
+
+def test_an_include_cycle_and_deep_includes_end(tmp_path):
+    robot = tmp_path / "self.urdf.xacro"
+    robot.write_text(robot_with("0", '<xacro:include filename="self.urdf.xacro"/>'))
+    one_error(run("info", robot), "include cycle")
+    a, b = tmp_path / "a.xacro", tmp_path / "b.xacro"
+    a.write_text(f'<robot {NS}><xacro:include filename="b.xacro"/></robot>')
+    b.write_text(f'<robot {NS}><xacro:include filename="a.xacro"/></robot>')
+    robot.write_text(robot_with("0", '<xacro:include filename="a.xacro"/>'))
+    one_error(run("info", robot), "include cycle")
+
+
+def test_the_environment_is_never_read(tmp_path, monkeypatch):
+    monkeypatch.setenv("JACCLI_TEST_SECRET", "s3cr3t-value")
+    robot = tmp_path / "env.urdf.xacro"
+    robot.write_text(robot_with("0", '<link name="$(env JACCLI_TEST_SECRET)"/>'))
+    res = run("info", robot, "--json")
+    one_error(res, "$(env JACCLI_TEST_SECRET)", "--xacro-env JACCLI_TEST_SECRET=VALUE")
+    assert "s3cr3t" not in res.stdout + res.stderr
+    robot.write_text(robot_with("0", '<link name="x"/><joint name="f" type="fixed"><parent link="tip"/>'
+                                     '<child link="x"/><origin xyz="$(optenv JACCLI_TEST_SECRET 0.25) 0 0"/>'
+                                     '</joint>'))
+    res = run("info", robot, "--json")
+    assert res.exit_code == 0 and "s3cr3t" not in res.stdout + res.stderr, res.stderr
+    assert json.loads(res.stdout)["tool"][0][3] == 0.25
+    res = run("info", robot, "--json", "--xacro-env", "JACCLI_TEST_SECRET=0.5")
+    assert json.loads(res.stdout)["tool"][0][3] == 0.5
+
+
+BOMBS = {
+    "string doubling": "".join(f'<xacro:property name="s{i + 1}" value="${{s{i}+s{i}}}"/>' for i in range(40))
+    .replace("${s0+s0}", "abab") + '<link name="${s40}"/>',
+    "text doubling": '<xacro:property name="t0" value="ab"/>'
+    + "".join(f'<xacro:property name="t{i + 1}" value="${{t{i}}}${{t{i}}}"/>' for i in range(40))
+    + '<link name="${t40}"/>',
+    "string product": '<link name="${\'a\' * 10**9}"/>',
+    "power": '<link name="${9**9**9}"/>',
+    "squaring": '<xacro:property name="n0" value="3"/>'
+    + "".join(f'<xacro:property name="n{i + 1}" value="${{n{i}*n{i}}}"/>' for i in range(40))
+    + '<link name="${n40}"/>',
+    "format width": '<link name="${\'%999999999d\' % 1}"/>',
+    "deep nesting": '<link name="${' + "(" * 5000 + "1" + ")" * 5000 + '}"/>',
+    "recursive macro": '<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>',
+    "fan-out macro": '<xacro:macro name="m0"><link name="x"/></xacro:macro>'
+    + "".join(f'<xacro:macro name="m{i + 1}"><xacro:m{i}/><xacro:m{i}/></xacro:macro>' for i in range(30))
+    + "<xacro:m30/>",
+    "entity": "",
+}
+
+
+@pytest.mark.parametrize("name", list(BOMBS))
+def test_bombs_end_in_seconds(tmp_path, name):
+    robot = tmp_path / "bomb.urdf.xacro"
+    text = robot_with("0", BOMBS[name])
+    if name == "entity":
+        text = '<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;">]>' + text
+    robot.write_text(text)
+    t0 = time.perf_counter()
+    res = run("fk", robot, "-q", "0")
+    one_error(res, str(robot))
+    assert time.perf_counter() - t0 < 5, name
