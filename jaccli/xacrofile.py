@@ -21,7 +21,8 @@ afterwards) are jaccli's:
   refused; YAML goes through :func:`jaccli.yamlfile.parse` (no aliases).
 * ``substitution_args._eval_find`` (``$(find pkg)``): :class:`Packages`;
   ``_eval_env``/``_eval_optenv``: the ``--xacro-env`` values only, never the process
-  environment (``$(optenv NAME default)`` is then the default); ``$(cwd)`` is refused.
+  environment (``$(optenv NAME default)`` is then the default); ``_eval_dirname``: the
+  folder of the file being read; ``$(cwd)`` is refused.
 * ``xacro.eval_all``, ``xacro.eval_text``, ``xacro.handle_macro_call``: counted, to bound the expansion (:data:`LIMITS`: nodes
   visited, text produced, one value's size, macro and include depth, include cycles, time).
 
@@ -648,6 +649,15 @@ class _Session:
         raise Refused(f"$(env {name}): jaccli does not read the environment; give the value with "
                       f"--xacro-env {name}=VALUE")
 
+    def dirname(self):
+        """``$(dirname)``: the folder of the file being read (None for standard input)."""
+        import xacro
+
+        current = next((f for f in reversed(xacro.filestack or []) if f), None)
+        if current is None:
+            raise Refused("$(dirname): the robot came from standard input, which has no folder")
+        return os.path.dirname(os.path.realpath(current))
+
     # -- bounding
     def tick(self):
         if time.monotonic() > self.deadline:
@@ -699,6 +709,7 @@ class _Session:
             (sa, "_eval"): self.eval_substitution, (sa, "_eval_find"): self.packages.find,
             (sa, "_eval_env"): lambda name: self.env(name),
             (sa, "_eval_optenv"): lambda name, default="": self.env(name, default),
+            (sa, "_eval_dirname"): lambda _filename: self.dirname(),
         }
         old = {k: getattr(*k) for k in saved}
         try:

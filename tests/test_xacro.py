@@ -326,3 +326,13 @@ def test_bombs_end_in_seconds(tmp_path, name):
     res = run("fk", robot, "-q", "0")
     one_error(res, str(robot))
     assert time.perf_counter() - t0 < 5, name
+
+
+def test_dirname_is_the_file_s_folder(tmp_path):
+    (tmp_path / "parts").mkdir()
+    (tmp_path / "parts" / "offset.xacro").write_text(f'<robot {NS}><xacro:property name="x0" value="0.125"/></robot>')
+    robot = tmp_path / "d.urdf.xacro"
+    robot.write_text(robot_with("${x0}", '<xacro:include filename="$(dirname)/parts/offset.xacro"/>'))
+    res = run("info", robot, "--json")
+    assert res.exit_code == 0, res.stderr
+    assert json.loads(res.stdout)["table"][0]["xyz"] == [0.125, 0, 0]
