@@ -336,3 +336,14 @@ def test_dirname_is_the_file_s_folder(tmp_path):
     res = run("info", robot, "--json")
     assert res.exit_code == 0, res.stderr
     assert json.loads(res.stdout)["table"][0]["xyz"] == [0.125, 0, 0]
+
+
+def test_xacro_is_imported_only_for_a_xacro_file_and_not_on_a_warm_call(tmp_path):
+    from test_startup import modules_loaded
+
+    assert not {"jaccli.xacrofile", "xacro"} & modules_loaded("fk", "puma560", "-q", "0,0,0,0,0,0", "--json")
+    robot = str(workspace(tmp_path) / "urdf" / "arm.urdf.xacro")
+    cold = modules_loaded("fk", robot, "-q", "0,0", "--json")
+    assert {"jaccli.xacrofile", "xacro", "yourdfpy"} <= cold
+    warm = modules_loaded("fk", robot, "-q", "0,0", "--json")
+    assert "jaccli.kinematics" in warm and not {"xacro", "yourdfpy", "yaml"} & warm
