@@ -468,8 +468,13 @@ class Expansion:
     ``packages`` resolved (name -> real path); ``arguments`` (name -> value, the defaults
     of ``xacro:arg`` and those given)."""
 
-    def __init__(self, text, files, packages, arguments):
+    def __init__(self, text, files, packages, arguments, doc=None):
         self.text, self.files, self.packages, self.arguments = text, files, packages, arguments
+        self.doc = doc
+
+    def pretty(self) -> str:
+        """The URDF indented, as the ``xacro`` command writes it."""
+        return self.doc.toprettyxml(indent="  ") if self.doc is not None else self.text
 
 
 def expand(path: str | None, text: str, label: str, args: dict[str, str], packages: dict[str, str],
@@ -735,7 +740,7 @@ class _Session:
         out = doc.toxml()
         if len(out) > LIMITS["output"]:
             raise Refused(f"the expanded URDF is larger than {LIMITS['output'] >> 20} MiB")
-        return Expansion(out, dict(self.files), dict(self.packages.found), dict(mappings))
+        return Expansion(out, dict(self.files), dict(self.packages.found), dict(mappings), doc)
 
     # -- messages
     def message(self, exc: BaseException) -> str:

@@ -347,3 +347,17 @@ def test_xacro_is_imported_only_for_a_xacro_file_and_not_on_a_warm_call(tmp_path
     assert {"jaccli.xacrofile", "xacro", "yourdfpy"} <= cold
     warm = modules_loaded("fk", robot, "-q", "0,0", "--json")
     assert "jaccli.kinematics" in warm and not {"xacro", "yourdfpy", "yaml"} & warm
+
+
+def test_export_format_urdf_writes_the_expanded_urdf(tmp_path):
+    from jaccli.kinematics import fk
+    from jaccli.urdf import load_urdf
+
+    robot = workspace(tmp_path) / "urdf" / "arm.urdf.xacro"
+    res = run("export", robot, "--format", "urdf", "--xacro-arg", "L1:=0.9")
+    assert res.exit_code == 0, res.stderr
+    assert "xacro" not in res.stdout and "${" not in res.stdout and "$(" not in res.stdout
+    chain = load_urdf(res.stdout, "expanded.urdf")
+    assert np.allclose(fk(chain, np.array([0.3, -0.8]))[:2, 3], planar(0.9, 0.3, 0.3, -0.8))
+    one_error(run("export", robot, "--format", "urdf", "--tip", "fore"), "--tip does not combine")
+    one_error(run("export", "puma560", "--format", "urdf"), "not a URDF or a xacro file")
