@@ -235,16 +235,33 @@ def _refuse_big_int(x):
     return x
 
 
+def _weight(x, limit: int) -> int:
+    """About the length of ``str(x)``: a string's length, a number's 24, a list's (or a
+    mapping's) its items' summed; counting stops past ``limit``."""
+    if isinstance(x, str):
+        return len(x)
+    if isinstance(x, (list, tuple, dict)):
+        total = 2
+        for item in (x.items() if isinstance(x, dict) else x):
+            total += 2 + _weight(item, limit - total)
+            if total > limit:
+                break
+        return total
+    return 24
+
+
 def _sized(x):
-    """``x``, if a string or list within :data:`LIMITS` ``value``, and an int within ``int_bits``."""
-    if isinstance(x, (str, list, tuple)) and len(x) > LIMITS["value"]:
+    """``x``, if a string or list (nested lists counted whole, :func:`_weight`) within
+    :data:`LIMITS` ``value``, and an int within ``int_bits``."""
+    if isinstance(x, (str, list, tuple)) and _weight(x, LIMITS["value"]) > LIMITS["value"]:
         raise Refused(f"a value of more than {LIMITS['value']} characters or items")
     return _refuse_big_int(x)
 
 
 def _mul(a, b):
     for s, n in ((a, b), (b, a)):
-        if isinstance(s, (str, list, tuple)) and isinstance(n, int) and len(s) * max(n, 0) > LIMITS["value"]:
+        if isinstance(s, (str, list, tuple)) and isinstance(n, int) \
+                and _weight(s, LIMITS["value"]) * max(n, 0) > LIMITS["value"]:
             raise Refused(f"a value of more than {LIMITS['value']} characters or items")
     return a * b
 
@@ -264,6 +281,8 @@ def _mod(a, b):
         for width, prec in _FORMAT_SPEC.findall(a):
             if "*" in (width, prec) or len(width) > 3 or len(prec or "") > 3:
                 raise Refused("a %-format with a width or precision of '*' or above 999")
+        if len(a) + _weight(b, LIMITS["value"]) + 1000 * a.count("%") > LIMITS["value"]:
+            raise Refused(f"a value of more than {LIMITS['value']} characters or items")
     return a % b
 
 
@@ -745,8 +764,12 @@ class _Session:
     # -- messages
     def message(self, exc: BaseException) -> str:
         """One line: where (file:line of the expression, when found), what."""
+        import xacro
+
         ours = _find_cause(exc, Refused)
-        where = self.place()
+        stack = [f for f in (xacro.filestack or []) if f]
+        opening = ours is not None and bool(stack) and str(ours).startswith(stack[-1])
+        where = self.place(stack[:-1] if opening else stack)  # a file refused is named by its includer
         if ours is not None:
             what = str(ours)
             if self.current_expr is not None and "$(find" not in what:
@@ -762,10 +785,8 @@ class _Session:
             text = f"${{{_short(self.current_expr)}}}: {text}"
         return f"{where}: xacro: {text}"
 
-    def place(self) -> str:
-        import xacro
-
-        stack = [f for f in (xacro.filestack or []) if f]
+    def place(self, stack: list) -> str:
+        """``file:line`` of the expression being evaluated, else the file at the top of ``stack``."""
         current = os.path.realpath(stack[-1]) if stack else self.path
         label = self.label if current == self.path or current is None else stack[-1]
         if self.current_expr is not None:

@@ -305,6 +305,9 @@ BOMBS = {
     "squaring": '<xacro:property name="n0" value="3"/>'
     + "".join(f'<xacro:property name="n{i + 1}" value="${{n{i}*n{i}}}"/>' for i in range(40))
     + '<link name="${n40}"/>',
+    "nested lists": '<xacro:property name="b" value="${\'a\' * 1000000}"/>'
+    '<link name="${str([[b] * 1000] * 1000)}"/>',
+    "format of many": '<link name="${(\'%s\' * 400000) % tuple([\'abc\' * 300000] * 400000)}"/>',
     "format width": '<link name="${\'%999999999d\' % 1}"/>',
     "deep nesting": '<link name="${' + "(" * 5000 + "1" + ")" * 5000 + '}"/>',
     "recursive macro": '<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>',
@@ -361,3 +364,36 @@ def test_export_format_urdf_writes_the_expanded_urdf(tmp_path):
     assert np.allclose(fk(chain, np.array([0.3, -0.8]))[:2, 3], planar(0.9, 0.3, 0.3, -0.8))
     one_error(run("export", robot, "--format", "urdf", "--tip", "fore"), "--tip does not combine")
     one_error(run("export", "puma560", "--format", "urdf"), "not a URDF or a xacro file")
+
+
+TOKENS = ["1", "2.5", "'a'", "x", "pi", "(", ")", "+", "-", "*", "/", "**", "%", "[", "]", ",", ".", "sin",
+          "python", "__class__", "and", "not", "if", "else", "==", "<", "xacro", "arg", "'x'", "load_yaml",
+          "lambda", ":", "for", "in", "9", "str", "len", "__import__", "vars", "type", "{", "}"]
+
+
+@FEW
+@given(st.lists(st.sampled_from(TOKENS), min_size=1, max_size=12))
+def test_generated_expressions_give_a_value_or_one_error(tmp_path_factory, tokens):
+    from jaccli.errors import InputError
+    from jaccli.robotfile import Xacro, xacro_expand
+
+    expr = " ".join(tokens)
+    folder = tmp_path_factory.mktemp("gen")
+    text = robot_with("0", f'<xacro:property name="x" value="2"/><link name="v${{{expr}}}"/>')
+    (folder / "g.urdf.xacro").write_text(text)
+    try:
+        out = xacro_expand(text, str(folder / "g.urdf.xacro"), Xacro()).text
+    except InputError as exc:
+        assert "\n" not in exc.message and exc.message.startswith(str(folder / "g.urdf.xacro"))
+    else:
+        assert "<robot" in out
+
+
+def test_a_xacro_on_standard_input_reads_no_file(tmp_path):
+    (tmp_path / "secret.xacro").write_text(f'<robot {NS}><link name="SECRET_LINK_NAME"/></robot>')
+    text = robot_with("0", f'<xacro:include filename="{tmp_path}/secret.xacro"/>')
+    res = run("info", "-", "--json", input=text)
+    one_error(res, "<stdin>", "standard input")
+    assert "SECRET" not in res.stdout + res.stderr
+    res = run("fk", "-", "-q", "0.5", "--json", input=robot_with("${2*x}", '<xacro:property name="x" value="0.25"/>'))
+    assert np.allclose(tip_xy(res), [0.5, 0])
