@@ -94,8 +94,8 @@ class Packages:
        ancestor it was found in once symbolic links are resolved.
 
     ``found`` maps each package resolved to its real path; ``roots`` are the folders
-    files may be read from (those, and the file's own package: the nearest ancestor with
-    a package.xml, else the file's folder).
+    files may be read from (those, the folders of ``given``, and the file's own package:
+    the nearest ancestor with a package.xml, else the file's folder).
     """
 
     def __init__(self, given: dict[str, str], file: str | None, ros_path: str | None):
@@ -105,7 +105,7 @@ class Packages:
         self.found: dict[str, str] = {}
         self._ros_index: dict[str, str] | None = None
         self.own = self._own_package()
-        self.roots = [self.own] if self.own else []
+        self.roots = ([self.own] if self.own else []) + list(self.given.values())
 
     def _ancestors(self) -> list[Path]:
         if self.file is None:

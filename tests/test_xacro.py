@@ -89,7 +89,7 @@ def test_a_workspace_package_reads_as_documented(tmp_path):
     # info lists the arguments with their values
     res = run("info", robot, "--xacro-arg", "L1:=2")
     assert res.exit_code == 0, res.stderr
-    assert "Xacro arguments: L1 = '2' (--xacro-arg)" in res.stdout
+    assert "Xacro arguments: L1 = '2' (--xacro-arg; default '0.5')" in res.stdout
     assert json.loads(run("info", robot, "--json").stdout)["xacro_args"] == {"L1": "0.5"}
 
 

@@ -60,20 +60,29 @@ def info(robot, params, base, tip, xacro_args, packages, xacro_env, no_cache):
                 text, arguments = expansion.text, expansion.arguments
             found = tree(text, label, base)
             if len(found["leaves"]) > 1:
-                return _tree_report(found, _xacro_lines(arguments, xacro))
+                return _tree_report(found, _xacro_lines(arguments, xacro, resolved[0]))
         raise
-    return _chain_report(chain, _xacro_lines(chain.xacro_args, xacro))
+    return _chain_report(chain, _xacro_lines(chain.xacro_args, xacro, resolved[0]))
 
 
-def _xacro_lines(arguments: dict, xacro) -> list[str]:
-    """The header line of a xacro robot's arguments, ``name = value`` (given ones marked)."""
+def _xacro_lines(arguments: dict, xacro, text: str) -> list[str]:
+    """The header line of a xacro robot's arguments, ``name = value``; a value given with
+    --xacro-arg is marked, with the default the file itself declares for it."""
     from ..output import escape_markup
+    from ..xacrofile import declared_arguments
 
     if not arguments:
         return []
     given = dict(xacro.args)
-    return ["Xacro arguments: " + ", ".join(
-        escape_markup(f"{k} = {v!r}" + (" (--xacro-arg)" if k in given else "")) for k, v in arguments.items())]
+    defaults = dict(declared_arguments(text)) if given else {}
+
+    def shown(k, v):
+        if k not in given:
+            return f"{k} = {v!r}"
+        default = f"; default {defaults[k]!r}" if defaults.get(k) is not None else ""
+        return f"{k} = {v!r} (--xacro-arg{default})"
+
+    return ["Xacro arguments: " + ", ".join(escape_markup(shown(k, v)) for k, v in arguments.items())]
 
 
 def _chain_report(chain, extra=()):
