@@ -46,7 +46,7 @@ from pathlib import Path
 
 from .errors import InputError
 
-LIMITS = {
+LIMITS: dict[str, float] = {
     "value": 1 << 20,        # characters of one string (or items of one list) an expression makes
     "text": 64 << 20,        # characters produced by all the substitutions of one expansion
     "nodes": 20_000,         # XML nodes evaluated (macro expansions included)
@@ -709,7 +709,7 @@ class _Session:
                 _sized(result)
                 session.produced += len(result)
                 if session.produced > LIMITS["text"]:
-                    raise Refused(f"the xacro expansion produces more than {LIMITS['text'] >> 20} MiB of text")
+                    raise Refused(f"the xacro expansion produces more than {int(LIMITS['text']) >> 20} MiB of text")
             return result
 
         def handle_macro_call(node, macros, symbols):
@@ -758,7 +758,7 @@ class _Session:
         xacro.process_doc(doc, mappings=mappings)
         out = doc.toxml()
         if len(out) > LIMITS["output"]:
-            raise Refused(f"the expanded URDF is larger than {LIMITS['output'] >> 20} MiB")
+            raise Refused(f"the expanded URDF is larger than {int(LIMITS['output']) >> 20} MiB")
         return Expansion(out, dict(self.files), dict(self.packages.found), dict(mappings), doc)
 
     # -- messages
