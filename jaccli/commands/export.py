@@ -31,7 +31,8 @@ def export(robot, params, base, tip, xacro_args, packages, xacro_env, no_cache, 
       jaccli export tests/data/urdf/ur5.urdf --tip tool0 > ur5-chain.yaml
       jaccli export tests/data/urdf/panda.urdf --tip panda_hand > panda.yaml
       jaccli export puma560 | jaccli fk - -q 0,0,0,0,0,0
-      jaccli export robot.urdf.xacro --xacro-arg ur_type:=ur5e --format urdf > robot.urdf
+      jaccli export examples/xacro/arm_description/urdf/arm.urdf.xacro \\
+          --xacro-arg L1:=1 --format urdf > arm.urdf
     """
     from ..chainfile import export_yaml
 
