@@ -3,7 +3,8 @@
 
 A ROBOT on the command line is a file path, ``-`` for standard input, or the name of a
 built-in (``jaccli robots``). A file whose name ends in .urdf or .xml, or whose text
-starts with ``<``, is a URDF (:mod:`jaccli.urdf`); anything else is YAML: a DH table
+starts with ``<``, is a URDF (:mod:`jaccli.urdf`), expanded first when it is xacro
+(:func:`is_xacro`, :mod:`jaccli.xacrofile`); anything else is YAML: a DH table
 (``convention: standard | modified``) or the chain form (``convention: chain``,
 :mod:`jaccli.chainfile`). Files are untrusted: they are read with a size cap, parsed with
 YAML's safe loader with aliases refused (no billion-laughs), validated against

@@ -753,7 +753,7 @@ class _Session:
         if self.path:
             self.files[self.path] = digest(self.text.encode("utf-8"))
             self.texts[self.path] = self.text
-        doc = _parse_xml(self.text, self.label)
+        doc = _parse_xml(self.text.lstrip("\ufeff"), self.label)
         mappings = self.args
         xacro.process_doc(doc, mappings=mappings)
         out = doc.toxml()
