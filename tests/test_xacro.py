@@ -166,7 +166,15 @@ def robot_with(body: str, extra: str = "") -> str:
 """
 
 
+# The escape the xacro package lets through (every "__" name is in a string subscript,
+# which its guard does not see): xacro.load_yaml's module globals, then open().
+GLOBALS = ("python.vars(python.type(python.vars(python.type(xacro.load_yaml))['__globals__']))['__get__']"
+           "(python.vars(python.type(xacro.load_yaml))['__globals__'], xacro.load_yaml)")
+WRITE_MARKER = GLOBALS + "['__builtins__']['open']('MARKER', 'w').write('x')"
+
 ESCAPES = [
+    WRITE_MARKER,
+    GLOBALS + "['os'].system('touch MARKER')",
     "python.vars(python)",
     "python.type(python.vars)",
     "''.__class__.__mro__[1].__subclasses__()",
@@ -220,6 +228,23 @@ def test_escape_attempts_are_refused(tmp_path_factory, expr, place):
     assert not marker.exists()
     if "$(eval" not in PLACES[place]("X"):
         assert ":" in line.split(str(robot), 1)[1][:8]  # the line of the expression is named
+
+
+def test_the_xacro_package_alone_runs_the_escape(tmp_path):
+    """The hostile file is real: the xacro package, unwrapped (in a process of its own),
+    writes the marker; jaccli refuses the same file and writes nothing."""
+    import subprocess
+    import sys
+
+    marker = tmp_path / "MARKER"
+    robot = tmp_path / "evil.urdf.xacro"
+    robot.write_text(robot_with("${" + WRITE_MARKER.replace("MARKER", str(marker)) + "}"))
+    subprocess.run([sys.executable, "-c", f"import xacro; xacro.process({str(robot)!r})"], check=True,
+                   capture_output=True)
+    assert marker.exists()
+    marker.unlink()
+    one_error(run("info", robot), "python.*")
+    assert not marker.exists()
 
 
 def test_the_refusal_names_file_line_and_expression(tmp_path):
