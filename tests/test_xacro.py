@@ -421,3 +421,15 @@ def test_a_xacro_on_standard_input_reads_no_file(tmp_path):
     assert "SECRET" not in res.stdout + res.stderr
     res = run("fk", "-", "-q", "0.5", "--json", input=robot_with("${2*x}", '<xacro:property name="x" value="0.25"/>'))
     assert np.allclose(tip_xy(res), [0.5, 0])
+
+
+def test_find_takes_a_package_name_and_no_symbolic_link_out_of_the_tree(tmp_path):
+    pkg, secret = outside_files(tmp_path)
+    (pkg.parent / "private_pkg").symlink_to(secret)  # a folder named like the package, leading out
+    robot = pkg / "evil.urdf.xacro"
+    robot.write_text(robot_with("0", '<xacro:include filename="$(find ..)/secret.xacro"/>'))
+    one_error(run("info", robot), "$(find ..): not a package name")
+    robot.write_text(robot_with("0", '<xacro:include filename="$(find private_pkg)/secret.xacro"/>'))
+    res = run("info", robot)
+    one_error(res, "no package 'private_pkg' found")
+    assert "SECRET" not in res.stdout + res.stderr
