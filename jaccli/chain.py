@@ -82,6 +82,7 @@ class Chain:
     table: tuple[dict[str, Any], ...] = ()  # the parsed rows, for ``info``
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
     parameters: dict[str, float] = field(default_factory=dict)  # the file's named parameters, after -p overrides
+    xacro_args: dict[str, str] = field(default_factory=dict)  # a xacro robot's arguments: defaults and --xacro-arg values
 
     @property
     def variables(self) -> list[str]:
