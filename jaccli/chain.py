@@ -82,6 +82,12 @@ class Chain:
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
     parameters: dict = field(default_factory=dict)  # the file's named parameters, after -p overrides
 
+    def __getstate__(self) -> dict:
+        """The fields only: what modules cache on a chain (``_``-prefixed entries, such as
+        jaccli.kinematics' generated functions, which do not pickle) is made again where
+        it is needed."""
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+
     @property
     def variables(self) -> list[str]:
         """Names of the independent joint variables, in chain order."""

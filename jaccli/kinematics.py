@@ -32,9 +32,17 @@ such as cos(π/2) = 6e-17 taken as the zero it stands for). Before joint
 batches run in chunks of :data:`CHUNK` configurations so the work stays in cache.
 Everything is element-wise, so a configuration's result does not depend on the batch
 or chunk it was computed in.
+
+One configuration (or up to :data:`SMALL`) goes another way, as the same arithmetic
+on Python floats: per chain and kind of result, the operations above are written out
+once as Python source with the constants in place (:func:`_generate`) and compiled, so
+a call costs tens of microseconds instead of hundreds and gives the same numbers bit
+for bit (tests/test_small_path.py).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -226,6 +234,11 @@ def forward(chain: Chain, Q: np.ndarray, frames: bool = False) -> Pose:
     plan = _plan(chain)
     Q = np.asarray(Q, dtype=float)
     N, m = Q.shape[0], len(plan.prismatic)
+    if 0 < N <= SMALL:
+        out = _small_call(chain, Q, "frames" if frames else "pose")
+        return Pose(T=out[:, :16].reshape(N, 4, 4), z=out[:, 16:16 + 3 * m].reshape(N, m, 3),
+                    o=out[:, 16 + 3 * m:16 + 6 * m].reshape(N, m, 3),
+                    frames=out[:, 16 + 6 * m:].reshape(N, m, 4, 4) if frames else None)
     Ts = np.empty((4, 4, N))  # configuration-last storage; the Pose holds transposed views
     Ts[3] = np.array([0.0, 0.0, 0.0, 1.0])[:, None]
     Zs = np.empty((3, m, N))
@@ -296,6 +309,12 @@ def jacobian_from_pose(chain: Chain, pose: Pose, frame: str = "base") -> np.ndar
     """
     if frame not in ("base", "tool"):
         raise ValueError(f"frame must be 'base' or 'tool', not {frame!r}")
+    N = len(pose.T)
+    if 0 < N <= SMALL:
+        f = _small(chain).function("from_pose_" + frame)
+        v = np.concatenate([pose.T[:, :3].reshape(N, 12), pose.z.reshape(N, -1), pose.o.reshape(N, -1)], axis=1)
+        rows = [f(a) for a in v.tolist()]
+        return (np.array(rows[0])[None] if N == 1 else np.array(rows)).reshape(N, 6, -1)
     plan = _plan(chain)
     Zs, Os = pose.z.transpose(2, 1, 0), pose.o.transpose(2, 1, 0)  # back to (3, m, N)
     Ts = pose.T.transpose(1, 2, 0)
@@ -384,23 +403,176 @@ def pose_and_jacobian(chain: Chain, Qt: np.ndarray) -> tuple[np.ndarray, np.ndar
     return T, J
 
 
+# ---------------------------------------------------------------- one configuration at a time
+
+SMALL = 16
+"""Batches of at most this many configurations take the per-configuration path
+(:func:`_generate`): there, the whole-array set-up of :func:`forward` (a few hundred
+numpy calls, whatever N) costs more than plain float arithmetic, about 15 µs a
+configuration for fk and J of a 7-joint arm. fk + J of N configurations of the Panda and
+the Puma 560, both paths measured: the small one ahead up to between 16 and 32."""
+
+
+class _Small:
+    """A chain compiled for one configuration at a time (cached on the chain, not pickled:
+    :meth:`jaccli.chain.Chain.__getstate__`): ``dof``, and per kind a generated function
+    (:func:`_generate`) made on first use."""
+
+    __slots__ = ("dof", "functions", "plan")
+
+    def __init__(self, chain: Chain):
+        self.dof, self.plan, self.functions = chain.dof, _plan(chain), {}
+
+    def function(self, kind: str):
+        f = self.functions.get(kind)
+        if f is None:
+            f = self.functions[kind] = _generate(self.plan, self.dof, kind)
+        return f
+
+
+def _small(chain: Chain) -> _Small:
+    cached = chain.__dict__.get("_kinematics_small")
+    if cached is None:
+        cached = chain.__dict__["_kinematics_small"] = _Small(chain)  # frozen dataclass, as _plan
+    return cached
+
+
+def _generate(plan: _Plan, dof: int, kind: str):
+    """Python source for one configuration, compiled: the very operations of the batch
+    path (:func:`_forward_chunk`, :func:`_times_const`, :func:`_jacobian_chunk`), in the
+    same order, on floats, with the constants written in (zero entries of ``C_i``
+    skipped and ones not multiplied, as there), so the results are the same bit for bit.
+
+    ``kind`` and the flat list the function returns (row-major):
+
+    * ``fk``: ``f(q)`` (a list of the dof values) → T (16). θ as :func:`_theta` computes
+      it; cos and sin from :mod:`math` (the C library's, which numpy's equal where
+      measured: the tests compare the two paths bit for bit).
+    * ``pose``: T, then z (3m), o (3m); ``frames``: those and the link frames (16m).
+    * ``base``, ``tool``: T, then the Jacobian (6·dof) in that frame.
+    * ``from_pose_base``, ``from_pose_tool``: ``f(v)``, v = rows 0–2 of T (12), z, o →
+      the Jacobian.
+    """
+    m = len(plan.prismatic)
+    body: list[str] = []
+
+    def new(expr: str) -> str:
+        name = f"v{len(body)}"
+        body.append(f"    {name} = {expr}")
+        return name
+
+    def scaled(c: float, x: str) -> str:
+        return x if c == 1.0 else f"{float(c)!r}*{x}"
+
+    def times_const(X: list, C: np.ndarray) -> list:
+        out = []
+        for b in range(4):
+            col = []
+            for r in range(3):
+                terms = [(C[k, b], X[k][r]) for k in range(3) if C[k, b] != 0.0] + ([(1.0, X[3][r])] if b == 3 else [])
+                if not terms:
+                    col.append(new(f"0.0*{X[0][r]}"))
+                elif len(terms) == 1 and terms[0][0] == 1.0:
+                    col.append(terms[0][1])  # the same value: no new float
+                else:
+                    col.append(new(" + ".join(scaled(c, x) for c, x in terms)))
+            out.append(col)
+        return out
+
+    def jacobian_rows(X: list, Z: list, O: list, frame: str) -> list:
+        p, cols = X[3], []
+        for i in range(m):
+            z, o = Z[i], O[i]
+            if plan.prismatic[i]:
+                cols.append([z[0], z[1], z[2], "0.0", "0.0", "0.0"])
+                continue
+            d = [new(f"{p[r]} - {o[r]}") for r in range(3)]
+            cols.append([new(f"{z[1]}*{d[2]} - {z[2]}*{d[1]}"), new(f"{z[2]}*{d[0]} - {z[0]}*{d[2]}"),
+                         new(f"{z[0]}*{d[1]} - {z[1]}*{d[0]}"), z[0], z[1], z[2]])
+        if plan.direct:
+            J = [[cols[k][row] for k in range(dof)] for row in range(6)]
+        else:  # the batch path's Jq = 0; Jq[:, k] += multiplier · J[:, i]
+            J = [[" + ".join(["0.0"] + [scaled(float(plan.multiplier[i]), cols[i][row]) for i in range(m)
+                                        if plan.source[i] == k]) for k in range(dof)] for row in range(6)]
+        if frame == "tool":
+            J = [[x if x.isidentifier() else new(x) for x in row] for row in J]
+            R = [[X[a][r] for a in range(3)] for r in range(3)]  # R[r][a] = T[r, a]
+            J = [[f"{R[0][a]}*{J[half][k]} + {R[1][a]}*{J[half + 1][k]} + {R[2][a]}*{J[half + 2][k]}"
+                  for k in range(dof)] for half in (0, 3) for a in range(3)]
+        return [x for row in J for x in row]
+
+    def homogeneous(X: list) -> list:
+        return [X[b][r] for r in range(3) for b in range(4)] + ["0.0", "0.0", "0.0", "1.0"]
+
+    if kind.startswith("from_pose_"):
+        names = [f"a{k}" for k in range(12 + 6 * m)]
+        head = f"def f(v):\n    {', '.join(names)}{',' if len(names) == 1 else ''} = v\n" if names else "def f(v):\n"
+        X = [[names[4 * r + b] for r in range(3)] for b in range(4)]
+        Z = [names[12 + 3 * i:15 + 3 * i] for i in range(m)]
+        O = [names[12 + 3 * m + 3 * i:15 + 3 * m + 3 * i] for i in range(m)]
+        out = jacobian_rows(X, Z, O, kind[len("from_pose_"):])
+    else:
+        head = "def f(q):\n" + (f"    {', '.join(f'q{k}' for k in range(dof))}, = q\n" if dof else "")
+        for i in range(m):  # θ_i as _theta computes it, then cos θ_i and sin θ_i (revolute)
+            theta = (f"q{plan.source[i]}" if plan.direct else f"q{plan.source[i]}*{float(plan.multiplier[i])!r}")
+            head += f"    t{i} = {theta} + {float(plan.offset[i])!r}\n"
+            if not plan.prismatic[i]:
+                head += f"    c{i} = cos(t{i})\n    s{i} = sin(t{i})\n"
+        X = [[f"({float(plan.C[0][r, b])!r})" for r in range(3)] for b in range(4)]
+        Z, O, F = [], [], []
+        for i in range(m):
+            Z.append(X[2])
+            O.append(X[3])
+            if plan.prismatic[i]:
+                X = [X[0], X[1], X[2], [new(f"{X[3][r]} + t{i}*{X[2][r]}") for r in range(3)]]
+            else:
+                c, s = f"c{i}", f"s{i}"
+                X = [[new(f"{c}*{X[0][r]} + {s}*{X[1][r]}") for r in range(3)],
+                     [new(f"{c}*{X[1][r]} - {s}*{X[0][r]}") for r in range(3)], X[2], X[3]]
+            if kind == "frames":
+                F.append(times_const(X, plan.F[i]))
+            X = times_const(X, plan.C[i + 1])
+        out = homogeneous(X)
+        if kind in ("pose", "frames"):
+            out += [x for z in Z for x in z] + [x for o in O for x in o]
+            out += [x for Fi in F for x in homogeneous(Fi)]
+        elif kind in ("base", "tool"):
+            out += jacobian_rows(X, Z, O, kind)
+    source = head + "\n".join(body) + ("\n" if body else "") + f"    return [{', '.join(out)}]\n"
+    namespace: dict = {"cos": math.cos, "sin": math.sin}
+    exec(compile(source, f"<jaccli.kinematics {kind}>", "exec"), namespace)
+    f = namespace["f"]
+    f.source = source
+    return f
+
+
+def _small_call(chain: Chain, Q: np.ndarray, kind: str) -> np.ndarray:
+    """The generated function ``kind`` (:func:`_generate`) on each row of Q (N, n): (N, values)."""
+    f = _small(chain).function(kind)
+    rows = [f(q) for q in Q.tolist()]
+    return np.array(rows[0])[None] if len(rows) == 1 else np.array(rows)
+
+
 # ---------------------------------------------------------------- the public helpers
 
 
 def _as_batch(chain: Chain, q) -> tuple[np.ndarray, bool]:
     Q = np.asarray(q, dtype=float)
     single = Q.ndim == 1
-    Q = np.atleast_2d(Q)
-    if Q.ndim != 2 or Q.shape[1] != chain.dof:
-        raise ValueError(f"q must have shape (n,) or (N, n) with n = {chain.dof}, got {np.shape(q)}")
+    if Q.ndim < 2:
+        Q = Q.reshape(1, -1)  # as np.atleast_2d, without its overhead
+    dof = _small(chain).dof
+    if Q.ndim != 2 or Q.shape[1] != dof:
+        raise ValueError(f"q must have shape (n,) or (N, n) with n = {dof}, got {np.shape(q)}")
     return Q, single
 
 
 def fk(chain: Chain, q) -> np.ndarray:
     """The base→tool transform ``base · A_1(q_1) ⋯ A_n(q_n) · tool``: (..., 4, 4)."""
     Q, single = _as_batch(chain, q)
-    T = forward(chain, Q).T
-    return T[0] if single else T
+    if single:
+        return np.fromiter(_small(chain).function("fk")(Q[0].tolist()), float, 16).reshape(4, 4)
+    return _small_call(chain, Q, "fk").reshape(-1, 4, 4) if 0 < len(Q) <= SMALL else forward(chain, Q).T
 
 
 def link_frames(chain: Chain, q) -> np.ndarray:
@@ -420,6 +592,11 @@ def jacobian(chain: Chain, q, frame: str = "base") -> np.ndarray:
     if frame not in ("base", "tool"):
         raise ValueError(f"frame must be 'base' or 'tool', not {frame!r}")
     Q, single = _as_batch(chain, q)
+    if single:
+        small = _small(chain)
+        return np.fromiter(small.function(frame)(Q[0].tolist())[16:], float, 6 * small.dof).reshape(6, small.dof)
+    if 0 < len(Q) <= SMALL:
+        return _small_call(chain, Q, frame)[:, 16:].reshape(len(Q), 6, -1)
     plan = _plan(chain)
     N, m = Q.shape[0], len(plan.prismatic)
     Js = np.empty((6, chain.dof, N))
