@@ -66,7 +66,7 @@ import numpy as np
 
 from .chain import PRISMATIC, REVOLUTE, Chain
 from .euler import wrap
-from .kinematics import forward, jacobian_from_pose, pose_and_jacobian
+from .kinematics import forward, jacobian_from_pose, one_configuration, pose_and_jacobian
 from .velocity import rotation_vector
 
 TOL = (1e-10, 1e-10)
@@ -346,6 +346,15 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     K = 0 if order is None else order.shape[1]
     offset = 0 if order is None else shared - K
     A = len(starts) - offset
+    lean = None
+    if N == 1 and first_only and A:  # one target: its first attempt alone, on floats
+        start = starts[0] if order is None else starts[order[0, 0] if K else offset]
+        q, e, its = lean = _one_attempt(chain, _project_one(bounds, start.tolist()), Td[0], rows, lin, ang, bounds,
+                                        tol, max_iter)
+        if _converged(e[:, None], lin, ang, tol)[0]:
+            zero = np.zeros(1, dtype=int)
+            return Search(first=zero, q=q[None], iterations=np.array([its]), attempts=zero + 1,
+                          found=(zero, zero, q[None]))
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
     def parallel(unfinished: int) -> int:
@@ -373,6 +382,15 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         launched[targets] += count
         return t, k
 
+    if lean is not None:  # the first attempt, run alone, ended without converging
+        q, e, its = lean
+        ended_t.append(np.zeros(1, dtype=int))
+        ended_k.append(np.zeros(1, dtype=int))
+        ended_its.append(np.array([its]))
+        best_score[0] = np.sqrt((e[lin] ** 2).sum()) + np.sqrt((e[ang] ** 2).sum())
+        best_k[0], best_q[0] = 0, q
+        launched[0] = 1
+        P = min(P, A - 1)
     t0, k0 = new_attempts(np.arange(N), np.full(N, P))
     S = launch(t0, k0)
     done = _converged(S["e"], lin, ang, tol)
@@ -448,6 +466,98 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     t, k, its = (np.concatenate(a) if a else np.zeros(0, dtype=int) for a in (ended_t, ended_k, ended_its))
     iterations = np.bincount(t, weights=np.where(k < used[t], its, 0), minlength=N).astype(int)
     return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
+
+
+def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, ang: list, bounds: Bounds,
+                 tol, max_iter: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """One attempt of :func:`search` from ``q0`` (n floats, within the bounds) for one target ``Td`` (4, 4): the
+    same iteration, on floats (fk and J from :func:`jaccli.kinematics.one_configuration`,
+    the step solved by LAPACK as for a short working set), where a working set of one
+    would be all per-call overhead. Returns the final (accepted) configuration, its e
+    (len(rows),) and the iterations."""
+    f = one_configuration(chain)
+    pd, Rd = Td[:3, 3].tolist(), Td[:3, :3].tolist()
+    n = len(q0)
+    lin2, ang2 = tol[0] ** 2, tol[1] ** 2
+
+    def evaluate(q: list):
+        v = f(q)
+        R = (v[0:3], v[4:7], v[8:11])
+        Re = [[Rd[i][0] * R[j][0] + Rd[i][1] * R[j][1] + Rd[i][2] * R[j][2] for j in range(3)] for i in range(3)]
+        e6 = [pd[0] - v[3], pd[1] - v[7], pd[2] - v[11], *_log_one(Re)]
+        e = [e6[r] for r in rows]
+        J = v[16:] if len(rows) == 6 else [x for r in rows for x in v[16 + r * n:16 + (r + 1) * n]]
+        return J, e, 0.5 * sum(x * x for x in e)
+
+    def converged(e: list) -> bool:
+        return sum(e[k] * e[k] for k in lin) <= lin2 and sum(e[k] * e[k] for k in ang) <= ang2
+
+    q = q0
+    J, e, E = evaluate(q)
+    its, mu, checkpoint = 0, MU_START, E
+    done = converged(e)
+    while not done:
+        cap = sum(x * x for x in J) / len(e)  # tr(J_s J_sᵀ) / m
+        dq = _step_one(np.array(J).reshape(len(e), n), np.array(e), min(E, cap) + mu).tolist()
+        finite = all(math.isfinite(x) for x in dq)
+        trial = _project_one(bounds, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
+        J2, e2, E2 = evaluate(trial)
+        better = E2 < E and finite
+        its += 1
+        if better:
+            q, J, e, E = trial, J2, e2, E2
+        mu = max(mu / MU_DOWN, MU_MIN) if better else mu * MU_UP
+        done = converged(e) or mu > MU_MAX or its >= max_iter
+        if its % STALL_WINDOW == 0:
+            done = done or E > STALL_FACTOR * checkpoint
+            checkpoint = E
+    return np.array(q), np.array(e), its
+
+
+def _step_one(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
+    """:func:`damped_step` for one system: ``J`` (m, n), ``e`` (m,); NaN where LAPACK fails."""
+    m, n = J.shape
+    try:
+        if m <= n:
+            A = J @ J.T
+            A.flat[::m + 1] += lam
+            return np.linalg.solve(A, e) @ J
+        A = J.T @ J
+        A.flat[::n + 1] += lam
+        return np.linalg.solve(A, e @ J)
+    except np.linalg.LinAlgError:  # a non-finite or singular system: that step is rejected
+        return np.full(n, np.nan)
+
+
+def _project_one(bounds: Bounds, q: list) -> list:
+    """:meth:`Bounds.project` of one configuration, on floats."""
+    out = []
+    for x, lo, hi, circle, continuous in zip(q, bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(),
+                                             bounds.continuous.tolist()):
+        if circle and (x < lo or x > hi):
+            a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
+            x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
+        x = min(max(x, lo), hi)
+        if continuous and not -math.pi < x <= math.pi:
+            x = math.pi - (math.pi - x) % (2 * math.pi)
+        out.append(x + 0.0 if continuous else x)
+    return out
+
+
+def _log_one(R: list) -> list:
+    """:func:`_log_soa` (the rotation vector) of one rotation, a list of rows, on floats."""
+    a = [0.5 * (R[2][1] - R[1][2]), 0.5 * (R[0][2] - R[2][0]), 0.5 * (R[1][0] - R[0][1])]
+    sin = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    cos = 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)
+    theta = math.atan2(sin, cos)
+    scale = theta / sin if sin > 1e-12 else 1.0
+    if not (cos < 0 and sin < 0.5):
+        return [x * scale for x in a]
+    B = [[0.5 * (R[i][j] + R[j][i]) - (cos if i == j else 0.0) for j in range(3)] for i in range(3)]
+    j = max(range(3), key=lambda i: B[i][i])
+    k = [B[i][j] / math.sqrt(max((1.0 - cos) * B[j][j], 1e-300)) for i in range(3)]
+    sign = -theta if k[0] * a[0] + k[1] * a[1] + k[2] * a[2] < 0 else theta
+    return [x * sign for x in k]
 
 
 def _first_of_each(t: np.ndarray) -> np.ndarray:
@@ -530,9 +640,10 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     N, n = len(Td), chain.dof
     if restarts is None:
         restarts = RESTARTS_ALL if all_solutions else RESTARTS
-    bounds = Bounds(chain)
+    bounds = _cached(chain, ("bounds",), lambda: Bounds(chain))
     reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
-    starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
+    first = bounds.middle() if guess is None else reference
+    starts = _cached(chain, ("starts", first.tobytes(), restarts, seed), lambda: _starts(bounds, first, restarts, seed))
     limited = len(starts)  # attempts of the limited search
     if guess is not None or all_solutions:
         found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
@@ -563,7 +674,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
         ft, fk, fq = np.concatenate([ft, missing[t2]]), np.concatenate([fk, k2]), np.concatenate([fq, q2])
     fq = representative(fq, bounds, reference)
-    ok = within(residual(forward(chain, fq).T, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
+    ok = within(_residual(chain, fq, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
     ft, fk, fq = ft[ok], fk[ok], fq[ok]
     if not all_solutions:
         mine = fk == found.first[ft]
@@ -572,7 +683,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     success = np.array([len(S) > 0 for S in solutions], dtype=bool)
     q = np.where(success[:, None], np.array([S[0] if len(S) else found.q[i] for i, S in enumerate(solutions)]),
                  found.q) if N else found.q
-    res = residual(forward(chain, q).T, Td, rows) if N else np.zeros((0, 2))
+    res = _residual(chain, q, Td, rows) if N else np.zeros((0, 2))
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
@@ -606,13 +717,9 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
     space usually converges in a few steps, within the limits. The samples of each group are independent, so the
     K starts are spread over the joint space rather than crowded round one basin."""
     S, K = SEEDS, SEED_GROUPS
-    samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))
-    Ts = forward(chain, samples).T  # (S, 4, 4)
+    samples, F, norm = _sample_features(chain, rows, bounds, seed)
     L = 0.5 * bounds.scale
     lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
-    F = [-2.0 * Ts[:, :3, 3][:, lin] / L] + ([-Ts[:, :3, :3].reshape(S, 9)] if ang else [])
-    F = np.concatenate(F, axis=1).T  # (features, S)
-    norm = (Ts[:, :3, 3][:, lin] ** 2).sum(axis=1) / L ** 2
     order = np.empty((len(Td), K), dtype=int)
     for a in range(0, len(Td), 256):  # a (256, S) score matrix at a time: 8 MiB
         T = Td[a:a + 256]
@@ -623,6 +730,61 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
         ranked = np.argsort(np.take_along_axis(score, win, axis=1), axis=1, kind="stable")
         order[a:a + 256] = np.take_along_axis(win, ranked, axis=1)
     return samples, order
+
+
+def _sample_features(chain: Chain, rows, bounds: Bounds, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The seeded samples of :func:`_nearest` and their features ``[−2p / L, −vec R]``
+    (features, S) and ``|p|² / L²`` (S,), on the selected parts: they depend only on the
+    chain, its limits, the rows and the seed, so they are computed once (:func:`_cached`)."""
+
+    def make():
+        S = SEEDS
+        samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))
+        Ts = forward(chain, samples).T  # (S, 4, 4)
+        L = 0.5 * bounds.scale
+        lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
+        F = [-2.0 * Ts[:, :3, 3][:, lin] / L] + ([-Ts[:, :3, :3].reshape(S, 9)] if ang else [])
+        F = np.ascontiguousarray(np.concatenate(F, axis=1).T)  # (features, S)
+        norm = (Ts[:, :3, 3][:, lin] ** 2).sum(axis=1) / L ** 2
+        return samples, F, norm
+
+    return _cached(chain, ("samples", seed, tuple(rows), bounds.lo.tobytes(), bounds.hi.tobytes()), make)
+
+
+CACHED = 16
+"""What :func:`_cached` keeps per chain (the oldest entry goes first): at most a few MB."""
+
+
+def _cached(chain: Chain, key: tuple, make):
+    """``make()``, computed once per chain and ``key`` (what it depends on besides the
+    chain) and kept on the chain (its ``__dict__`` directly, the dataclass being frozen, as
+    jaccli.kinematics does; not pickled with it): the limits, the seeded starts and the
+    samples' poses that every solve on the chain would otherwise compute again. Arrays
+    in it are made read-only."""
+    cache = chain.__dict__.setdefault("_ik_cache", {})
+    if key not in cache:
+        value = make()
+        for array in value if isinstance(value, tuple) else (value,):
+            if isinstance(array, np.ndarray):
+                array.setflags(write=False)
+        if len(cache) >= CACHED:
+            del cache[next(iter(cache))]
+        cache[key] = value
+    return cache[key]
+
+
+def _residual(chain: Chain, Q: np.ndarray, Td: np.ndarray, rows) -> np.ndarray:
+    """:func:`residual` of fk at Q (N, n) against Td (N, 4, 4): on floats for one
+    configuration (:func:`_log_one`), else through :func:`forward`."""
+    if len(Q) != 1:
+        return residual(forward(chain, Q).T, Td, rows)
+    v = one_configuration(chain)(Q[0].tolist())
+    T, R = Td.reshape(4, 4).tolist(), (v[0:3], v[4:7], v[8:11])
+    Re = [[T[i][0] * R[j][0] + T[i][1] * R[j][1] + T[i][2] * R[j][2] for j in range(3)] for i in range(3)]
+    e = [T[0][3] - v[3], T[1][3] - v[7], T[2][3] - v[11], *_log_one(Re)]
+    lin, ang = [e[r] for r in rows if r < 3], [e[r] for r in rows if r >= 3]
+    return np.array([[math.sqrt(sum(x * x for x in lin)) if lin else math.nan,
+                      math.sqrt(sum(x * x for x in ang)) if ang else math.nan]])
 
 
 def _starts(bounds: Bounds, first: np.ndarray, restarts: int, seed: int) -> np.ndarray:

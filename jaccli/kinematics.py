@@ -546,6 +546,16 @@ def _generate(plan: _Plan, dof: int, kind: str):
     return f
 
 
+def one_configuration(chain: Chain, frame: str = "base"):
+    """A function of one configuration ``q`` (a list of the chain's variables) giving the
+    flat list ``[T (16, row-major), J (6·n, row-major, in frame)]``: :func:`fk` and
+    :func:`jacobian` of q, bit for bit, without any array (for a solver stepping one
+    configuration; compiled once per chain and frame)."""
+    if frame not in ("base", "tool"):
+        raise ValueError(f"frame must be 'base' or 'tool', not {frame!r}")
+    return _small(chain).function(frame)
+
+
 def _small_call(chain: Chain, Q: np.ndarray, kind: str) -> np.ndarray:
     """The generated function ``kind`` (:func:`_generate`) on each row of Q (N, n): (N, values)."""
     f = _small(chain).function(kind)
