@@ -492,6 +492,7 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     def converged(e: list) -> bool:
         return sum(e[k] * e[k] for k in lin) <= lin2 and sum(e[k] * e[k] for k in ang) <= ang2
 
+    joints = _joint_bounds(bounds)
     q = q0
     J, e, E = evaluate(q)
     its, mu, checkpoint = 0, MU_START, E
@@ -499,8 +500,8 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     while not done:
         cap = sum(x * x for x in J) / len(e)  # tr(J_s J_sᵀ) / m
         dq = _step_one(np.array(J).reshape(len(e), n), np.array(e), min(E, cap) + mu).tolist()
-        finite = all(math.isfinite(x) for x in dq)
-        trial = _project_one(bounds, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
+        finite = all(map(math.isfinite, dq))
+        trial = _project_one(joints, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
         J2, e2, E2 = evaluate(trial)
         better = E2 < E and finite
         its += 1
@@ -529,11 +530,11 @@ def _step_one(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
         return np.full(n, np.nan)
 
 
-def _project_one(bounds: Bounds, q: list) -> list:
-    """:meth:`Bounds.project` of one configuration, on floats."""
+def _project_one(bounds, q: list) -> list:
+    """:meth:`Bounds.project` of one configuration, on floats; ``bounds`` a :class:`Bounds`
+    or its :func:`_joint_bounds`."""
     out = []
-    for x, lo, hi, circle, continuous in zip(q, bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(),
-                                             bounds.continuous.tolist()):
+    for x, (lo, hi, circle, continuous) in zip(q, _joint_bounds(bounds) if isinstance(bounds, Bounds) else bounds):
         if circle and (x < lo or x > hi):
             a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
             x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
@@ -542,6 +543,11 @@ def _project_one(bounds: Bounds, q: list) -> list:
             x = math.pi - (math.pi - x) % (2 * math.pi)
         out.append(x + 0.0 if continuous else x)
     return out
+
+
+def _joint_bounds(bounds: Bounds) -> list:
+    """Per joint ``(lo, hi, circle, continuous)`` as Python values, for :func:`_project_one`."""
+    return list(zip(bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(), bounds.continuous.tolist()))
 
 
 def _log_one(R: list) -> list:
