@@ -34,6 +34,14 @@ Figures (median over rounds; a ratio is the median of the per-round ratios):
    of the 1 000 lines less that of one) against ik_LM in a loop (target > 1x), the whole
    command with its start-up, and each side from a fresh process.
 
+9. one at a time (``--only latency``): fk + J of one Panda configuration
+   (benchmarks/panda.urdf; ``jaccli.kinematics.fk`` and ``jacobian``, the small path) /
+   Pinocchio's ``framesForwardKinematics`` + ``computeFrameJacobian`` (target <= 10x),
+   RTB's ``ERobot.jacob0`` of its Panda for scale; one IK target (``jaccli.ik.solve`` on
+   a (4, 4) target, the chain's samples already cached) / RTB's ``ik_LM`` (C++, tol 5e-21,
+   joint limits), median over 60 random reachable targets, Puma 560 and Panda (target
+   <= 3x); CPU time, both sides in turn.
+
 jaccli is byte-compiled first (``compileall``), as ``pip install`` does: a run that
 compiles its sources on every start measures the compiler, not jaccli. The run sets
 OPENBLAS_NUM_THREADS=1 (unless set), as the jaccli command does (jaccli/cli.py), so the
@@ -524,6 +532,116 @@ print(sum(bool(ets.ik_LM(Tk, tol=5e-21, joint_limits=True).success) for Tk in T)
 """
 
 
+# ---------------------------------------------------------------- 9: one at a time
+
+
+def latency(rounds: int) -> None:
+    """One configuration, one target: what a control loop or a notebook cell pays per call
+    (section 9 of the module docstring). Each round times both sides in turn (CPU time:
+    on a shared machine wall time measures the neighbours); a figure is the median over
+    the rounds, a ratio the median of the rounds' ratios."""
+    import pinocchio as pin
+
+    from jaccli import ik
+    from jaccli.kinematics import SMALL, fk, jacobian
+    from jaccli.robotfile import load
+
+    try:
+        import roboticstoolbox as rtb
+    except ImportError:
+        rtb = None
+        print("  latency: roboticstoolbox-python is not installed; no RTB references")
+
+    def per_call(f, count):
+        t = time.process_time()
+        for _ in range(count):
+            f()
+        return (time.process_time() - t) / count
+
+    chain = load(str(PANDA_URDF))
+    model = pin.buildModelFromUrdf(str(PANDA_URDF))
+    data = model.createData()
+    fid = model.getFrameId("panda_hand")
+    q = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8])
+    pin.framesForwardKinematics(model, data, q)
+    J_pin = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+    assert np.allclose(jacobian(chain, q), J_pin, atol=1e-12) and np.allclose(fk(chain, q), data.oMf[fid].homogeneous)
+
+    def ours():
+        fk(chain, q)
+        jacobian(chain, q)
+
+    def theirs():
+        pin.framesForwardKinematics(model, data, q)
+        pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+
+    t_ours, t_pin, r = side_by_side(lambda: per_call(ours, 2000), lambda: per_call(theirs, 2000), rounds)
+    row("fk + J of one Panda configuration (panda.urdf)", f"{t_ours * 1e6:.1f} us",
+        f"{t_pin * 1e6:.2f} us (Pinocchio {pin.__version__} framesForwardKinematics + computeFrameJacobian)",
+        f"{r:.1f}x", "<= 10x", r <= 10)
+    if rtb is not None:
+        panda = rtb.models.Panda()
+        q_rtb = np.array(q)
+        t_ours, t_rtb, r = side_by_side(lambda: per_call(ours, 2000), lambda: per_call(lambda: panda.jacob0(q_rtb), 2000),
+                                        rounds)
+        row("for scale: RTB's C-accelerated ERobot.jacob0 (its Panda)", f"{t_ours * 1e6:.1f} us (fk + J)",
+            f"{t_rtb * 1e6:.1f} us (RTB {rtb.__version__} jacob0 alone)", f"{r:.1f}x", "-", True)
+    Q = np.random.default_rng(4).uniform(-np.pi, np.pi, (4 * SMALL, chain.dof))
+    for N in (SMALL, 2 * SMALL, 4 * SMALL):  # where the small path hands over to the batch path
+        import jaccli.kinematics as kin
+
+        def both(small, Qn=Q[:N]):
+            saved, kin.SMALL = kin.SMALL, (N if small else 0)
+            try:
+                return per_call(lambda: (fk(chain, Qn), jacobian(chain, Qn)), 50)
+            finally:
+                kin.SMALL = saved
+
+        t_small, t_batch, r = side_by_side(lambda: both(True), lambda: both(False), max(3, rounds // 3))
+        print(f"  fk + J of {N} Panda configurations: small path {t_small * 1e6:.0f} us, batch path "
+              f"{t_batch * 1e6:.0f} us ({r:.2f}x; kinematics.SMALL = {SMALL})", flush=True)
+
+    for name in ("puma560", "panda"):
+        chain = load(name)
+        bounds = ik.Bounds(chain)
+        Q0 = bounds.random(60, np.random.default_rng(8))
+        T = fk(chain, Q0)
+        c = time.process_time()
+        ik.solve(chain, T[0])  # the first solve on a chain computes its seeded samples' poses
+        first = time.process_time() - c
+        if rtb is not None:
+            ets = _rtb_robot(chain).ets()
+            ets.ik_LM(T[0], tol=5e-21, joint_limits=True)
+        ours_t, theirs_t, ratios, ok, ok_rtb = [], [], [], [], []
+        for _ in range(rounds):
+            a, b = [], []
+            for k in range(len(T)):
+                c = time.process_time()
+                sol = ik.solve(chain, T[k])
+                a.append(time.process_time() - c)
+                ok.append(_verified(chain, sol.q, T[k:k + 1], sol.success)[0])
+                if rtb is not None:
+                    c = time.process_time()
+                    s = ets.ik_LM(T[k], tol=5e-21, joint_limits=True)
+                    b.append(time.process_time() - c)
+                    ok_rtb.append(_verified(chain, s.q[None], T[k:k + 1], [s.success])[0])
+            ours_t.append(statistics.median(a))
+            if b:
+                theirs_t.append(statistics.median(b))
+                ratios.append(ours_t[-1] / theirs_t[-1])
+        m = statistics.median(ours_t)
+        print(f"  one ik target, {name}: jaccli {np.mean(ok):.1%} verified, median {m * 1e3:.2f} ms CPU a solve "
+              f"(rounds {', '.join(f'{x * 1e3:.2f}' for x in ours_t)} ms); the chain's first solve {first * 1e3:.1f} ms",
+              flush=True)
+        if rtb is None:
+            row(f"one IK target, {name} (median of 60)", f"{m * 1e3:.2f} ms", "-", "-", "<= 3x RTB ik_LM", True)
+            continue
+        r = statistics.median(ratios)
+        row(f"one IK target, {name} (median of 60, tol 1e-10, limits)", f"{m * 1e3:.2f} ms ({np.mean(ok):.0%} verified)",
+            f"{statistics.median(theirs_t) * 1e3:.2f} ms (RTB {rtb.__version__} ik_LM, {np.mean(ok_rtb):.0%} verified)",
+            f"{r:.2f}x", "<= 3x", r <= 3)
+
+
 # ---------------------------------------------------------------- the report
 
 
@@ -550,7 +668,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer rounds; RTB timed on 10^4 configurations")
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--only", choices=["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search",
-                                       "ik"], action="append")
+                                       "ik", "latency"], action="append")
     args = ap.parse_args()
     rounds = args.rounds or (5 if args.quick else 21)
     sys.path.insert(0, str(HERE.parent))  # this tree's jaccli, in process as in the timed commands
@@ -569,7 +687,8 @@ def main() -> None:
     print(machine())
     tmp = pathlib.Path(tempfile.mkdtemp(prefix="jaccli-bench-"))
     try:
-        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik"])
+        only = set(args.only or ["startup", "core", "end-to-end", "parallel", "memory", "symbolic", "search", "ik",
+                                 "latency"])
         if "startup" in only:
             startup(rounds * 2, tmp)
         if "core" in only:
@@ -586,6 +705,8 @@ def main() -> None:
             search(max(3, rounds // 7))
         if "ik" in only:
             inverse_kinematics(tmp, python_N=100 if args.quick else None)
+        if "latency" in only:
+            latency(rounds // 2 if args.quick else max(3, rounds // 4))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("\n| figure | jaccli | baseline | ratio | target | met |\n|---|---|---|---|---|---|")
