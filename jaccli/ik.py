@@ -349,7 +349,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     lean = None
     if N == 1 and first_only and A:  # one target: its first attempt alone, on floats
         start = starts[0] if order is None else starts[order[0, 0] if K else offset]
-        q, e, its = lean = _one_attempt(chain, _project_one(bounds, start.tolist()), Td[0], rows, lin, ang, bounds,
+        q, e, its = lean = _one_attempt(chain, _project_one(_joint_bounds(bounds), start.tolist()), Td[0], rows, lin, ang, bounds,
                                         tol, max_iter)
         if _converged(e[:, None], lin, ang, tol)[0]:
             zero = np.zeros(1, dtype=int)
@@ -472,8 +472,8 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
                  tol, max_iter: int) -> tuple[np.ndarray, np.ndarray, int]:
     """One attempt of :func:`search` from ``q0`` (n floats, within the bounds) for one target ``Td`` (4, 4): the
     same iteration, on floats (fk and J from :func:`jaccli.kinematics.one_configuration`,
-    the step solved by LAPACK as for a short working set), where a working set of one
-    would be all per-call overhead. Returns the final (accepted) configuration, its e
+    the step from :func:`_step_one`), where a working set of one would be all per-call
+    overhead. Returns the final (accepted) configuration, its e
     (len(rows),) and the iterations."""
     f = one_configuration(chain)
     pd, Rd = Td[:3, 3].tolist(), Td[:3, :3].tolist()
@@ -499,7 +499,7 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     done = converged(e)
     while not done:
         cap = sum(x * x for x in J) / len(e)  # tr(J_s J_sᵀ) / m
-        dq = _step_one(np.array(J).reshape(len(e), n), np.array(e), min(E, cap) + mu).tolist()
+        dq = _step_one(J, e, min(E, cap) + mu)
         finite = all(map(math.isfinite, dq))
         trial = _project_one(joints, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
         J2, e2, E2 = evaluate(trial)
@@ -515,26 +515,58 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     return np.array(q), np.array(e), its
 
 
-def _step_one(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
-    """:func:`damped_step` for one system: ``J`` (m, n), ``e`` (m,); NaN where LAPACK fails."""
-    m, n = J.shape
+def _step_one(J: list, e: list, lam: float) -> list:
+    """:func:`damped_step` for one system, on floats: ``J`` (m·n, row-major), ``e`` (m);
+    the k×k system (k = min(m, n)) solved by :func:`_cholesky_solve`'s formulas, written
+    out once per shape (:func:`_step_function`). NaN where the factorisation fails (a
+    non-finite J: that step is rejected)."""
+    m = len(e)
+    step = _STEPS.get((m, len(J) // m)) or _step_function(m, len(J) // m)
     try:
-        if m <= n:
-            A = J @ J.T
-            A.flat[::m + 1] += lam
-            return np.linalg.solve(A, e) @ J
-        A = J.T @ J
-        A.flat[::n + 1] += lam
-        return np.linalg.solve(A, e @ J)
-    except np.linalg.LinAlgError:  # a non-finite or singular system: that step is rejected
-        return np.full(n, np.nan)
+        return step(J, e, lam)
+    except (ValueError, ZeroDivisionError):  # the square root of a negative number, a zero pivot
+        return [math.nan] * (len(J) // m)
 
 
-def _project_one(bounds, q: list) -> list:
-    """:meth:`Bounds.project` of one configuration, on floats; ``bounds`` a :class:`Bounds`
-    or its :func:`_joint_bounds`."""
+_STEPS: dict = {}
+
+
+def _step_function(m: int, n: int):
+    """Python source of the damped step for an m×n J, compiled and kept in _STEPS:
+    ``A = J Jᵀ + λ I`` (m ≤ n) or ``Jᵀ J + λ I``, ``A = L Lᵀ`` column by column, the two
+    triangular solves, and ``Δq = Jᵀ x`` (m ≤ n) or ``x``."""
+    J = [[f"j{r * n + c}" for c in range(n)] for r in range(m)]
+    k = min(m, n)
+    if m <= n:
+        A = {(i, j): " + ".join(f"{J[i][c]}*{J[j][c]}" for c in range(n)) for i in range(k) for j in range(i + 1)}
+        b = [f"e{i}" for i in range(k)]
+        out = [" + ".join(f"{J[r][c]}*x{r}" for r in range(m)) for c in range(n)]
+    else:
+        A = {(i, j): " + ".join(f"{J[r][i]}*{J[r][j]}" for r in range(m)) for i in range(k) for j in range(i + 1)}
+        b = [" + ".join(f"{J[r][i]}*e{r}" for r in range(m)) for i in range(k)]
+        out = [f"x{i}" for i in range(n)]
+    lines = [f"def step(J, e, lam):", f"    {', '.join(x for row in J for x in row)}, = J",
+             f"    {', '.join(f'e{i}' for i in range(m))}, = e"]
+    for j in range(k):
+        lines.append(f"    l{j}_{j} = sqrt(({A[j, j]}) + lam" + "".join(f" - l{j}_{p}*l{j}_{p}" for p in range(j)) + ")")
+        for i in range(j + 1, k):
+            lines.append(f"    l{i}_{j} = (({A[i, j]})" + "".join(f" - l{i}_{p}*l{j}_{p}" for p in range(j))
+                         + f") / l{j}_{j}")
+    for i in range(k):
+        lines.append(f"    y{i} = (({b[i]})" + "".join(f" - l{i}_{p}*y{p}" for p in range(i)) + f") / l{i}_{i}")
+    for i in reversed(range(k)):
+        lines.append(f"    x{i} = (y{i}" + "".join(f" - l{p}_{i}*x{p}" for p in range(i + 1, k)) + f") / l{i}_{i}")
+    lines.append(f"    return [{', '.join(out)}]")
+    namespace = {"sqrt": math.sqrt}
+    exec(compile("\n".join(lines) + "\n", f"<jaccli.ik step {m}x{n}>", "exec"), namespace)  # noqa: S102
+    _STEPS[m, n] = namespace["step"]
+    return _STEPS[m, n]
+
+
+def _project_one(joints: list, q: list) -> list:
+    """:meth:`Bounds.project` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
     out = []
-    for x, (lo, hi, circle, continuous) in zip(q, _joint_bounds(bounds) if isinstance(bounds, Bounds) else bounds):
+    for x, (lo, hi, circle, continuous) in zip(q, joints):
         if circle and (x < lo or x > hi):
             a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
             x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
@@ -656,8 +688,9 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     else:  # the nearest samples first, then the random starts
         samples, near = _nearest(chain, Td, rows, bounds, seed)
         limited = near.shape[1] + restarts
-        found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=near,
-                       shared=len(samples))
+        seeded = _cached(chain, ("seeded starts", seed, tuple(rows), first.tobytes(), restarts),
+                         lambda: np.concatenate([samples, starts[1:]]))
+        found = search(chain, Td, rows, bounds, seeded, tol, max_iter, order=near, shared=len(samples))
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
