@@ -567,10 +567,11 @@ def _project_one(joints: list, q: list) -> list:
     """:meth:`Bounds.project` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
     out = []
     for x, (lo, hi, circle, continuous) in zip(q, joints):
-        if circle and (x < lo or x > hi):
-            a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
-            x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
-        x = min(max(x, lo), hi)
+        if not lo <= x <= hi:
+            if circle and (x < lo or x > hi):
+                a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
+                x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
+            x = min(max(x, lo), hi)
         if continuous and not -math.pi < x <= math.pi:
             x = math.pi - (math.pi - x) % (2 * math.pi)
         out.append(x + 0.0 if continuous else x)
@@ -679,8 +680,11 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     if restarts is None:
         restarts = RESTARTS_ALL if all_solutions else RESTARTS
     bounds = _cached(chain, ("bounds",), lambda: Bounds(chain))
-    reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
-    first = bounds.middle() if guess is None else reference
+    if guess is None:
+        reference, first = _cached(chain, ("zero and middle",), lambda: (bounds.project(np.zeros((1, n)))[0],
+                                                                         bounds.middle()))
+    else:
+        reference = first = bounds.project(np.asarray(guess, dtype=float).reshape(1, n))[0]
     starts = _cached(chain, ("starts", first.tobytes(), restarts, seed), lambda: _starts(bounds, first, restarts, seed))
     limited = len(starts)  # attempts of the limited search
     if guess is not None or all_solutions:
