@@ -349,9 +349,9 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     lean = None
     if N == 1 and first_only and A:  # one target: its first attempt alone, on floats
         start = starts[0] if order is None else starts[order[0, 0] if K else offset]
-        q, e, its = lean = _one_attempt(chain, _project_one(_joint_bounds(bounds), start.tolist()), Td[0], rows, lin, ang, bounds,
-                                        tol, max_iter)
-        if _converged(e[:, None], lin, ang, tol)[0]:
+        q, e, its, converged = lean = _one_attempt(chain, _project_one(_joint_bounds(bounds), start.tolist()), Td[0],
+                                                   rows, lin, ang, bounds, tol, max_iter)
+        if converged:
             zero = np.zeros(1, dtype=int)
             return Search(first=zero, q=q[None], iterations=np.array([its]), attempts=zero + 1,
                           found=(zero, zero, q[None]))
@@ -383,7 +383,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         return t, k
 
     if lean is not None:  # the first attempt, run alone, ended without converging
-        q, e, its = lean
+        q, e, its, _ = lean
         ended_t.append(np.zeros(1, dtype=int))
         ended_k.append(np.zeros(1, dtype=int))
         ended_its.append(np.array([its]))
@@ -469,12 +469,12 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
 
 
 def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, ang: list, bounds: Bounds,
-                 tol, max_iter: int) -> tuple[np.ndarray, np.ndarray, int]:
-    """One attempt of :func:`search` from ``q0`` (n floats, within the bounds) for one target ``Td`` (4, 4): the
-    same iteration, on floats (fk and J from :func:`jaccli.kinematics.one_configuration`,
-    the step from :func:`_step_one`), where a working set of one would be all per-call
-    overhead. Returns the final (accepted) configuration, its e
-    (len(rows),) and the iterations."""
+                 tol, max_iter: int) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    """One attempt of :func:`search` from ``q0`` (n floats, within the bounds) for one
+    target ``Td`` (4, 4): the same iteration, on floats (fk and J from
+    :func:`jaccli.kinematics.one_configuration`, the step from :func:`_step_one`), where a
+    working set of one would be all per-call overhead. Returns the final (accepted)
+    configuration, its e (len(rows),), the iterations and whether it converged."""
     f = one_configuration(chain)
     pd, Rd = Td[:3, 3].tolist(), Td[:3, :3].tolist()
     n = len(q0)
@@ -512,7 +512,7 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
         if its % STALL_WINDOW == 0:
             done = done or E > STALL_FACTOR * checkpoint
             checkpoint = E
-    return np.array(q), np.array(e), its
+    return np.array(q), np.array(e), its, converged(e)
 
 
 def _step_one(J: list, e: list, lam: float) -> list:
@@ -626,6 +626,25 @@ def representative(Q: np.ndarray, bounds: Bounds, guess: np.ndarray) -> np.ndarr
     return best
 
 
+def _representative_one(q: list, bounds: Bounds, guess: list) -> list:
+    """:func:`representative` of one configuration, on floats."""
+    out = []
+    for x, g, lo, hi, revolute, continuous in zip(q, guess, bounds.lo.tolist(), bounds.hi.tolist(),
+                                                  bounds.revolute.tolist(), bounds.continuous.tolist()):
+        best, dist = x, abs(x - g)
+        if revolute and not continuous:
+            for k in (-2, -1, 1, 2):
+                cand = x + 2 * math.pi * k
+                d = abs(cand - g)
+                if lo <= cand <= hi and d < dist:
+                    best, dist = cand, d
+        best = min(max(best, lo), hi)
+        if continuous:
+            best = (best if -math.pi < best <= math.pi else math.pi - (math.pi - best) % (2 * math.pi)) + 0.0
+        out.append(best)
+    return out
+
+
 def joint_difference(A: np.ndarray, B: np.ndarray, bounds: Bounds) -> np.ndarray:
     """A − B with revolute differences wrapped into (−π, π] (broadcasting)."""
     D = np.asarray(A, dtype=float) - B
@@ -716,7 +735,10 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         np.minimum.at(first, missing[t2], k2)
         found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
         ft, fk, fq = np.concatenate([ft, missing[t2]]), np.concatenate([fk, k2]), np.concatenate([fq, q2])
-    fq = representative(fq, bounds, reference)
+    if len(fq) == 1:
+        fq = np.array([_representative_one(fq[0].tolist(), bounds, reference.tolist())])
+    else:
+        fq = representative(fq, bounds, reference)
     ok = within(_residual(chain, fq, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
     ft, fk, fq = ft[ok], fk[ok], fq[ok]
     if not all_solutions:
@@ -770,8 +792,9 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
         score = np.concatenate(Fd, axis=1) @ F
         score += norm
         win = score.reshape(len(T), K, S // K).argmin(axis=2) + np.arange(K) * (S // K)
-        ranked = np.argsort(np.take_along_axis(score, win, axis=1), axis=1, kind="stable")
-        order[a:a + 256] = np.take_along_axis(win, ranked, axis=1)
+        at = np.arange(len(T))[:, None]
+        ranked = np.argsort(score[at, win], axis=1, kind="stable")
+        order[a:a + 256] = win[at, ranked]
     return samples, order
 
 
