@@ -60,6 +60,7 @@ anywhere else; split apart, each piece would need the others' private state.
 from __future__ import annotations
 
 import math
+import operator
 import time
 
 import numpy as np
@@ -476,18 +477,21 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     working set of one would be all per-call overhead. Returns the final (accepted)
     configuration, its e (len(rows),), the iterations and whether it converged."""
     f = one_configuration(chain)
-    pd, Rd = Td[:3, 3].tolist(), Td[:3, :3].tolist()
+    (d00, d01, d02, pd0), (d10, d11, d12, pd1), (d20, d21, d22, pd2) = Td[:3].tolist()
     n = len(q0)
     lin2, ang2 = tol[0] ** 2, tol[1] ** 2
+    mul = operator.mul
 
     def evaluate(q: list):
         v = f(q)
-        R = (v[0:3], v[4:7], v[8:11])
-        Re = [[Rd[i][0] * R[j][0] + Rd[i][1] * R[j][1] + Rd[i][2] * R[j][2] for j in range(3)] for i in range(3)]
-        e6 = [pd[0] - v[3], pd[1] - v[7], pd[2] - v[11], *_log_one(Re)]
+        r00, r01, r02, p0, r10, r11, r12, p1, r20, r21, r22, p2 = v[:12]
+        Re = [[d00 * r00 + d01 * r01 + d02 * r02, d00 * r10 + d01 * r11 + d02 * r12, d00 * r20 + d01 * r21 + d02 * r22],
+              [d10 * r00 + d11 * r01 + d12 * r02, d10 * r10 + d11 * r11 + d12 * r12, d10 * r20 + d11 * r21 + d12 * r22],
+              [d20 * r00 + d21 * r01 + d22 * r02, d20 * r10 + d21 * r11 + d22 * r12, d20 * r20 + d21 * r21 + d22 * r22]]
+        e6 = [pd0 - p0, pd1 - p1, pd2 - p2, *_log_one(Re)]  # [p_d − p; log(R_d Rᵀ)]
         e = [e6[r] for r in rows]
         J = v[16:] if len(rows) == 6 else [x for r in rows for x in v[16 + r * n:16 + (r + 1) * n]]
-        return J, e, 0.5 * sum(x * x for x in e)
+        return J, e, 0.5 * sum(map(mul, e, e))
 
     def converged(e: list) -> bool:
         return sum(e[k] * e[k] for k in lin) <= lin2 and sum(e[k] * e[k] for k in ang) <= ang2
@@ -498,7 +502,7 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     its, mu, checkpoint = 0, MU_START, E
     done = converged(e)
     while not done:
-        cap = sum(x * x for x in J) / len(e)  # tr(J_s J_sᵀ) / m
+        cap = sum(map(mul, J, J)) / len(e)  # tr(J_s J_sᵀ) / m
         dq = _step_one(J, e, min(E, cap) + mu)
         finite = all(map(math.isfinite, dq))
         trial = _project_one(joints, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
