@@ -743,16 +743,20 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         fq = np.array([_representative_one(fq[0].tolist(), bounds, reference.tolist())])
     else:
         fq = representative(fq, bounds, reference)
-    ok = within(_residual(chain, fq, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
-    ft, fk, fq = ft[ok], fk[ok], fq[ok]
+    checked = _residual(chain, fq, Td[ft], rows)
+    ok = within(checked, tol) & bounds.inside(fq)  # the honest check
+    ft, fk, fq, checked = ft[ok], fk[ok], fq[ok], checked[ok]
     if not all_solutions:
         mine = fk == found.first[ft]
-        ft, fq = ft[mine], fq[mine]
+        ft, fq, checked = ft[mine], fq[mine], checked[mine]
     solutions = _distinct(ft, fq, N, bounds, reference)
     success = np.array([len(S) > 0 for S in solutions], dtype=bool)
     q = np.where(success[:, None], np.array([S[0] if len(S) else found.q[i] for i, S in enumerate(solutions)]),
                  found.q) if N else found.q
-    res = _residual(chain, q, Td, rows) if N else np.zeros((0, 2))
+    if N == 1 and len(fq) == 1 and success[0]:  # q is fq: its residual is known
+        res = checked
+    else:
+        res = _residual(chain, q, Td, rows) if N else np.zeros((0, 2))
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
