@@ -99,6 +99,12 @@ SEEDS, SEED_GROUPS = 4096, 16
 one from each of SEED_GROUPS groups of SEEDS seeded samples (:func:`_nearest`)."""
 assert SEEDS % SEED_GROUPS == 0, "the groups are equal parts of the samples"
 
+ALONE = 8
+"""A search for one target runs up to this many attempts one at a time, on floats
+(:func:`_one_attempt`), before the batched working set takes over: most targets are
+solved by the first or the second (the same answer either way: the lowest attempt that
+converges)."""
+
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
 
@@ -347,15 +353,18 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     K = 0 if order is None else order.shape[1]
     offset = 0 if order is None else shared - K
     A = len(starts) - offset
-    lean = None
-    if N == 1 and first_only and A:  # one target: its first attempt alone, on floats
-        start = starts[0] if order is None else starts[order[0, 0] if K else offset]
-        q, e, its, converged = lean = _one_attempt(chain, _project_one(_joint_bounds(bounds), start.tolist()), Td[0],
-                                                   rows, lin, ang, bounds, tol, max_iter)
-        if converged:
-            zero = np.zeros(1, dtype=int)
-            return Search(first=zero, q=q[None], iterations=np.array([its]), attempts=zero + 1,
-                          found=(zero, zero, q[None]))
+    alone = []  # one target: its first attempts one after another, on floats, while none converges
+    if N == 1 and first_only:
+        joints = _joint_bounds(bounds)
+        for k in range(min(A, ALONE)):
+            start = starts[k] if order is None else starts[order[0, k] if k < K else k + offset]
+            q, e, its, converged = _one_attempt(chain, _project_one(joints, start.tolist()), Td[0], rows, lin, ang,
+                                                bounds, tol, max_iter)
+            if converged:
+                spent = np.array([its + sum(a[2] for a in alone)])
+                return Search(first=np.array([k]), q=q[None], iterations=spent, attempts=np.array([k + 1]),
+                              found=(np.zeros(1, dtype=int), np.array([k]), q[None]))
+            alone.append((q, e, its))
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
     def parallel(unfinished: int) -> int:
@@ -383,15 +392,15 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         launched[targets] += count
         return t, k
 
-    if lean is not None:  # the first attempt, run alone, ended without converging
-        q, e, its, _ = lean
+    for k, (q, e, its) in enumerate(alone):  # the attempts run alone, none converged: as if ended here
         ended_t.append(np.zeros(1, dtype=int))
-        ended_k.append(np.zeros(1, dtype=int))
+        ended_k.append(np.array([k]))
         ended_its.append(np.array([its]))
-        best_score[0] = np.sqrt((e[lin] ** 2).sum()) + np.sqrt((e[ang] ** 2).sum())
-        best_k[0], best_q[0] = 0, q
-        launched[0] = 1
-        P = min(P, A - 1)
+        score = np.sqrt((e[lin] ** 2).sum()) + np.sqrt((e[ang] ** 2).sum())
+        if score < best_score[0]:  # ties: the lower attempt, as below
+            best_score[0], best_k[0], best_q[0] = score, k, q
+    launched[:] = len(alone)
+    P = min(P, A - len(alone))
     t0, k0 = new_attempts(np.arange(N), np.full(N, P))
     S = launch(t0, k0)
     done = _converged(S["e"], lin, ang, tol)
