@@ -447,7 +447,7 @@ def _generate(plan: _Plan, dof: int, kind: str):
 
     * ``fk``: ``f(q)`` (a list of the dof values) → T (16). θ as :func:`_theta` computes
       it; cos and sin from :mod:`math` (the C library's, which numpy's equal where
-      measured: the tests compare the two paths bit for bit).
+      measured: the tests compare the two paths bit for bit; NaN for ±inf, as numpy).
     * ``pose``: T, then z (3m), o (3m); ``frames``: those and the link frames (16m).
     * ``base``, ``tool``: T, then the Jacobian (6·dof) in that frame.
     * ``from_pose_base``, ``from_pose_tool``: ``f(v)``, v = rows 0–2 of T (12), z, o →
@@ -506,7 +506,7 @@ def _generate(plan: _Plan, dof: int, kind: str):
 
     if kind.startswith("from_pose_"):
         names = [f"a{k}" for k in range(12 + 6 * m)]
-        head = f"def f(v):\n    {', '.join(names)}{',' if len(names) == 1 else ''} = v\n" if names else "def f(v):\n"
+        head = f"def f(v):\n    {', '.join(names)} = v\n"
         X = [[names[4 * r + b] for r in range(3)] for b in range(4)]
         Z = [names[12 + 3 * i:15 + 3 * i] for i in range(m)]
         O = [names[12 + 3 * m + 3 * i:15 + 3 * m + 3 * i] for i in range(m)]
@@ -516,8 +516,8 @@ def _generate(plan: _Plan, dof: int, kind: str):
         for i in range(m):  # θ_i as _theta computes it, then cos θ_i and sin θ_i (revolute)
             theta = (f"q{plan.source[i]}" if plan.direct else f"q{plan.source[i]}*{float(plan.multiplier[i])!r}")
             head += f"    t{i} = {theta} + {float(plan.offset[i])!r}\n"
-            if not plan.prismatic[i]:
-                head += f"    c{i} = cos(t{i})\n    s{i} = sin(t{i})\n"
+            if not plan.prismatic[i]:  # (math raises for ±inf, where numpy gives NaN: so does this)
+                head += (f"    c{i}, s{i} = (cos(t{i}), sin(t{i})) if t{i} - t{i} == 0.0 else (nan, nan)\n")
         X = [[f"({float(plan.C[0][r, b])!r})" for r in range(3)] for b in range(4)]
         Z, O, F = [], [], []
         for i in range(m):
@@ -539,7 +539,7 @@ def _generate(plan: _Plan, dof: int, kind: str):
         elif kind in ("base", "tool"):
             out += jacobian_rows(X, Z, O, kind)
     source = head + "\n".join(body) + ("\n" if body else "") + f"    return [{', '.join(out)}]\n"
-    namespace: dict = {"cos": math.cos, "sin": math.sin}
+    namespace: dict = {"cos": math.cos, "sin": math.sin, "nan": math.nan}
     exec(compile(source, f"<jaccli.kinematics {kind}>", "exec"), namespace)
     f = namespace["f"]
     f.source = source

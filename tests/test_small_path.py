@@ -142,3 +142,16 @@ def test_shapes_and_errors_unchanged():
         fk(chain, np.zeros(5))
     with pytest.raises(ValueError, match="frame"):
         jacobian(chain, np.zeros(6), "world")
+
+
+def test_non_finite_joint_values_give_what_the_batch_path_gives():
+    """math.cos raises for ±inf where numpy gives NaN: the small path gives NaN too."""
+    chain = load("stanford")  # revolute and prismatic joints
+    for bad in (np.inf, -np.inf, np.nan):
+        for k in range(chain.dof):
+            q = np.full(chain.dof, 0.3)
+            q[k] = bad
+            with np.errstate(invalid="ignore"):
+                want = fk(chain, np.tile(q, (SMALL + 1, 1)))[0], jacobian(chain, np.tile(q, (SMALL + 1, 1)), "tool")[0]
+                got = fk(chain, q), jacobian(chain, q, "tool")
+            assert all(np.array_equal(g, w, equal_nan=True) for g, w in zip(got, want))
