@@ -39,7 +39,10 @@ configurations within the limits, the same for every target, while the target is
 unsolved (:func:`search`); a target no attempt solves is searched again without the
 limits, and what that finds counts where it is within the limits modulo 2π. The answer
 is the lowest-numbered attempt that succeeds, so it does not depend on the batch the
-target is in (up to rounding).
+target is in (up to rounding); a search for one target runs its first :data:`ALONE`
+attempts one after another on floats (:func:`_one_attempt`), the same iterations without
+the whole-array machinery, and what depends only on the chain and the seed (the limits,
+the starts, the samples' poses) is computed once per chain (:func:`_cached`).
 
 A configuration is a solution only when fk of it, recomputed, reproduces the target
 within ``tol = (position, rotation)`` on the selected rows (position in the chain's
