@@ -493,6 +493,7 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
     n = len(q0)
     lin2, ang2 = tol[0] ** 2, tol[1] ** 2
     mul = operator.mul
+    every = len(rows) == 6
 
     def evaluate(q: list):
         v = f(q)
@@ -500,13 +501,15 @@ def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, 
         Re = [[d00 * r00 + d01 * r01 + d02 * r02, d00 * r10 + d01 * r11 + d02 * r12, d00 * r20 + d01 * r21 + d02 * r22],
               [d10 * r00 + d11 * r01 + d12 * r02, d10 * r10 + d11 * r11 + d12 * r12, d10 * r20 + d11 * r21 + d12 * r22],
               [d20 * r00 + d21 * r01 + d22 * r02, d20 * r10 + d21 * r11 + d22 * r12, d20 * r20 + d21 * r21 + d22 * r22]]
-        e6 = [pd0 - p0, pd1 - p1, pd2 - p2, *_log_one(Re)]  # [p_d − p; log(R_d Rᵀ)]
-        e = [e6[r] for r in rows]
-        J = v[16:] if len(rows) == 6 else [x for r in rows for x in v[16 + r * n:16 + (r + 1) * n]]
-        return J, e, 0.5 * sum(map(mul, e, e))
+        e = [pd0 - p0, pd1 - p1, pd2 - p2, *_log_one(Re)]  # [p_d − p; log(R_d Rᵀ)]
+        if every:
+            return v[16:], e, 0.5 * sum(map(mul, e, e))
+        e = [e[r] for r in rows]
+        return [x for r in rows for x in v[16 + r * n:16 + (r + 1) * n]], e, 0.5 * sum(map(mul, e, e))
 
-    def converged(e: list) -> bool:
-        return sum(e[k] * e[k] for k in lin) <= lin2 and sum(e[k] * e[k] for k in ang) <= ang2
+    def converged(e: list) -> bool:  # the linear rows come first (rows sorted)
+        a, b = e[:len(lin)], e[len(lin):]
+        return sum(map(mul, a, a)) <= lin2 and sum(map(mul, b, b)) <= ang2
 
     joints = _joint_bounds(bounds)
     q = q0
