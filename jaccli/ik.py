@@ -352,7 +352,7 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     lin = [k for k, r in enumerate(rows) if r < 3]
     ang = [k for k, r in enumerate(rows) if r >= 3]
     Td = np.asarray(Td, dtype=float)
-    N, n = len(Td), chain.dof
+    N, n = len(Td), len(bounds.lo)  # (chain.dof lists the joints on every call)
     K = 0 if order is None else order.shape[1]
     offset = 0 if order is None else shared - K
     A = len(starts) - offset
@@ -585,7 +585,7 @@ def _step_function(m: int, n: int):
 def _project_one(joints: list, q: list) -> list:
     """:meth:`Bounds.project` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
     out = []
-    for x, (lo, hi, circle, continuous) in zip(q, joints):
+    for x, (lo, hi, circle, continuous, _) in zip(q, joints):
         if not lo <= x <= hi:
             if circle and (x < lo or x > hi):
                 a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
@@ -598,8 +598,10 @@ def _project_one(joints: list, q: list) -> list:
 
 
 def _joint_bounds(bounds: Bounds) -> list:
-    """Per joint ``(lo, hi, circle, continuous)`` as Python values, for :func:`_project_one`."""
-    return list(zip(bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(), bounds.continuous.tolist()))
+    """Per joint ``(lo, hi, circle, continuous, revolute)`` as Python values, for
+    :func:`_project_one` and :func:`_representative_one`."""
+    return list(zip(bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(), bounds.continuous.tolist(),
+                    bounds.revolute.tolist()))
 
 
 def _log_one(R: list) -> list:
@@ -645,11 +647,10 @@ def representative(Q: np.ndarray, bounds: Bounds, guess: np.ndarray) -> np.ndarr
     return best
 
 
-def _representative_one(q: list, bounds: Bounds, guess: list) -> list:
-    """:func:`representative` of one configuration, on floats."""
+def _representative_one(q: list, joints: list, guess: list) -> list:
+    """:func:`representative` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
     out = []
-    for x, g, lo, hi, revolute, continuous in zip(q, guess, bounds.lo.tolist(), bounds.hi.tolist(),
-                                                  bounds.revolute.tolist(), bounds.continuous.tolist()):
+    for x, g, (lo, hi, _, continuous, revolute) in zip(q, guess, joints):
         best, dist = x, abs(x - g)
         if revolute and not continuous:
             for k in (-2, -1, 1, 2):
@@ -714,10 +715,11 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     started = time.perf_counter()
     rows = sorted(int(r) for r in rows)
     Td = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
-    N, n = len(Td), chain.dof
     if restarts is None:
         restarts = RESTARTS_ALL if all_solutions else RESTARTS
     bounds = _cached(chain, ("bounds",), lambda: Bounds(chain))
+    N, n = len(Td), len(bounds.lo)
+    joints = _cached(chain, ("joint bounds",), lambda: _joint_bounds(bounds))
     if guess is None:
         reference, first = _cached(chain, ("zero and middle",), lambda: (bounds.project(np.zeros((1, n)))[0],
                                                                          bounds.middle()))
@@ -755,7 +757,7 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
         ft, fk, fq = np.concatenate([ft, missing[t2]]), np.concatenate([fk, k2]), np.concatenate([fq, q2])
     if len(fq) == 1:
-        fq = np.array([_representative_one(fq[0].tolist(), bounds, reference.tolist())])
+        fq = np.array([_representative_one(fq[0].tolist(), joints, reference.tolist())])
     else:
         fq = representative(fq, bounds, reference)
     checked = _residual(chain, fq, Td[ft], rows)

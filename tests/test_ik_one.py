@@ -31,7 +31,7 @@ def test_project_and_representative_on_floats_equal_the_array_versions(name, lim
     assert np.array_equal(got, projected)  # (-0.0 at a limit 0.0 may keep its sign: equal values)
     guess = bounds.project(bounds.random(1, rng))[0]
     want = ik.representative(projected, bounds, guess)
-    got = np.array([ik._representative_one(q.tolist(), bounds, guess.tolist()) for q in projected])
+    got = np.array([ik._representative_one(q.tolist(), joints, guess.tolist()) for q in projected])
     assert np.array_equal(got, want) and np.array_equal(np.signbit(got), np.signbit(want))
 
 
