@@ -82,7 +82,7 @@ class Chain:
     warnings: tuple[str, ...] = ()  # what the file had that jaccli read differently (shown on loading)
     parameters: dict = field(default_factory=dict)  # the file's named parameters, after -p overrides
 
-    def __getstate__(self) -> dict:
+    def __getstate__(self) -> dict[str, object]:
         """The fields only: what modules cache on a chain (``_``-prefixed entries, such as
         jaccli.kinematics' generated functions, which do not pickle) is made again where
         it is needed."""

@@ -564,7 +564,7 @@ def _step_function(m: int, n: int):
         A = {(i, j): " + ".join(f"{J[r][i]}*{J[r][j]}" for r in range(m)) for i in range(k) for j in range(i + 1)}
         b = [" + ".join(f"{J[r][i]}*e{r}" for r in range(m)) for i in range(k)]
         out = [f"x{i}" for i in range(n)]
-    lines = [f"def step(J, e, lam):", f"    {', '.join(x for row in J for x in row)}, = J",
+    lines = ["def step(J, e, lam):", f"    {', '.join(x for row in J for x in row)}, = J",
              f"    {', '.join(f'e{i}' for i in range(m))}, = e"]
     for j in range(k):
         lines.append(f"    l{j}_{j} = sqrt(({A[j, j]}) + lam" + "".join(f" - l{j}_{p}*l{j}_{p}" for p in range(j)) + ")")
@@ -577,7 +577,7 @@ def _step_function(m: int, n: int):
         lines.append(f"    x{i} = (y{i}" + "".join(f" - l{p}_{i}*x{p}" for p in range(i + 1, k)) + f") / l{i}_{i}")
     lines.append(f"    return [{', '.join(out)}]")
     namespace = {"sqrt": math.sqrt}
-    exec(compile("\n".join(lines) + "\n", f"<jaccli.ik step {m}x{n}>", "exec"), namespace)  # noqa: S102
+    exec(compile("\n".join(lines) + "\n", f"<jaccli.ik step {m}x{n}>", "exec"), namespace)
     _STEPS[m, n] = namespace["step"]
     return _STEPS[m, n]
 
