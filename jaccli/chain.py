@@ -84,6 +84,12 @@ class Chain:
     parameters: dict[str, float] = field(default_factory=dict)  # the file's named parameters, after -p overrides
     xacro_args: dict[str, str] = field(default_factory=dict)  # a xacro robot's arguments: defaults and --xacro-arg values
 
+    def __getstate__(self) -> dict[str, object]:
+        """The fields only: what modules cache on a chain (``_``-prefixed entries, such as
+        jaccli.kinematics' generated functions, which do not pickle) is made again where
+        it is needed."""
+        return {k: v for k, v in self.__dict__.items() if not k.startswith("_")}
+
     @property
     def variables(self) -> list[str]:
         """Names of the independent joint variables, in chain order."""

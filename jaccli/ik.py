@@ -39,7 +39,10 @@ configurations within the limits, the same for every target, while the target is
 unsolved (:func:`search`); a target no attempt solves is searched again without the
 limits, and what that finds counts where it is within the limits modulo 2π. The answer
 is the lowest-numbered attempt that succeeds, so it does not depend on the batch the
-target is in (up to rounding).
+target is in (up to rounding); a search for one target runs its first :data:`ALONE`
+attempts one after another on floats (:func:`_one_attempt`), the same iterations without
+the whole-array machinery, and what depends only on the chain and the seed (the limits,
+the starts, the samples' poses) is computed once per chain (:func:`_cached`).
 
 A configuration is a solution only when fk of it, recomputed, reproduces the target
 within ``tol = (position, rotation)`` on the selected rows (position in the chain's
@@ -59,6 +62,8 @@ anywhere else; split apart, each piece would need the others' private state.
 
 from __future__ import annotations
 
+import math
+import operator
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -67,7 +72,7 @@ import numpy as np
 
 from .chain import REVOLUTE, Chain
 from .euler import wrap
-from .kinematics import forward, jacobian_from_pose, pose_and_jacobian
+from .kinematics import forward, jacobian_from_pose, one_configuration, pose_and_jacobian
 from .velocity import rotation_vector
 
 TOL = (1e-10, 1e-10)
@@ -98,6 +103,12 @@ SEEDS, SEED_GROUPS = 4096, 16
 """Without a guess, the first starts are the samples nearest the target in task space,
 one from each of SEED_GROUPS groups of SEEDS seeded samples (:func:`_nearest`)."""
 assert SEEDS % SEED_GROUPS == 0, "the groups are equal parts of the samples"
+
+ALONE = 8
+"""A search for one target runs up to this many attempts one at a time, on floats
+(:func:`_one_attempt`), before the batched working set takes over: most targets are
+solved by the first or the second (the same answer either way: the lowest attempt that
+converges)."""
 
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
@@ -344,10 +355,22 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
     lin = [k for k, r in enumerate(rows) if r < 3]
     ang = [k for k, r in enumerate(rows) if r >= 3]
     Td = np.asarray(Td, dtype=float)
-    N, n = len(Td), chain.dof
+    N, n = len(Td), len(bounds.lo)  # (chain.dof lists the joints on every call)
     K = 0 if order is None else order.shape[1]
     offset = 0 if order is None else shared - K
     A = len(starts) - offset
+    alone: list[tuple[Any, Any, int]] = []  # one target: its first attempts one after another, on floats, while none converges
+    if N == 1 and first_only:
+        joints = _joint_bounds(bounds)
+        for k in range(min(A, ALONE)):
+            start = starts[k] if order is None else starts[order[0, k] if k < K else k + offset]
+            q, e, its, converged = _one_attempt(chain, _project_one(joints, start.tolist()), Td[0], rows, lin, ang,
+                                                bounds, tol, max_iter)
+            if converged:
+                spent = np.array([its + sum(a[2] for a in alone)])
+                return Search(first=np.array([k]), q=q[None], iterations=spent, attempts=np.array([k + 1]),
+                              found=(np.zeros(1, dtype=int), np.array([k]), q[None]))
+            alone.append((q, e, its))
     starts = bounds.project(starts)
     Tdc = np.ascontiguousarray(Td.transpose(1, 2, 0))  # (4, 4, N)
     def parallel(unfinished: int) -> int:
@@ -375,6 +398,15 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         launched[targets] += count
         return t, k
 
+    for k, (q, e, its) in enumerate(alone):  # the attempts run alone, none converged: as if ended here
+        ended_t.append(np.zeros(1, dtype=int))
+        ended_k.append(np.array([k]))
+        ended_its.append(np.array([its]))
+        score = np.sqrt((e[lin] ** 2).sum()) + np.sqrt((e[ang] ** 2).sum())
+        if score < best_score[0]:  # ties: the lower attempt, as below
+            best_score[0], best_k[0], best_q[0] = score, k, q
+    launched[:] = len(alone)
+    P = min(P, A - len(alone))
     t0, k0 = new_attempts(np.arange(N), np.full(N, P))
     S = launch(t0, k0)
     done = _converged(S["e"], lin, ang, tol)
@@ -447,9 +479,148 @@ def search(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, starts: np.ndarra
         mine = fk == first[ft]
         q[ft[mine]] = fq[mine]
     used = np.where(solved & first_only, first + 1, A)
-    t, k, its = (np.concatenate(a) if a else np.zeros(0, dtype=int) for a in (ended_t, ended_k, ended_its))
-    iterations = np.bincount(t, weights=np.where(k < used[t], its, 0), minlength=N).astype(int)
+    et, ek, eits = (np.concatenate(a) if a else np.zeros(0, dtype=int) for a in (ended_t, ended_k, ended_its))
+    iterations = np.bincount(et, weights=np.where(ek < used[et], eits, 0), minlength=N).astype(int)
     return Search(first=np.where(solved, first, -1), q=q, iterations=iterations, attempts=used, found=found)
+
+
+def _one_attempt(chain: Chain, q0: list, Td: np.ndarray, rows: list, lin: list, ang: list, bounds: Bounds,
+                 tol, max_iter: int) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    """One attempt of :func:`search` from ``q0`` (n floats, within the bounds) for one
+    target ``Td`` (4, 4): the same iteration, on floats (fk and J from
+    :func:`jaccli.kinematics.one_configuration`, the step from :func:`_step_one`), where a
+    working set of one would be all per-call overhead. Returns the final (accepted)
+    configuration, its e (len(rows),), the iterations and whether it converged."""
+    f = one_configuration(chain)
+    (d00, d01, d02, pd0), (d10, d11, d12, pd1), (d20, d21, d22, pd2) = Td[:3].tolist()
+    n = len(q0)
+    lin2, ang2 = tol[0] ** 2, tol[1] ** 2
+    mul = operator.mul
+    every = len(rows) == 6
+
+    def evaluate(q: list):
+        v = f(q)
+        r00, r01, r02, p0, r10, r11, r12, p1, r20, r21, r22, p2 = v[:12]
+        Re = [[d00 * r00 + d01 * r01 + d02 * r02, d00 * r10 + d01 * r11 + d02 * r12, d00 * r20 + d01 * r21 + d02 * r22],
+              [d10 * r00 + d11 * r01 + d12 * r02, d10 * r10 + d11 * r11 + d12 * r12, d10 * r20 + d11 * r21 + d12 * r22],
+              [d20 * r00 + d21 * r01 + d22 * r02, d20 * r10 + d21 * r11 + d22 * r12, d20 * r20 + d21 * r21 + d22 * r22]]
+        e = [pd0 - p0, pd1 - p1, pd2 - p2, *_log_one(Re)]  # [p_d − p; log(R_d Rᵀ)]
+        if every:
+            return v[16:], e, 0.5 * sum(map(mul, e, e))
+        e = [e[r] for r in rows]
+        return [x for r in rows for x in v[16 + r * n:16 + (r + 1) * n]], e, 0.5 * sum(map(mul, e, e))
+
+    def converged(e: list) -> bool:  # the linear rows come first (rows sorted)
+        a, b = e[:len(lin)], e[len(lin):]
+        return sum(map(mul, a, a)) <= lin2 and sum(map(mul, b, b)) <= ang2
+
+    joints = _joint_bounds(bounds)
+    q = q0
+    J, e, E = evaluate(q)
+    its, mu, checkpoint = 0, MU_START, E
+    done = converged(e)
+    while not done:
+        cap = sum(map(mul, J, J)) / len(e)  # tr(J_s J_sᵀ) / m
+        dq = _step_one(J, e, min(E, cap) + mu)
+        finite = all(map(math.isfinite, dq))
+        trial = _project_one(joints, [a + b for a, b in zip(q, dq)] if finite else [a + 0.0 for a in q])
+        J2, e2, E2 = evaluate(trial)
+        better = E2 < E and finite
+        its += 1
+        if better:
+            q, J, e, E = trial, J2, e2, E2
+        mu = max(mu / MU_DOWN, MU_MIN) if better else mu * MU_UP
+        done = converged(e) or mu > MU_MAX or its >= max_iter
+        if its % STALL_WINDOW == 0:
+            done = done or E > STALL_FACTOR * checkpoint
+            checkpoint = E
+    return np.array(q), np.array(e), its, converged(e)
+
+
+def _step_one(J: list, e: list, lam: float) -> list:
+    """:func:`damped_step` for one system, on floats: ``J`` (m·n, row-major), ``e`` (m);
+    the k×k system (k = min(m, n)) solved by :func:`_cholesky_solve`'s formulas, written
+    out once per shape (:func:`_step_function`). NaN where the factorisation fails (a
+    non-finite J: that step is rejected)."""
+    m = len(e)
+    step = _STEPS.get((m, len(J) // m)) or _step_function(m, len(J) // m)
+    try:
+        return step(J, e, lam)
+    except (ValueError, ZeroDivisionError):  # the square root of a negative number, a zero pivot
+        return [math.nan] * (len(J) // m)
+
+
+_STEPS: dict = {}
+
+
+def _step_function(m: int, n: int):
+    """Python source of the damped step for an m×n J, compiled and kept in _STEPS:
+    ``A = J Jᵀ + λ I`` (m ≤ n) or ``Jᵀ J + λ I``, ``A = L Lᵀ`` column by column, the two
+    triangular solves, and ``Δq = Jᵀ x`` (m ≤ n) or ``x``."""
+    J = [[f"j{r * n + c}" for c in range(n)] for r in range(m)]
+    k = min(m, n)
+    if m <= n:
+        A = {(i, j): " + ".join(f"{J[i][c]}*{J[j][c]}" for c in range(n)) for i in range(k) for j in range(i + 1)}
+        b = [f"e{i}" for i in range(k)]
+        out = [" + ".join(f"{J[r][c]}*x{r}" for r in range(m)) for c in range(n)]
+    else:
+        A = {(i, j): " + ".join(f"{J[r][i]}*{J[r][j]}" for r in range(m)) for i in range(k) for j in range(i + 1)}
+        b = [" + ".join(f"{J[r][i]}*e{r}" for r in range(m)) for i in range(k)]
+        out = [f"x{i}" for i in range(n)]
+    lines = ["def step(J, e, lam):", f"    {', '.join(x for row in J for x in row)}, = J",
+             f"    {', '.join(f'e{i}' for i in range(m))}, = e"]
+    for j in range(k):
+        lines.append(f"    l{j}_{j} = sqrt(({A[j, j]}) + lam" + "".join(f" - l{j}_{p}*l{j}_{p}" for p in range(j)) + ")")
+        for i in range(j + 1, k):
+            lines.append(f"    l{i}_{j} = (({A[i, j]})" + "".join(f" - l{i}_{p}*l{j}_{p}" for p in range(j))
+                         + f") / l{j}_{j}")
+    for i in range(k):
+        lines.append(f"    y{i} = (({b[i]})" + "".join(f" - l{i}_{p}*y{p}" for p in range(i)) + f") / l{i}_{i}")
+    for i in reversed(range(k)):
+        lines.append(f"    x{i} = (y{i}" + "".join(f" - l{p}_{i}*x{p}" for p in range(i + 1, k)) + f") / l{i}_{i}")
+    lines.append(f"    return [{', '.join(out)}]")
+    namespace = {"sqrt": math.sqrt}
+    exec(compile("\n".join(lines) + "\n", f"<jaccli.ik step {m}x{n}>", "exec"), namespace)
+    _STEPS[m, n] = namespace["step"]
+    return _STEPS[m, n]
+
+
+def _project_one(joints: list, q: list) -> list:
+    """:meth:`Bounds.project` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
+    out = []
+    for x, (lo, hi, circle, continuous, _) in zip(q, joints):
+        if not lo <= x <= hi:
+            if circle and (x < lo or x > hi):
+                a = lo + (x - lo) % (2 * math.pi)  # the angle, in [lo, lo + 2π)
+                x = a if a <= hi else (lo if lo + 2 * math.pi - a < a - hi else hi)
+            x = min(max(x, lo), hi)
+        if continuous and not -math.pi < x <= math.pi:
+            x = math.pi - (math.pi - x) % (2 * math.pi)
+        out.append(x + 0.0 if continuous else x)
+    return out
+
+
+def _joint_bounds(bounds: Bounds) -> list:
+    """Per joint ``(lo, hi, circle, continuous, revolute)`` as Python values, for
+    :func:`_project_one` and :func:`_representative_one`."""
+    return list(zip(bounds.lo.tolist(), bounds.hi.tolist(), bounds.circle.tolist(), bounds.continuous.tolist(),
+                    bounds.revolute.tolist()))
+
+
+def _log_one(R: list) -> list:
+    """:func:`_log_soa` (the rotation vector) of one rotation, a list of rows, on floats."""
+    a = [0.5 * (R[2][1] - R[1][2]), 0.5 * (R[0][2] - R[2][0]), 0.5 * (R[1][0] - R[0][1])]
+    sin = math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    cos = 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1.0)
+    theta = math.atan2(sin, cos)
+    scale = theta / sin if sin > 1e-12 else 1.0
+    if not (cos < 0 and sin < 0.5):
+        return [x * scale for x in a]
+    B = [[0.5 * (R[i][j] + R[j][i]) - (cos if i == j else 0.0) for j in range(3)] for i in range(3)]
+    j = max(range(3), key=lambda i: B[i][i])
+    k = [B[i][j] / math.sqrt(max((1.0 - cos) * B[j][j], 1e-300)) for i in range(3)]
+    sign = -theta if k[0] * a[0] + k[1] * a[1] + k[2] * a[2] < 0 else theta
+    return [x * sign for x in k]
 
 
 def _first_of_each(t: np.ndarray) -> np.ndarray:
@@ -477,6 +648,24 @@ def representative(Q: np.ndarray, bounds: Bounds, guess: np.ndarray) -> np.ndarr
     if bounds.continuous.any():
         best[:, bounds.continuous] = wrap(best[:, bounds.continuous])
     return best
+
+
+def _representative_one(q: list, joints: list, guess: list) -> list:
+    """:func:`representative` of one configuration, on floats (``joints``: :func:`_joint_bounds`)."""
+    out = []
+    for x, g, (lo, hi, _, continuous, revolute) in zip(q, guess, joints):
+        best, dist = x, abs(x - g)
+        if revolute and not continuous:
+            for k in (-2, -1, 1, 2):
+                cand = x + 2 * math.pi * k
+                d = abs(cand - g)
+                if lo <= cand <= hi and d < dist:
+                    best, dist = cand, d
+        best = min(max(best, lo), hi)
+        if continuous:
+            best = (best if -math.pi < best <= math.pi else math.pi - (math.pi - best) % (2 * math.pi)) + 0.0
+        out.append(best)
+    return out
 
 
 def joint_difference(A: np.ndarray, B: np.ndarray, bounds: Bounds) -> np.ndarray:
@@ -536,20 +725,26 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     started = time.perf_counter()
     rows = sorted(int(r) for r in rows)
     Td = np.asarray(targets, dtype=float).reshape(-1, 4, 4)
-    N, n = len(Td), chain.dof
     if restarts is None:
         restarts = RESTARTS_ALL if all_solutions else RESTARTS
-    bounds = Bounds(chain)
-    reference = bounds.project(np.zeros((1, n)) if guess is None else np.asarray(guess, dtype=float).reshape(1, n))[0]
-    starts = _starts(bounds, bounds.middle() if guess is None else reference, restarts, seed)
+    bounds = _cached(chain, ("bounds",), lambda: Bounds(chain))
+    N, n = len(Td), len(bounds.lo)
+    joints = _cached(chain, ("joint bounds",), lambda: _joint_bounds(bounds))
+    if guess is None:
+        reference, first = _cached(chain, ("zero and middle",), lambda: (bounds.project(np.zeros((1, n)))[0],
+                                                                         bounds.middle()))
+    else:
+        reference = first = bounds.project(np.asarray(guess, dtype=float).reshape(1, n))[0]
+    starts = _cached(chain, ("starts", first.tobytes(), restarts, seed), lambda: _starts(bounds, first, restarts, seed))
     limited = len(starts)  # attempts of the limited search
     if guess is not None or all_solutions:
         found = search(chain, Td, rows, bounds, starts, tol, max_iter, first_only=not all_solutions)
     else:  # the nearest samples first, then the random starts
         samples, near = _nearest(chain, Td, rows, bounds, seed)
         limited = near.shape[1] + restarts
-        found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=near,
-                       shared=len(samples))
+        seeded = _cached(chain, ("seeded starts", seed, tuple(rows), first.tobytes(), restarts),
+                         lambda: np.concatenate([samples, starts[1:]]))
+        found = search(chain, Td, rows, bounds, seeded, tol, max_iter, order=near, shared=len(samples))
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
@@ -571,17 +766,24 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         np.minimum.at(first, missing[t2], k2)
         found.first = np.where((found.first < 0) & (first < np.iinfo(int).max), first, found.first)
         ft, fk, fq = np.concatenate([ft, missing[t2]]), np.concatenate([fk, k2]), np.concatenate([fq, q2])
-    fq = representative(fq, bounds, reference)
-    ok = within(residual(forward(chain, fq).T, Td[ft], rows), tol) & bounds.inside(fq)  # the honest check
-    ft, fk, fq = ft[ok], fk[ok], fq[ok]
+    if len(fq) == 1:
+        fq = np.array([_representative_one(fq[0].tolist(), joints, reference.tolist())])
+    else:
+        fq = representative(fq, bounds, reference)
+    checked = _residual(chain, fq, Td[ft], rows)
+    ok = within(checked, tol) & bounds.inside(fq)  # the honest check
+    ft, fk, fq, checked = ft[ok], fk[ok], fq[ok], checked[ok]
     if not all_solutions:
         mine = fk == found.first[ft]
-        ft, fq = ft[mine], fq[mine]
+        ft, fq, checked = ft[mine], fq[mine], checked[mine]
     solutions = _distinct(ft, fq, N, bounds, reference)
     success = np.array([len(S) > 0 for S in solutions], dtype=bool)
     q = np.where(success[:, None], np.array([S[0] if len(S) else found.q[i] for i, S in enumerate(solutions)]),
                  found.q) if N else found.q
-    res = residual(forward(chain, q).T, Td, rows) if N else np.zeros((0, 2))
+    if N == 1 and len(fq) == 1 and success[0]:  # q is fq: its residual is known
+        res = checked
+    else:
+        res = _residual(chain, q, Td, rows) if N else np.zeros((0, 2))
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
@@ -616,13 +818,9 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
     space usually converges in a few steps, within the limits. The samples of each group are independent, so the
     K starts are spread over the joint space rather than crowded round one basin."""
     S, K = SEEDS, SEED_GROUPS
-    samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))
-    Ts = forward(chain, samples).T  # (S, 4, 4)
+    samples, F, norm = _sample_features(chain, rows, bounds, seed)
     L = 0.5 * bounds.scale
     lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
-    F = [-2.0 * Ts[:, :3, 3][:, lin] / L] + ([-Ts[:, :3, :3].reshape(S, 9)] if ang else [])
-    F = np.concatenate(F, axis=1).T  # (features, S)
-    norm = (Ts[:, :3, 3][:, lin] ** 2).sum(axis=1) / L ** 2
     order = np.empty((len(Td), K), dtype=int)
     for a in range(0, len(Td), 256):  # a (256, S) score matrix at a time: 8 MiB
         T = Td[a:a + 256]
@@ -630,9 +828,65 @@ def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> t
         score = np.concatenate(Fd, axis=1) @ F
         score += norm
         win = score.reshape(len(T), K, S // K).argmin(axis=2) + np.arange(K) * (S // K)
-        ranked = np.argsort(np.take_along_axis(score, win, axis=1), axis=1, kind="stable")
-        order[a:a + 256] = np.take_along_axis(win, ranked, axis=1)
+        at = np.arange(len(T))[:, None]
+        ranked = np.argsort(score[at, win], axis=1, kind="stable")
+        order[a:a + 256] = win[at, ranked]
     return samples, order
+
+
+def _sample_features(chain: Chain, rows, bounds: Bounds, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The seeded samples of :func:`_nearest` and their features ``[−2p / L, −vec R]``
+    (features, S) and ``|p|² / L²`` (S,), on the selected parts: they depend only on the
+    chain, its limits, the rows and the seed, so they are computed once (:func:`_cached`)."""
+
+    def make():
+        S = SEEDS
+        samples = bounds.project(bounds.random(S, np.random.default_rng([seed, 1])))
+        Ts = forward(chain, samples).T  # (S, 4, 4)
+        L = 0.5 * bounds.scale
+        lin, ang = [r for r in rows if r < 3], [r for r in rows if r >= 3]
+        F = [-2.0 * Ts[:, :3, 3][:, lin] / L] + ([-Ts[:, :3, :3].reshape(S, 9)] if ang else [])
+        F = np.ascontiguousarray(np.concatenate(F, axis=1).T)  # (features, S)
+        norm = (Ts[:, :3, 3][:, lin] ** 2).sum(axis=1) / L ** 2
+        return samples, F, norm
+
+    return _cached(chain, ("samples", seed, tuple(rows), bounds.lo.tobytes(), bounds.hi.tobytes()), make)
+
+
+CACHED = 16
+"""What :func:`_cached` keeps per chain (the oldest entry goes first): at most a few MB."""
+
+
+def _cached(chain: Chain, key: tuple, make):
+    """``make()``, computed once per chain and ``key`` (what it depends on besides the
+    chain) and kept on the chain (its ``__dict__`` directly, the dataclass being frozen, as
+    jaccli.kinematics does; not pickled with it): the limits, the seeded starts and the
+    samples' poses that every solve on the chain would otherwise compute again. Arrays
+    in it are made read-only."""
+    cache = chain.__dict__.setdefault("_ik_cache", {})
+    if key not in cache:
+        value = make()
+        for array in value if isinstance(value, tuple) else (value,):
+            if isinstance(array, np.ndarray):
+                array.setflags(write=False)
+        if len(cache) >= CACHED:
+            del cache[next(iter(cache))]
+        cache[key] = value
+    return cache[key]
+
+
+def _residual(chain: Chain, Q: np.ndarray, Td: np.ndarray, rows) -> np.ndarray:
+    """:func:`residual` of fk at Q (N, n) against Td (N, 4, 4): on floats for one
+    configuration (:func:`_log_one`), else through :func:`forward`."""
+    if len(Q) != 1:
+        return residual(forward(chain, Q).T, Td, rows)
+    v = one_configuration(chain)(Q[0].tolist())
+    T, R = Td.reshape(4, 4).tolist(), (v[0:3], v[4:7], v[8:11])
+    Re = [[T[i][0] * R[j][0] + T[i][1] * R[j][1] + T[i][2] * R[j][2] for j in range(3)] for i in range(3)]
+    e = [T[0][3] - v[3], T[1][3] - v[7], T[2][3] - v[11], *_log_one(Re)]
+    lin, ang = [e[r] for r in rows if r < 3], [e[r] for r in rows if r >= 3]
+    return np.array([[math.sqrt(sum(x * x for x in lin)) if lin else math.nan,
+                      math.sqrt(sum(x * x for x in ang)) if ang else math.nan]])
 
 
 def _starts(bounds: Bounds, first: np.ndarray, restarts: int, seed: int) -> np.ndarray:
