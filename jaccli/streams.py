@@ -76,7 +76,7 @@ class BatchWriter:
 
     def write(self, result, rows, lines) -> None:
         text = self.text(result, rows, lines)
-        with atomic.whole_chunk(lines[-1] if len(lines) else atomic.last_line or 0):
+        with atomic.whole_chunk(lines[-1] if lines is not None and len(lines) else atomic.last_line or 0):
             if text:
                 self.out.write(text)
                 self.out.flush()
