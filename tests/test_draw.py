@@ -407,18 +407,22 @@ def test_without_matplotlib_the_error_names_the_plot_extra(draw, tmp_path, monke
 
 
 def test_reference_pictures_script_matches_the_docs():
-    """examples/pictures/make.sh runs the commands docs/draw.md shows above each picture."""
+    """examples/pictures/make.sh runs the commands docs/draw.md shows above each picture, and
+    the `--plot` commands the other pages show (sh and console blocks), in page order."""
     import pathlib
     import re
 
     root = pathlib.Path(__file__).resolve().parents[1]
+    writes = re.compile(r"(?:-o|--plot) (examples/pictures/\S+)")
     script = [line for line in (root / "examples/pictures/make.sh").read_text().splitlines()
-              if line.startswith("jaccli ") and "-o examples/pictures/" in line]
-    docs = [line for block in re.findall(r"```sh\n(.*?)```", (root / "docs/draw.md").read_text(), re.S)
-            for line in block.splitlines() if "-o examples/pictures/" in line]
-    assert script == docs and len(script) == 6
+              if line.startswith("jaccli ") and writes.search(line)]
+    shown = [line.split("  #")[0].strip().removeprefix("$ ") for page in sorted((root / "docs").glob("*.md"))
+             for block in re.findall(r"```(?:sh|console)\n(.*?)```", page.read_text(), re.S)
+             for line in block.splitlines()]
+    docs = [line for line in shown if line.startswith("jaccli ") and writes.search(line)]
+    assert script == docs and sum(" -o examples/pictures/" in line for line in docs) == 6
     for line in script:
-        picture = line.rsplit("-o ", 1)[1].split()[0]
+        picture = writes.search(line).group(1)
         assert (root / picture).is_file(), picture
         assert (root / picture).stat().st_size < 200_000, picture
 

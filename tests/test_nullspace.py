@@ -304,6 +304,33 @@ def test_path_compare(run, tmp_path):
     assert res.exit_code == 2 and "--compare goes with --null-space" in res.stderr
 
 
+def test_path_documented_null_space_line_keeps_clear_of_the_singularity(run):
+    """docs/path.md's Panda line (the command of examples/pictures/path-null-space.png, as
+    JSON): the plain path passes near the shoulder singularity (smallest sigma_min 0.0184),
+    with --null-space manipulability it stays clear (0.129); both follow the whole line.
+    The sigma_min are checked against numpy's SVD of J_v at the configurations reached."""
+    import pathlib
+    import shlex
+
+    docs = (pathlib.Path(__file__).resolve().parents[1] / "docs/path.md").read_text()
+    (line,) = [ln for ln in docs.splitlines() if ln.startswith("jaccli path ") and "path-null-space.png" in ln]
+    argv = shlex.split(line.split("  #")[0].split(" --plot ")[0])[1:]
+    data = run_json(run, *argv)
+    assert data["stopped"] is None and data["compare"]["stopped"] is None
+    assert data["steps"][-1]["t"] == pytest.approx(data["duration"]) and data["max_error"] < 1e-9
+    chain = load("panda")
+    Q = np.array([s["q"] for s in data["steps"]])
+    sigma = np.linalg.svd(vel.jacobian_at(chain, Q)[:, :3], compute_uv=False)[:, -1]
+    assert np.allclose(sigma, [s["sigma_min"] for s in data["steps"]], rtol=1e-9, atol=0)
+    lim = np.array([j.limits for j in chain.variable_joints])
+    assert np.all((Q >= lim[:, 0]) & (Q <= lim[:, 1]))
+    plain = vel.resolved_rate_path(chain, data["q"], data["velocity"], [0, 1, 2], data["duration"], len(Q) - 1)
+    plain_sigma = np.linalg.svd(vel.jacobian_at(chain, plain.q)[:, :3], compute_uv=False)[:, -1]
+    assert plain.stopped is None and data["compare"]["min_sigma_min"] == pytest.approx(plain_sigma.min(), rel=1e-9)
+    assert plain_sigma.min() < 0.025 and 0.2 < plain.t[np.argmin(plain_sigma)] < 1.3  # a dip, not an end
+    assert sigma.min() > 0.1  # 0.129: about seven times the plain path's smallest value
+
+
 # ---------------------------------------------------------------- ik --rest
 
 
