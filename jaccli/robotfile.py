@@ -149,13 +149,13 @@ def load_text(text: str, label: str, overrides: Mapping[str, str | float] | None
     if is_urdf(label, text):
         if overrides:
             raise InputError(_no_parameters(overrides, label))
-        return _through_cache(urdf_key(text, base, tip), cache, lambda entry: _urdf_from_entry(entry, label),
+        return _through_cache(urdf_key(text, base, tip), text, cache, lambda entry: _urdf_from_entry(entry, label),
                               lambda: _urdf_read(text, label, base, tip))
     if base is not None or tip is not None:
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
                          "file; --base and --tip select a chain inside a URDF")
-    return _through_cache(yaml_key(text), cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
+    return _through_cache(yaml_key(text), text, cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
                           lambda: _yaml_read(text, label, overrides))
 
 
@@ -192,16 +192,17 @@ def yaml_key(text: str) -> str:
     return store.key(text, f"yaml-{YAML_RULES}")
 
 
-def _through_cache(key: str, use: bool, from_entry, build) -> Chain:
-    """The chain of the entry under ``key`` (``from_entry(entry)``), or else of
-    ``build()`` -> (chain, entry to store or None), its entry then stored.
+def _through_cache(key: str, text: str, use: bool, from_entry, build) -> Chain:
+    """The chain of the entry under ``key`` built from ``text`` (``from_entry(entry)``),
+    or else of ``build()`` -> (chain, entry to store or None), its entry then stored,
+    bound to ``text`` (:func:`jaccli.cache.get` reads no entry of another text).
 
     This is where an entry is a hit: any failure of ``from_entry`` (a damaged entry, data
     that no longer compiles, a ``-p`` that does not fit) is no entry, so the file is read
     again, its own errors raised, and the entry rewritten. ``use`` False (``--no-cache``)
     neither reads nor writes.
     """
-    entry = store.get(key) if use else None
+    entry = store.get(key, text) if use else None
     if entry is not None:
         try:
             return from_entry(entry)
@@ -209,7 +210,7 @@ def _through_cache(key: str, use: bool, from_entry, build) -> Chain:
             pass
     chain, entry = build()
     if use and entry is not None:
-        store.put(key, entry)
+        store.put(key, text, entry)
     return chain
 
 

@@ -11,6 +11,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from jaccli import cache, robotfile
 from jaccli.kinematics import fk, jacobian
@@ -341,3 +343,106 @@ def test_exactness_is_checked_on_generated_data():
         assert robotfile._exact_in_json(x) == exact
 
     check()
+
+
+# ---------------------------------------------------------------- the store's own safety
+
+def test_an_entry_of_another_text_under_this_key_is_no_entry(xdg, tmp_path):
+    """An entry is bound to the digest of the text it was built from: another robot's
+    entry, renamed and relabelled to this file's key, is no entry (the file is read)."""
+    load(str(DATA / "ur5.urdf"), tip="tool0")
+    (other,) = entries(xdg)
+    doc = json.loads(other.read_text())
+    copy = tmp_path / "panda.urdf"  # a 7-joint arm with a link tool0, as the UR5 has
+    copy.write_text(PANDA.read_text().replace('"panda_hand_tcp"', '"tool0"'))
+    mine = xdg / "jaccli" / (robotfile.urdf_key(copy.read_text(), None, "tool0") + ".json")
+    doc["key"] = mine.name[:-5]
+    mine.write_text(json.dumps(doc))
+    chain = load(str(copy), tip="tool0")
+    assert chain.dof == 7 and chain.variables == load(str(copy), tip="tool0", cache=False).variables
+    assert json.loads(mine.read_text())["source"] == cache.source(copy.read_text())  # rewritten, bound
+
+
+@pytest.mark.parametrize("fault", ["group-writable", "world-writable", "another user's"])
+def test_an_unsafe_cache_folder_is_not_used_and_warned_about_once(run, xdg, monkeypatch, fault):
+    folder = xdg / "jaccli"
+    folder.mkdir(parents=True, mode=0o700)
+    folder.chmod({"group-writable": 0o770, "world-writable": 0o777}.get(fault, 0o700))
+    if fault == "another user's":
+        monkeypatch.setattr(os, "getuid", lambda: os.stat(folder).st_uid + 1)
+    monkeypatch.setattr(cache, "_refused", set())
+    res = run("fk", DATA / "ur5.urdf", "--tip", "tool0", "-q", "0,0,0,0,0,0", "--json")
+    assert res.exit_code == 0 and res.stderr.count("Warning:") == 1 and "cache folder" in res.stderr
+    assert entries(xdg) == []
+    res = run("fk", DATA / "ur5.urdf", "--tip", "tool0", "-q", "0,0,0,0,0,0", "--json")
+    assert res.exit_code == 0 and "cache folder" not in res.stderr and entries(xdg) == []
+    # planted entries are not read either
+    folder.chmod(0o700)
+    monkeypatch.undo()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(xdg))
+    load(str(DATA / "ur5.urdf"), tip="tool0")
+    assert len(entries(xdg)) == 1
+
+
+def test_folders_are_created_0700_whatever_the_umask(tmp_path, monkeypatch):
+    home = tmp_path / "a" / "b"
+    monkeypatch.setenv("XDG_CACHE_HOME", str(home))
+    monkeypatch.delenv(cache.ENV, raising=False)
+    old = os.umask(0)
+    try:
+        load(str(DATA / "ur5.urdf"), tip="tool0")
+    finally:
+        os.umask(old)
+    for p in (tmp_path / "a", home, home / "jaccli"):
+        assert p.stat().st_mode & 0o777 == 0o700, p
+
+
+names = st.one_of(st.text("0123456789abcdef", min_size=64, max_size=64).map(lambda s: s + ".json"),
+                  st.text("abcdefXYZ_-.0123456789", min_size=1, max_size=20).map(lambda s: s + ".json"),
+                  st.text("abc.", min_size=1, max_size=10))
+contents = st.one_of(st.just('{"format": 1, "key": "%s"}'), st.just("{}"), st.text(max_size=40),
+                     st.just('{"format": 1, "key": "0000"}'))
+
+
+@settings(max_examples=40, derandomize=True, deadline=None)
+@given(files=st.dictionaries(names, contents, max_size=12), links=st.integers(0, 3))
+def test_the_trim_deletes_only_its_own_entries_and_follows_no_symlink(files, links):
+    """The user's files in the cache folder (any name, JSON or not, named like an entry but
+    holding something else), symlinks to a folder of theirs and to their files: the trim
+    deletes none of them, whatever the bound."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder, theirs = pathlib.Path(tmp) / "jaccli", pathlib.Path(tmp) / "theirs"
+        folder.mkdir()
+        theirs.mkdir()
+        for k in range(5):
+            (theirs / f"{k}.json").write_text("{}")
+            (theirs / (f"{k}" * 64 + ".json")).write_text('{"format": 1, "key": "%s"}' % (f"{k}" * 64))
+        ours = [theirs.parent / "jaccli" / (c * 64 + ".json") for c in "abcdef"]
+        kept = {}
+        for name, text in files.items():
+            if name.startswith(".") or name[0] in "abcdef" and len(set(name[:-5])) == 1:
+                continue
+            text = text.replace("%s", name[:-5]) if "%s" in text else text
+            if not (cache.NAME.fullmatch(name) and text == '{"format": 1, "key": "%s"}' % name[:-5]):
+                kept[name] = text
+            (folder / name).write_bytes(text.encode("utf-8", "surrogatepass"))
+        for p in ours:
+            p.write_text('{"format": 1, "key": "%s", "robot": {}}' % p.name[:-5])
+        (folder / "linked").symlink_to(theirs, target_is_directory=True)
+        for k in range(links):
+            (folder / (f"{k}" * 64 + ".json")).unlink(missing_ok=True)
+            kept.pop(f"{k}" * 64 + ".json", None)
+            (folder / (f"{k}" * 64 + ".json")).symlink_to(theirs / (f"{k}" * 64 + ".json"))
+        old = cache.MAX_ENTRIES
+        cache.MAX_ENTRIES = 0
+        try:
+            cache._trim(folder)
+        finally:
+            cache.MAX_ENTRIES = old
+        for name, text in kept.items():
+            assert (folder / name).read_bytes() == text.encode("utf-8", "surrogatepass")
+        assert len(list(theirs.iterdir())) == 10 and not any(p.exists() for p in ours)
+        for k in range(links):
+            assert (folder / (f"{k}" * 64 + ".json")).is_symlink()
