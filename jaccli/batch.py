@@ -154,6 +154,8 @@ class Parser:
 
     def parse(self, block: bytes):
         first = self.line + 1
+        if first == 1 and block.startswith(b"\xef\xbb\xbf"):  # the BOM a spreadsheet's "CSV UTF-8" starts with
+            block = block[3:]
         try:
             text = block.decode("utf-8")
         except UnicodeDecodeError:
@@ -212,11 +214,20 @@ class Parser:
         return np.array(numbers, dtype=int), Q, bad
 
     def line_values(self, raw: str, lineno: int):
-        """One line's configuration in radians/lengths, None for a blank, comment or header line."""
-        where = f"line {lineno}"
+        """One line's configuration in radians/lengths, None for a blank, comment or header line.
+        A line that does not parse and holds a ``;`` says that ``;`` separates nothing."""
         s = raw.split("#", 1)[0].strip()
         if not s:
             return None
+        try:
+            return self._values(s, f"line {lineno}")
+        except InputError as exc:
+            if ";" not in s:
+                raise
+            raise InputError(f"{exc.message} (';' does not separate values: use ',' or spaces, "
+                             "e.g. save the spreadsheet as CSV with ',' as separator)") from None
+
+    def _values(self, s: str, where: str):
         blocks = self.layout.blocks
         if s[0] == "{" and len(blocks) > 1:
             items = _block_items(parse_json(s, where), blocks, self.chain.dof, where)
@@ -351,7 +362,7 @@ def _open(source: str):
     from .robotfile import open_binary, stdin_binary
 
     if source == "-":
-        return stdin_binary(), False
+        return stdin_binary("file of configurations"), False
     return open_binary(source, "file of configurations", "--batch "), True
 
 

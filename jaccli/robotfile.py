@@ -19,6 +19,7 @@ import math
 import os
 import stat
 import sys
+import weakref
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -34,11 +35,21 @@ from .transforms import rotx, rotz, translation, xyz_rpy
 MAX_BYTES = 1 << 20  # robot files are small; anything larger is refused unread
 
 
-def stdin_binary():
-    """Standard input as bytes (text where it has no byte layer); an error when it is closed."""
+_STDIN_READERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # stdin stream -> what it holds
+
+
+def stdin_binary(what: str = "input"):
+    """Standard input as bytes (text where it has no byte layer), read as ``what``; an
+    error when it is closed, or when it was already read as something else (``ROBOT -``
+    with ``--batch -``: the robot would take all of it, leaving the batch empty)."""
     if sys.stdin is None:  # `jaccli … - <&-`
         raise InputError("'-' reads standard input, but standard input is closed")
-    return getattr(sys.stdin, "buffer", sys.stdin)
+    stream = getattr(sys.stdin, "buffer", sys.stdin)
+    before = _STDIN_READERS.setdefault(stream, what)
+    if before != what:
+        raise InputError(f"'-' twice: standard input is the {before}, so it cannot be the {what} too; "
+                         "give one of them as a file")
+    return stream
 
 
 def open_binary(path: str, what: str, where: str = ""):
@@ -75,7 +86,7 @@ def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
     """The text of ``spec`` (a path, or ``-`` for stdin) and its label for messages."""
     if spec == "-":
         label = "<stdin>"
-        raw = stdin_binary().read(MAX_BYTES + 1)
+        raw = stdin_binary(what).read(MAX_BYTES + 1)
     else:
         label = spec
         with open_binary(spec, what) as fh:
@@ -116,8 +127,12 @@ def resolve(spec: str) -> tuple[str, str]:
             _BUILTIN_TEXTS.add(text)
             return text, spec
         if "/" not in spec and "." not in spec:
+            import difflib
+
+            near = difflib.get_close_matches(spec.lower(), robots.names(), n=1, cutoff=0.6)
+            hint = f"; did you mean {near[0]}?" if near else ""
             raise InputError(
-                f"{spec}: no such file or built-in robot (built-ins: {', '.join(robots.names())})"
+                f"{spec}: no such file or built-in robot{hint} (built-ins: {', '.join(robots.names())})"
             )
     return read_text(spec)
 

@@ -228,7 +228,7 @@ class Robot(Options):
 
     robot: str = argument()
     params: tuple[str, ...] = option("-p", "--param", multiple=True, metavar="NAME=VALUE", group=ROBOT,
-                                     help="Override a parameter of the robot file (repeatable).")
+                                     help="Override a parameter of the robot file (repeatable; or -p L1=0.7,L2=0.3).")
     base: str | None = option("--base", metavar="LINK", group=ROBOT,
                               help="URDF only: the chain's first link (default: the root).")
     tip: str | None = option("--tip", metavar="LINK", group=ROBOT,
@@ -355,11 +355,15 @@ def load_robot(robot, params=(), base=None, tip=None, no_cache=False, resolved=N
 
 
 def parse_params(params) -> dict[str, str]:
-    """``-p NAME=VALUE`` items as {NAME: VALUE}."""
+    """``-p NAME=VALUE`` items as {NAME: VALUE}; one item may hold several, separated by
+    commas (``-p L1=0.7,L2=0.3`` is ``-p L1=0.7 -p L2=0.3``): a comma followed by
+    ``NAME=`` starts another, so a comma inside a value (``atan2(1, 2)``) stays."""
+    import re
+
     from ..errors import InputError
 
     overrides: dict[str, str] = {}
-    for item in params:
+    for item in (part for given in params for part in re.split(r",(?=\s*[A-Za-z_]\w*\s*=(?!=))", given)):
         key, sep, val = item.partition("=")
         if not sep or not key.strip():
             raise InputError(f"-p {item!r}: expected NAME=VALUE, e.g. -p L1=0.5")

@@ -13,7 +13,7 @@ import click
 @click.command()
 @click.argument("files", nargs=-1, required=True)
 @click.option("-p", "--param", "params", multiple=True, metavar="NAME=VALUE",
-              help="Check each file with this parameter override, as other commands load it (repeatable).")
+              help="Check each file with this parameter override, as other commands load it (repeatable; or -p L1=0.7,L2=0.3).")
 @click.option("--json", "as_json", is_flag=True, help="Report as JSON.")
 def validate(files, params, as_json):
     """Check robot files against the schema and the DH rules.
