@@ -25,6 +25,15 @@ a URDF) are taken as parallel: their exact common normal would lie about
 distance / angle away, a table of no use and of no precision. That is the one place the
 table is not exact; its note says so and :func:`fk_difference` measures the effect.
 
+Nearly parallel skew axes further apart than that (up to :data:`WELL_APART`) get their
+exact normal, computed with cross products (:func:`_closest`), which loses no digits to
+cancellation; the normal lies about distance / angle away, so its d values are large
+and the table's fk, evaluated through them, keeps about ``1e-16 · d / size`` of
+relative precision (an axis 5e-5 rad from antiparallel: d ≈ 2000, fk to 3e-13). Both
+kinds of pair are listed in :attr:`Table.near` (joints, angle, the normal's distance,
+the rounding expected), so a table whose fk lost digits there can say why
+(:func:`expected_error`).
+
 The sign of each normal's :math:`x` is chosen so that the θ of its joint (the angle from
 the previous :math:`x` to this one about the joint axis) lies in (−π/2, π/2]: zero
 offsets wherever the zero configuration allows, as published tables have them. The
@@ -115,7 +124,8 @@ class Table:
     """A DH table of a chain: ``rows``, constant ``base`` and ``tool`` (4×4) with
     ``T(q) = base · A_1 ⋯ A_n · tool`` equal to the source's fk, and ``notes``."""
 
-    def __init__(self, name, source, convention, rows, base, tool, notes, approximate, off_chain=()):
+    def __init__(self, name, source, convention, rows, base, tool, notes, approximate, off_chain=(), near=()):
+        self.near = list(near)  # nearly parallel pairs (:func:`_frames`), where digits may be lost
         self.off_chain = list(off_chain)  # variables of joints off the chain that mimic rows follow
         self.name, self.source, self.convention = name, source, convention
         self.rows, self.base, self.tool, self.notes = rows, base, tool, notes
@@ -156,11 +166,13 @@ def _foot(point, p, u) -> np.ndarray:
 
 
 def _closest(p, u, q, v):
-    """Closest points of the lines ``p + t u`` and ``q + s v`` (unit, not parallel)."""
-    w0 = p - q
-    b, d, e = u @ v, u @ w0, v @ w0
-    den = 1.0 - b * b
-    return p + ((b * e - d) / den) * u, q + ((e - b * d) / den) * v
+    """Closest points of the lines ``p + t u`` and ``q + s v`` (unit, not parallel):
+    with ``n = u × v`` and ``w = q − p``, ``t = (w × v)·n / |n|²``, ``s = (w × u)·n / |n|²``.
+    Cross products, not ``1 − (u·v)²``, so nearly parallel lines lose no digits to
+    cancellation (the feet stay on the common normal to rounding of their distance)."""
+    n, w = np.cross(u, v), q - p
+    nn = n @ n
+    return p + ((np.cross(w, v) @ n) / nn) * u, q + ((np.cross(w, u) @ n) / nn) * v
 
 
 def snap_angle(x: float) -> float:
@@ -215,7 +227,7 @@ def _frames(chain: Chain):
     P = _foot(B[:3, 3], p[0], u[0])  # P_1^-
     x = _perpendicular(B[:3, 0], u[0], B[:3, 1])
     F = [_frame(P, x, u[0])]
-    cases, notes, approximate = [], [], []
+    cases, notes, approximate, near = [], [], [], []
     u = u.copy()  # the DH z axes: the joint axes, a nearly parallel one made parallel
     for i in range(n - 1):
         ui, uj, pair = u[i], u[i + 1], f"axes {i + 1}-{i + 2} ({names[i]}, {names[i + 1]})"
@@ -234,6 +246,8 @@ def _frames(chain: Chain):
                 approximate.append(i)
                 notes.append(f"{pair}: {s:.2g} rad from parallel; taken as parallel (the exact "
                              f"common normal would lie about {dist / s:.3g} away)")
+            if s > 0:  # parallel up to s: the table's fk is off by about s · size
+                near.append(_near(names, i, s, ui @ uj, dist / s, s, True))
             if s >= TOL:  # a nearly parallel axis is made parallel
                 u[i + 1] = uj = np.sign(ui @ uj) * ui
         else:
@@ -244,6 +258,9 @@ def _frames(chain: Chain):
                 case, P_in = "intersecting", Pa
             else:
                 case, P_in = "skew", Pb
+            if s < WELL_APART and case == "skew":
+                far = max(float(np.linalg.norm(Pa - P)), float(np.linalg.norm(Pb - p[i + 1])))
+                near.append(_near(names, i, s, ui @ uj, far, 1e-16 * far / scale, False))
         x = _sign(x_new, x, ui)
         P = P_in
         F.append(_frame(P, x, uj))
@@ -267,7 +284,23 @@ def _frames(chain: Chain):
         # x_n ⊥ z_{n-1} exactly, the origin on the x_n line; z_n as near the tool's as allowed
         F.append(_frame(foot + (h @ xn) * xn, xn, zn, keep="x"))
         cases.append("tool origin")
-    return F, cases, notes, approximate, pose, scale
+    return F, cases, notes, approximate, near, pose, scale
+
+
+def _near(names, i, s, cos, far, expected, parallel) -> dict:
+    """A nearly parallel pair of axes i+1, i+2: the angle between them (rad, 0 … π), how
+    far from parallel or antiparallel (rad), the distance of their common normal from
+    the previous one, the fk rounding expected (relative), taken as parallel or not."""
+    return {"joints": [names[i], names[i + 1]], "axes": [i + 1, i + 2],
+            "angle": float(math.atan2(s, cos)), "from_parallel": float(s), "antiparallel": bool(cos < 0),
+            "normal_distance": float(far), "expected": float(expected), "taken_as_parallel": parallel}
+
+
+def expected_error(table: "Table") -> float:
+    """The fk difference (:func:`fk_difference`) a table may show from its nearly
+    parallel pairs: the misalignment of those taken as parallel, the rounding through the
+    long d of the others; 0 when it has none."""
+    return max((p["expected"] for p in table.near), default=0.0)
 
 
 # ---------------------------------------------------------------- the table
@@ -277,7 +310,7 @@ def extract(chain: Chain, convention: str = "standard") -> Table:
     """The DH table (``standard`` or ``modified``) of ``chain`` (module docstring)."""
     if convention not in CONVENTIONS:
         raise ValueError(f"convention must be one of {CONVENTIONS}, not {convention!r}")
-    F, cases, notes, approximate, pose, scale = _frames(chain)
+    F, cases, notes, approximate, near, pose, scale = _frames(chain)
     n = len(chain.joints)
     std = [_standard_row(np.linalg.inv(F[i]) @ F[i + 1]) for i in range(n)]  # (θ, d, a, α)
     theta = [snap_angle(r[0]) for r in std]
@@ -316,7 +349,7 @@ def extract(chain: Chain, convention: str = "standard") -> Table:
     _attach_frames(rows, chain, pose, base, A, scale)
     off_chain = [v for v in variables if not isinstance(v, Joint)]
     table = Table(chain.name, chain.source, convention, rows, _tidy(base, scale), _tidy(tool, scale),
-                  notes, approximate, off_chain)
+                  notes, approximate, off_chain, near)
     return table
 
 

@@ -434,3 +434,139 @@ def test_info_shows_a_dh_files_mimic_rows(tmp_path):
     assert res.exit_code == 0 and "q2 mimics q1: theta = 2·q1 + 0.1" in res.stdout
     res = CliRunner().invoke(main, ["info", str(path), "--json"])
     check_schema("info", json.loads(res.stdout))
+
+
+# ---------------------------------------------------------------- nearly parallel axes
+
+
+def _near_chain(rng, pairs):
+    """A chain whose consecutive axes are ``pairs`` apart: ("parallel" | "antiparallel" |
+    "intersecting" | "near", angle from parallel, antiparallel?) — "near": skew lines, the
+    second tilted by the angle towards part of their offset, so that their common normal
+    lies about offset / angle away."""
+    from jaccli.transforms import rpy_matrix as rpy
+
+    lines = [(rng.uniform(-0.5, 0.5, 3), _unit(rng.normal(size=3)))]
+    for case, angle, anti in pairs:
+        p, u = lines[-1]
+        perp = _unit(np.cross(u, rng.normal(size=3)))
+        w = np.cross(u, perp)  # the tilt's direction: an offset along it puts the normal ~offset/angle away
+        q = p + rng.uniform(0.05, 0.5) * perp + rng.uniform(0.05, 0.5) * w + rng.uniform(-0.3, 0.3) * u
+        if case == "intersecting":
+            q, v = p + rng.uniform(-0.4, 0.4) * u, _unit(rng.normal(size=3))
+        elif case == "near":
+            v = math.cos(angle) * u + math.sin(angle) * w
+        else:
+            v = u
+        lines.append((q, -v if (anti or case == "antiparallel") else v))
+    specs, prev = [], np.eye(4)
+    for k, (p, u) in enumerate(lines):
+        W = np.eye(4)
+        W[:3, :3] = rpy(rng.uniform(-math.pi, math.pi, 3))
+        W[:3, 3] = p
+        specs.append(JointSpec(name=f"j{k}", type=REVOLUTE, origin=np.linalg.inv(prev) @ W, axis=W[:3, :3].T @ u))
+        prev = W
+    tool = np.eye(4)
+    tool[:3, 3] = rng.uniform(-0.3, 0.3, 3)
+
+    def fail(k, key, msg):
+        raise AssertionError(msg)
+
+    return build(specs, fail, "near", tool=tool)
+
+
+pair = st.tuples(st.sampled_from(["parallel", "antiparallel", "intersecting", "near", "near"]),
+                 st.floats(-12, -3).map(lambda e: 10.0 ** e), st.booleans())
+
+
+@settings(max_examples=20, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(pairs=st.lists(pair, min_size=1, max_size=4), seed=st.integers(0, 2**32 - 1))
+def test_nearly_parallel_axes_lose_what_they_must_and_say_so(tmp_path_factory, pairs, seed):
+    """Consecutive axes parallel, antiparallel, intersecting or 1e-3 … 1e-12 rad from
+    (anti)parallel, both conventions: ``dh`` exits 0; the fk difference (against the
+    source's own fk) is rounding through the long d of an exact normal or the
+    misalignment of axes taken as parallel, no more; when it exceeds 1e-12 the JSON and
+    notes flag the table ill-conditioned, naming each nearly parallel pair."""
+    from jaccli.chainfile import export_yaml
+
+    chain = _near_chain(np.random.default_rng(seed), pairs)
+    path = tmp_path_factory.mktemp("near") / "near.yaml"
+    path.write_text(export_yaml(chain))
+    for convention in dh.CONVENTIONS:
+        res = run_dh(path, "--convention", convention, "--json")
+        assert res.exit_code == 0, res.stderr
+        data = json.loads(res.stdout)
+        check_schema("dh", data)
+        table = dh.extract(load(str(path)), convention)
+        diff = data["fk_difference"]
+        assert diff == dh.fk_difference(load(str(path)), dh.to_chain(table))
+        d_max = max(abs(r.d) for r in table.rows)
+        budget = 1e-12 + 3e-15 * d_max + sum(3 * p["from_parallel"] for p in table.near if p["taken_as_parallel"])
+        assert diff <= budget, (diff, budget, pairs)
+        flagged = data["ill_conditioned"]
+        if diff > 1e-12:
+            assert flagged and all(f["accuracy"] == diff for f in flagged)
+            assert any(n.startswith("ill-conditioned: axes") for n in data["notes"])
+            named = {f["axes"][0] - 1: f for f in flagged}
+            assert {k for k, (case, _, _) in enumerate(pairs) if case == "near"} <= set(named)
+            for k, f in named.items():
+                case, angle, anti = pairs[k]
+                assert f["joints"] == [f"j{k}", f"j{k + 1}"] and case != "intersecting"
+                if case != "near":  # parallel but for rounding
+                    assert f["from_parallel"] < 1e-12 and f["taken_as_parallel"]
+                    continue
+                assert f["antiparallel"] == anti and abs(f["from_parallel"] - math.sin(angle)) <= 1e-9 * angle + 1e-15
+                assert f["taken_as_parallel"] == (f["from_parallel"] < dh.NEARLY_PARALLEL)
+        else:
+            assert flagged == [] and not any(n.startswith("ill-conditioned") for n in data["notes"])
+
+
+def test_a_leg_003_degrees_from_antiparallel_is_exact_to_rounding():
+    """The quadruped leg of the report: two skew axes 0.003° from antiparallel. The common
+    normal lies ~2000 away; computed with cross products the table reproduces fk to the
+    rounding of its long d (a few 1e-16 · d; it was 1e-9, and exit 1 'please report')."""
+    angle = math.radians(0.003)
+    chain = _near_chain(np.random.default_rng(3), [("near", angle, True), ("intersecting", 0, False)])
+    for convention in dh.CONVENTIONS:
+        table = dh.extract(chain, convention)
+        d_max = max(abs(r.d) for r in table.rows)
+        assert d_max > 500
+        assert dh.fk_difference(chain, dh.to_chain(table)) < min(3e-15 * d_max, 1e-11)
+
+
+@settings(max_examples=15, derandomize=True, deadline=None)
+@given(names=st.lists(st.text("ab_.-9 ", min_size=1, max_size=6).filter(str.strip), min_size=3, max_size=3,
+                      unique=True))
+def test_dh_yaml_keeps_joint_names_or_says_how_it_renamed_them(tmp_path_factory, names):
+    """A DH file's names are identifiers; every name kept where it is one, and each changed
+    one named in the header and in the file's description, so -q by name still works."""
+    import re
+
+    doc = {"convention": "chain", "joints": [
+        {"name": names[0], "axis": [0, 0, 1]},
+        {"name": names[1], "origin": {"xyz": [0.5, 0, 0]}, "axis": [0, 0, 1]},
+        {"name": names[2], "origin": {"xyz": [0.5, 0, 0.1]}, "axis": [0, 1, 0]}]}
+    folder = tmp_path_factory.mktemp("names")
+    src = folder / "src.yaml"
+    src.write_text(json.dumps(doc))
+    res = run_dh(src, "--format", "yaml")
+    assert res.exit_code == 0, res.stderr
+    out = yaml.safe_load(res.stdout)
+    new = [j["name"] for j in out["joints"]]
+    changed = [(a, b) for a, b in zip(names, new) if a != b]
+    for a, b in zip(names, new):
+        assert re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", b)
+        if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", a):
+            assert a == b
+    header = [line for line in res.stdout.splitlines() if line.startswith("# note: joint names")]
+    if changed:
+        (line,) = header
+        for a, b in changed:
+            assert f"{json.dumps(a)} -> {b}" in line and f"{json.dumps(a)} -> {b}" in out["description"]
+    else:
+        assert header == [] and "description" not in out
+    path = folder / "dh.yaml"
+    path.write_text(res.stdout)
+    q = [0.3, -0.7, 1.1]
+    by_old = fk(load(str(src)), np.array([q]))
+    assert np.allclose(fk(load(str(path)), np.array([q])), by_old, atol=1e-12)

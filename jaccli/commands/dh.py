@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import click
@@ -29,7 +30,9 @@ joint axes with their sign; each x is signed so that theta offsets lie in
 frame is the tool frame when that is a DH frame. Residue below 1e-12 is shown
 as the exact 0 or +-90 deg. Axes within 1e-6 rad of parallel are taken as
 parallel, and the output says so (not exact). The table's fk is compared with
-the robot's at 64 configurations: exit 1 if an exact table differs.
+the robot's at 64 configurations. Where nearly parallel axes cost digits (their
+common normal lies far away) the table is flagged ill-conditioned in the notes
+and JSON, exit 0; exit 1 only if the table differs beyond what they explain.
 
 \b
 Conventions:
@@ -128,16 +131,56 @@ def case_notes(table) -> list[str]:
     return out
 
 
+ILL = 1e-12  # an fk difference above this, where axes are nearly parallel, flags the table ill-conditioned
+
+
+def ill_conditioned(table, difference: float) -> list[dict]:
+    """The nearly parallel pairs of ``table`` when its fk lost digits (``difference`` above
+    :data:`ILL`), each with the accuracy reached; [] otherwise."""
+    if difference <= ILL:
+        return []
+    return [{k: v for k, v in p.items() if k != "expected"} | {"accuracy": difference} for p in table.near]
+
+
+def ill_notes(pairs: list[dict]) -> list[str]:
+    """One note per ill-conditioned pair: joints, angle, the normal's distance, accuracy."""
+    out = []
+    for p in pairs:
+        kind = "antiparallel" if p["antiparallel"] else "parallel"
+        far = "would lie" if p["taken_as_parallel"] else "lies"
+        out.append(f"ill-conditioned: axes {p['axes'][0]}-{p['axes'][1]} ({p['joints'][0]}, {p['joints'][1]}) "
+                   f"are {p['from_parallel']:.2g} rad from {kind} (angle {math.degrees(p['angle']):.6g}°); "
+                   f"their common normal {far} {p['normal_distance']:.6g} away; fk reproduced to "
+                   f"{p['accuracy']:.1e} (a known limit of DH for nearly parallel axes)")
+    return out
+
+
+def renames(table, doc: dict) -> str:
+    """'' when the DH file ``doc`` keeps every joint name of ``table``; else the sentence
+    that maps each changed one (a DH file's names are identifiers, ``[A-Za-z_][A-Za-z0-9_]*``:
+    give -q by position, or by the new name, for that file)."""
+    new = [j["name"] for j in doc["joints"]] + [j["name"] for j in doc.get("off_chain", [])]
+    old = [r.name for r in table.rows] + [v.name for v in table.off_chain]
+    changed = [f"{json.dumps(a)} -> {b}" for a, b in zip(old, new) if a != b]
+    return ("joint names made identifiers for this DH file (-q NAME=VALUE takes the new names): "
+            + ", ".join(changed)) if changed else ""
+
+
 def report(table, chain, fmt: str, precision: int, difference: float):
     """The Report of ``table`` (from ``chain``) in ``fmt``; ``difference`` is the fk check."""
     from ..dh import to_document
     from ..output import Block, Report, escape_markup
 
+    ill = ill_conditioned(table, difference)
     if fmt == "yaml":
         doc = to_document(table)
         head = [f"jaccli DH robot file ({table.convention}) of {table.source}: "
                 f"fk equal to the source's to {difference:.1e}"]
-        return Report(doc, header=head + [f"note: {n}" for n in table.notes])
+        renamed = renames(table, doc)
+        if renamed:  # a DH file's joint names are identifiers: say which changed, in the file too
+            doc["description"] = renamed
+        return Report(doc, header=head + [f"note: {n}" for n in table.notes + ill_notes(ill)]
+                      + ([f"note: {renamed}"] if renamed else []))
     variables = {name: k + 1 for k, name in enumerate(chain.variables)}
     mod = table.convention == "modified"
     latex = fmt == "latex"
@@ -166,8 +209,8 @@ def report(table, chain, fmt: str, precision: int, difference: float):
     data = {"robot": chain.name, "source": chain.source, "convention": table.convention,
             "joints": chain.variables,
             "table": [_row_json(r) for r in table.rows],
-            "base": table.base, "tool": table.tool, "notes": case_notes(table) + table.notes,
-            "exact": not table.approximate, "fk_difference": difference}
+            "base": table.base, "tool": table.tool, "notes": case_notes(table) + table.notes + ill_notes(ill),
+            "exact": not table.approximate, "fk_difference": difference, "ill_conditioned": ill}
     kind = f"{chain.table[0]['parent']} -> {chain.table[-1]['tip']} of " if (
         chain.table and chain.table[0].get("parent") and chain.table[-1].get("tip")) else ""
     header = [f"[bold]{escape_markup(chain.name)}[/bold]: {table.convention} DH table of "
@@ -180,9 +223,10 @@ def report(table, chain, fmt: str, precision: int, difference: float):
         return Report(data, [block] + constants)
     footer = [f"base: {_transform_text(table.base, precision)}",
               f"tool: {_transform_text(table.tool, precision)}"]
-    footer += [escape_markup(line) for line in case_notes(table) + table.notes]
+    footer += [escape_markup(line) for line in case_notes(table) + table.notes + ill_notes(ill)]
     check = (f"fk equals the robot's to {difference:.1e} at 64 configurations"
-             + ("" if not table.approximate else " (not exact: axes taken as parallel)"))
+             + ("" if not table.approximate else " (not exact: axes taken as parallel)")
+             + ("" if not ill else " (ill-conditioned: nearly parallel axes, see the notes)"))
     return Report(data, [block], header=header, footer=footer + [check])
 
 
@@ -211,11 +255,13 @@ def dh(chain, convention, fmt, as_json, precision):
     difference = core.fk_difference(chain, core.to_chain(table))
     fmt = "json" if as_json else fmt
     write(report(table, chain, fmt, precision, difference), fmt, precision)
-    if not table.approximate and difference > CHECK:
+    if difference > max(CHECK, 1e3 * core.expected_error(table)):
         raise click.exceptions.Exit(_mismatch(difference))
 
 
-CHECK = 1e-9  # an exact table whose fk differs by more than this is a failure (exit 1)
+CHECK = 1e-9
+"""A table whose fk differs by more than this, and by more than a thousand times what its
+nearly parallel axes explain (:func:`jaccli.dh.expected_error`), is a failure (exit 1)."""
 
 
 def _mismatch(difference: float) -> int:
