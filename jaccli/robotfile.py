@@ -594,15 +594,17 @@ def compile_document(data, label: str, text: str | None = None,
                  tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
-def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> list[str]:
+def problems(spec: str, overrides: Mapping[str, str | float] | None = None,
+             warnings: list | None = None) -> list[str]:
     """Every problem of the robot file ``spec`` (for ``jaccli validate``), with the
-    ``-p NAME=VALUE`` ``overrides`` applied; [] when valid."""
+    ``-p NAME=VALUE`` ``overrides`` applied; [] when valid. The warnings loading it gives
+    (reversed limits, a mimic of a joint the file lacks, …) are appended to ``warnings``."""
     try:
         text, label = resolve(spec)
         if is_urdf(label, text):
             from .urdf import problems as urdf_problems
 
-            return ([_no_parameters(overrides, label)] if overrides else []) + urdf_problems(text, label)
+            return ([_no_parameters(overrides, label)] if overrides else []) + urdf_problems(text, label, warnings)
         data = parse_yaml(text, label)
     except InputError as exc:
         return [exc.message]
@@ -613,7 +615,9 @@ def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> l
     places = tuple(problem(label, text, path, "") for path, _ in schema)  # said once, by the schema
     rules: list[str] = []
     try:
-        compile_document(data, label, text, overrides, collect=rules)
+        chain = compile_document(data, label, text, overrides, collect=rules)
+        if warnings is not None and not rules:
+            warnings.extend(chain.warnings)
     except InputError as exc:
         rules.append(exc.message)
     except (TypeError, ValueError, KeyError, AttributeError, IndexError):

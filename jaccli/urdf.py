@@ -321,16 +321,30 @@ class _Tree:
             self.children[j.parent].append(j)
         if not self.links:
             raise InputError(f"{label}: the URDF has no links")
-        for j in self.joints.values():
-            if j.mimic is not None and j.mimic.joint not in self.joints:
-                raise InputError(f"{label}: joint {j.name!r}: <mimic joint=\"{_short(j.mimic.joint)}\">: "
-                                 + _nearest(j.mimic.joint, list(self.joints), "joint")
-                                 + "; correct the name in the file")
+        # a mimic of a joint the file lacks: only the chains through it are refused (as
+        # they would be by the message below); the others load, with a warning naming it
+        self.dangling = {j.name: self._dangling_message(j) for j in self.joints.values()
+                         if j.mimic is not None and j.mimic.joint not in self.joints}
         reached = {n for r in self.links if r not in self.parent_joint for n in self.below(r)}
         if len(reached) < len(self.links):
             loop = [n for n in self.links if n not in reached]
             raise InputError(f"{label}: the joints form a cycle through links {', '.join(loop[:8])}; "
                              "a URDF is a tree")
+
+    def _dangling_message(self, j) -> str:
+        return (f"{self.label}: joint {j.name!r}: <mimic joint=\"{_short(j.mimic.joint)}\">: "
+                + _nearest(j.mimic.joint, list(self.joints), "joint") + "; correct the name in the file")
+
+    def missing_mimic(self, j) -> str | None:
+        """The name of the first joint along ``j``'s mimics (mimics of mimics too) whose
+        mimic names a joint the file lacks, or None."""
+        seen = set()
+        while j.mimic is not None and j.name not in seen:
+            if j.name in self.dangling:
+                return j.name
+            seen.add(j.name)
+            j = self.joints[j.mimic.joint]
+        return None
 
     def link(self, name: str, option: str) -> str:
         if name not in self.links:
@@ -472,7 +486,7 @@ def tree(text: str, label: str, base: str | None = None) -> dict:
     def driver(j) -> str:
         """The joint that finally drives a mimic joint (following mimics of mimics)."""
         seen = set()
-        while j.mimic is not None and j.name not in seen:
+        while j.mimic is not None and j.name not in seen and j.mimic.joint in t.joints:
             seen.add(j.name)
             j = t.joints[j.mimic.joint]
         return j.name
@@ -497,10 +511,11 @@ def tree(text: str, label: str, base: str | None = None) -> dict:
     return {"robot": robot.name, "source": label, "base": base, "links": links, "leaves": leaves}
 
 
-def problems(text: str, label: str) -> list[str]:
+def problems(text: str, label: str, warnings: list | None = None) -> list[str]:
     """What is wrong with a URDF for jaccli (``jaccli validate``): [] when the file reads
     and every chain from the root to a leaf compiles. Chains of fixed joints only (a frame
-    hung off the base) are fine as long as some chain moves."""
+    hung off the base) are fine as long as some chain moves. The loading warnings of the
+    chains that compile are appended to ``warnings`` (each once)."""
     try:
         robot = read_robot(text, label)
         tree = _Tree(robot, label)
@@ -515,8 +530,10 @@ def problems(text: str, label: str) -> list[str]:
     moving = 0
     for leaf in leaves:
         try:
-            _chain(robot, tree, root, leaf)
+            chain = _chain(robot, tree, root, leaf)
             moving += 1
+            if warnings is not None:
+                warnings.extend(w for w in chain.warnings if w not in warnings)
         except InputError as exc:
             (static if "no moving joints" in exc.message else found).append(exc.message)
     if not moving and not found:
@@ -544,6 +561,16 @@ def _chain(robot, tree: _Tree, base: str | None, tip: str | None):
     specs: list = []
     off_chain: dict = {}
     warnings: list = []
+    for j in path:
+        bad = tree.missing_mimic(j)
+        if bad is not None:
+            raise InputError(tree.dangling[bad] + f" (chain {base} -> {tip}; chains without it load)")
+    if tree.dangling:
+        pairs = [f"{n!r} mimics {_short(tree.joints[n].mimic.joint)!r}" for n in tree.dangling]
+        warnings.append(("joint " if len(pairs) == 1 else f"{len(pairs)} joints: ") + _listed(pairs)
+                        + (", a joint the file lacks" if len(pairs) == 1 else ", joints the file lacks")
+                        + ": the chains through " + ("it" if len(pairs) == 1 else "them")
+                        + " are refused; this one contains none")
     for j in path:
         spec = _spec(tree, j, on_path, off_chain, warnings)
         spec.mass, spec.com = tree.inertial(j.child, on_path)

@@ -35,12 +35,16 @@ pytestmark = pytest.mark.skipif(not PATHS, reason="example-robot-data is not ins
 
 # file -> what the error must say. Reviewed: each is a real fault in the file, and
 # Pinocchio refuses the file too.
+# file -> (a tip, what the error of its chain must say): chains refused, the file not
+PARTLY = {
+    # finger joints mimic "index_q1" etc., which the file does not have (it has
+    # Left_index_q1 and Right_index_q1); Pinocchio's mimic loader refuses the file ("The
+    # parent joint of the mimic joint is not in the kinematic tree"), its default loader
+    # and pybullet load it: the chains through those joints are refused, the others load
+    "alex_description/urdf/alex_psyonic_hands.urdf": (
+        "Left_index_anchor", "<mimic joint=\"index_q1\">: no joint named 'index_q1'; nearest: Left_index_q1"),
+}
 REFUSED = {
-    # a finger joint mimics "index_q1", which the file does not have (it has
-    # Left_index_q1 and Right_index_q1); Pinocchio: "The parent joint of the mimic joint
-    # is not in the kinematic tree"
-    "alex_description/urdf/alex_psyonic_hands.urdf": "<mimic joint=\"index_q1\">: no joint named 'index_q1'; "
-                                                     "nearest: Left_index_q1",
     # <robot> without a name, which URDF requires; urdfdom: "No name given for the robot"
     "ur_description/urdf/ur3.urdf": "the <robot> element has no name attribute",
 }
@@ -168,6 +172,19 @@ def test_corpus_file(path):
         RESULTS["refused"].append(key)
         return
     pairs = chains(path)
+    if key in PARTLY:
+        tip, message = PARTLY[key]
+        with pytest.raises(InputError) as exc:
+            load(str(path), tip=tip)
+        assert message in exc.value.message and "\n" not in exc.value.message
+        loaded = []
+        for base, tip in pairs:
+            try:
+                loaded.append((base, tip, load(str(path), base=base, tip=tip)))
+            except InputError as err:
+                assert "mimic joint=" in err.message
+        assert loaded and all("the file lacks" in " ".join(c.warnings) for *_, c in loaded)
+        pairs = tuple((b, t) for b, t, _ in loaded)
     if not pairs:  # no moving joint at all (a quadrotor body, a frame set): nothing to compare
         text = path.read_text(encoding="utf-8")
         assert not any(f'type="{t}"' in text for t in ("revolute", "continuous", "prismatic")), key

@@ -20,7 +20,8 @@ def validate(files, params, as_json):
 
     Exit status 0 when every file is valid, 1 otherwise; every problem is listed
     with its place (file:line: joints[2].alpha: ...), schema problems first,
-    those of -p overrides among the rules'.
+    those of -p overrides among the rules'; then the warnings loading the file
+    gives (FILE: warning: ...), which do not change the exit status.
 
     \b
     Examples:
@@ -31,17 +32,21 @@ def validate(files, params, as_json):
     from .options import parse_params
 
     overrides = parse_params(params)
-    results = {f: problems(f, overrides) for f in files}
+    warned: dict[str, list[str]] = {f: [] for f in files}
+    results = {f: problems(f, overrides, warned[f]) for f in files}
     if as_json:
         from ..output import json_text
 
-        click.echo(json_text({"files": [{"file": f, "valid": not p, "problems": p} for f, p in results.items()]}))
+        click.echo(json_text({"files": [{"file": f, "valid": not p, "problems": p, "warnings": warned[f]}
+                                        for f, p in results.items()]}))
     else:
         for f, found in results.items():
-            if found:
-                for p in found:
-                    click.echo(p)
-            else:
-                click.echo(f"{f}: valid")
+            for p in found:
+                click.echo(p)
+            for w in warned[f]:
+                click.echo(f"{f}: warning: {w}")
+            if not found:
+                click.echo(f"{f}: valid" + (f" ({len(warned[f])} warning{'s' * (len(warned[f]) != 1)})"
+                                            if warned[f] else ""))
     if any(results.values()):
         sys.exit(1)
