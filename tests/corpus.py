@@ -12,7 +12,8 @@ manipulators, as robot packages publish them, most of them xacro output).
 joints (most off-chain sources first), else the next leaf with the most variables on
 another branch; and a third leaf from a base one moving joint below the root, so that a
 ``--base`` other than the root is exercised. Leaves whose chain has no moving joint
-(sensors and frames bolted to the base) are not chains.
+(sensors and frames bolted to the base) are not chains, nor those whose chain jaccli
+refuses for a mimic naming a joint the file lacks.
 """
 
 from __future__ import annotations
@@ -68,12 +69,21 @@ def chains(path) -> tuple[tuple[str, str], ...]:
     def moving_joints(leaf):
         return [by_name[n]["joint"] for n in path_to(leaf)[1:] if by_name[n]["type"] not in ("fixed", None)]
 
-    leaves = [n for n in t["leaves"] if by_name[n]["dof"] > 0]
+    mimics = mimic_joints(path)
+
+    def dangling(j) -> bool:  # j's mimics lead to a joint the file lacks: its chains are refused
+        seen = set()
+        while j in mimics and j not in seen:
+            seen.add(j)
+            j = mimics[j]
+        return j not in joint_type
+
+    leaves = [n for n in t["leaves"] if by_name[n]["dof"] > 0
+              and not any(dangling(j) for j in moving_joints(n))]
     if not leaves:
         return ()
     ranked = sorted(leaves, key=lambda n: -by_name[n]["dof"])  # stable: file order among ties
     picked = [(t["base"], ranked[0])]
-    mimics = mimic_joints(path)
     with_mimic = [n for n in leaves if any(j in mimics for j in moving_joints(n)) and n != ranked[0]]
     if with_mimic:
         off = {n: len({mimics[j] for j in moving_joints(n) if j in mimics} - set(moving_joints(n)))
