@@ -14,7 +14,7 @@ import yaml
 from click.testing import CliRunner
 from conftest import BUILTINS, check_schema, load, random_q
 import corpus
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from jaccli import dh
@@ -479,7 +479,8 @@ pair = st.tuples(st.sampled_from(["parallel", "antiparallel", "intersecting", "n
                  st.floats(-12, -3).map(lambda e: 10.0 ** e), st.booleans())
 
 
-@settings(max_examples=20, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow],
+          phases=[Phase.explicit, Phase.generate])
 @given(pairs=st.lists(pair, min_size=1, max_size=4), seed=st.integers(0, 2**32 - 1))
 def test_nearly_parallel_axes_lose_what_they_must_and_say_so(tmp_path_factory, pairs, seed):
     """Consecutive axes parallel, antiparallel, intersecting or 1e-3 … 1e-12 rad from
@@ -512,10 +513,13 @@ def test_nearly_parallel_axes_lose_what_they_must_and_say_so(tmp_path_factory, p
             for k, f in named.items():
                 case, angle, anti = pairs[k]
                 assert f["joints"] == [f"j{k}", f"j{k + 1}"] and case != "intersecting"
+                # an earlier pair taken as parallel turned the axis by up to its own angle
+                turned = sum(a for c, a, _ in pairs[:k] if c == "near" and a < 2 * dh.NEARLY_PARALLEL)
                 if case != "near":  # parallel but for rounding
-                    assert f["from_parallel"] < 1e-12 and f["taken_as_parallel"]
+                    assert f["from_parallel"] < 1e-12 + turned and f["taken_as_parallel"]
                     continue
-                assert f["antiparallel"] == anti and abs(f["from_parallel"] - math.sin(angle)) <= 1e-9 * angle + 1e-15
+                assert f["antiparallel"] == anti
+                assert abs(f["from_parallel"] - math.sin(angle)) <= 1e-9 * angle + 1e-15 + turned
                 assert f["taken_as_parallel"] == (f["from_parallel"] < dh.NEARLY_PARALLEL)
         else:
             assert flagged == [] and not any(n.startswith("ill-conditioned") for n in data["notes"])
