@@ -20,6 +20,7 @@ import math
 import os
 import stat
 import sys
+import weakref
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,11 +37,21 @@ from .transforms import rotx, rotz, translation, xyz_rpy
 MAX_BYTES = 1 << 20  # robot files are small; anything larger is refused unread
 
 
-def stdin_binary():
-    """Standard input as bytes (text where it has no byte layer); an error when it is closed."""
+_STDIN_READERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # stdin stream -> what it holds
+
+
+def stdin_binary(what: str = "input"):
+    """Standard input as bytes (text where it has no byte layer), read as ``what``; an
+    error when it is closed, or when it was already read as something else (``ROBOT -``
+    with ``--batch -``: the robot would take all of it, leaving the batch empty)."""
     if sys.stdin is None:  # `jaccli … - <&-`
         raise InputError("'-' reads standard input, but standard input is closed")
-    return getattr(sys.stdin, "buffer", sys.stdin)
+    stream = getattr(sys.stdin, "buffer", sys.stdin)
+    before = _STDIN_READERS.setdefault(stream, what)
+    if before != what:
+        raise InputError(f"'-' twice: standard input is the {before}, so it cannot be the {what} too; "
+                         "give one of them as a file")
+    return stream
 
 
 def open_binary(path: str, what: str, where: str = ""):
@@ -77,7 +88,7 @@ def read_text(spec: str, what: str = "robot file") -> tuple[str, str]:
     """The text of ``spec`` (a path, or ``-`` for stdin) and its label for messages."""
     if spec == "-":
         label = "<stdin>"
-        raw = stdin_binary().read(MAX_BYTES + 1)
+        raw = stdin_binary(what).read(MAX_BYTES + 1)
     else:
         label = spec
         with open_binary(spec, what) as fh:
@@ -118,8 +129,12 @@ def resolve(spec: str) -> tuple[str, str]:
             _BUILTIN_TEXTS.add(text)
             return text, spec
         if "/" not in spec and "." not in spec:
+            import difflib
+
+            near = difflib.get_close_matches(spec.lower(), robots.names(), n=1, cutoff=0.6)
+            hint = f"; did you mean {near[0]}?" if near else ""
             raise InputError(
-                f"{spec}: no such file or built-in robot (built-ins: {', '.join(robots.names())})"
+                f"{spec}: no such file or built-in robot{hint} (built-ins: {', '.join(robots.names())})"
             )
     return read_text(spec)
 
@@ -170,13 +185,13 @@ def load_text(text: str, label: str, overrides: Mapping[str, str | float] | None
     if is_urdf(label, text):
         if overrides:
             raise InputError(_no_parameters(overrides, label))
-        return _through_cache(urdf_key(text, base, tip), cache, lambda entry: _urdf_from_entry(entry, label),
+        return _through_cache(urdf_key(text, base, tip), text, cache, lambda entry: _urdf_from_entry(entry, label),
                               lambda: _urdf_read(text, label, base, tip))
     if base is not None or tip is not None:
         option = "--base" if base is not None else "--tip"
         raise InputError(f"{option}: {label} is a jaccli robot file, whose chain is the whole "
                          "file; --base and --tip select a chain inside a URDF")
-    return _through_cache(yaml_key(text), cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
+    return _through_cache(yaml_key(text), text, cache, lambda entry: _yaml_from_entry(entry, label, text, overrides),
                           lambda: _yaml_read(text, label, overrides))
 
 
@@ -245,7 +260,7 @@ def _xacro_load(text: str, label: str, base, tip, cache: bool, xacro: Xacro) -> 
             "urdf": urdf_entry}
         return chain, entry
 
-    return _through_cache(key, cache, from_entry, build)
+    return _through_cache(key, text, cache, from_entry, build)
 
 
 # ---------------------------------------------------------------- cached chains
@@ -281,16 +296,17 @@ def yaml_key(text: str) -> str:
     return store.key(text, f"yaml-{YAML_RULES}")
 
 
-def _through_cache(key: str, use: bool, from_entry, build) -> Chain:
-    """The chain of the entry under ``key`` (``from_entry(entry)``), or else of
-    ``build()`` -> (chain, entry to store or None), its entry then stored.
+def _through_cache(key: str, text: str, use: bool, from_entry, build) -> Chain:
+    """The chain of the entry under ``key`` built from ``text`` (``from_entry(entry)``),
+    or else of ``build()`` -> (chain, entry to store or None), its entry then stored,
+    bound to ``text`` (:func:`jaccli.cache.get` reads no entry of another text).
 
     This is where an entry is a hit: any failure of ``from_entry`` (a damaged entry, data
     that no longer compiles, a ``-p`` that does not fit) is no entry, so the file is read
     again, its own errors raised, and the entry rewritten. ``use`` False (``--no-cache``)
     neither reads nor writes.
     """
-    entry = store.get(key) if use else None
+    entry = store.get(key, text) if use else None
     if entry is not None:
         try:
             return from_entry(entry)
@@ -298,7 +314,7 @@ def _through_cache(key: str, use: bool, from_entry, build) -> Chain:
             pass
     chain, entry = build()
     if use and entry is not None:
-        store.put(key, entry)
+        store.put(key, text, entry)
     return chain
 
 
@@ -667,9 +683,11 @@ def compile_document(data, label: str, text: str | None = None,
                  tool=tool, source=label, convention=convention, table=tuple(table), parameters=dict(names))
 
 
-def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> list[str]:
+def problems(spec: str, overrides: Mapping[str, str | float] | None = None,
+             warnings: list | None = None) -> list[str]:
     """Every problem of the robot file ``spec`` (for ``jaccli validate``), with the
-    ``-p NAME=VALUE`` ``overrides`` applied; [] when valid."""
+    ``-p NAME=VALUE`` ``overrides`` applied; [] when valid. The warnings loading it gives
+    (reversed limits, a mimic of a joint the file lacks, …) are appended to ``warnings``."""
     try:
         text, label = resolve(spec)
         if is_xacro(label, text):
@@ -677,7 +695,7 @@ def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> l
         if is_urdf(label, text):
             from .urdf import problems as urdf_problems
 
-            return ([_no_parameters(overrides, label)] if overrides else []) + urdf_problems(text, label)
+            return ([_no_parameters(overrides, label)] if overrides else []) + urdf_problems(text, label, warnings)
         data = parse_yaml(text, label)
     except InputError as exc:
         return [exc.message]
@@ -688,7 +706,9 @@ def problems(spec: str, overrides: Mapping[str, str | float] | None = None) -> l
     places = tuple(problem(label, text, path, "") for path, _ in schema)  # said once, by the schema
     rules: list[str] = []
     try:
-        compile_document(data, label, text, overrides, collect=rules)
+        chain = compile_document(data, label, text, overrides, collect=rules)
+        if warnings is not None and not rules:
+            warnings.extend(chain.warnings)
     except InputError as exc:
         rules.append(exc.message)
     except (TypeError, ValueError, KeyError, AttributeError, IndexError):
