@@ -18,6 +18,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import stat
 import sys
 from collections.abc import Mapping
@@ -130,12 +131,29 @@ def is_urdf(label: str, text: str) -> bool:
 
 
 def is_xacro(label: str, text: str) -> bool:
-    """A xacro file: its name ends in .xacro, or XML with xacro elements came on standard
-    input. (A .urdf or .xml file with xacro elements is refused by :mod:`jaccli.urdf`
-    with the advice to expand it or name it .xacro.)"""
+    """A xacro file: its name ends in .xacro, or it is XML (:func:`is_urdf`, any name or
+    standard input) with an element of the ``xacro:`` prefix (``<xacro:property>``,
+    ``<xacro:include>``, a macro call...) outside comments and CDATA sections: the prefix,
+    not the namespace, is what the xacro package expands. Not xacro by themselves: an
+    ``xmlns:xacro`` declaration (xacro keeps it in its output) and ``${...}``/``$(...)``
+    in attributes (URDFs carry them in parts jaccli never reads; in the parts it reads,
+    :mod:`jaccli.urdf` refuses them with the advice to expand the file)."""
     if label.lower().endswith(".xacro"):
         return True
-    return label == "<stdin>" and is_urdf(label, text) and "<xacro:" in text
+    if "<xacro:" not in text or not is_urdf(label, text):
+        return False
+    at = 0  # one pass: a comment or CDATA section is skipped to its end, found with str.find
+    while m := _XACRO_OR_SKIP.search(text, at):
+        if m.group() not in _SKIP:
+            return True
+        at = text.find(_SKIP[m.group()], m.end())
+        if at < 0:
+            return False
+    return False
+
+
+_SKIP = {"<!--": "-->", "<![CDATA[": "]]>"}
+_XACRO_OR_SKIP = re.compile(r"<xacro:[A-Za-z_]|<!--|<!\[CDATA\[")
 
 
 def load(spec: str, overrides: Mapping[str, str | float] | None = None, base: str | None = None,
@@ -166,7 +184,8 @@ def load_text(text: str, label: str, overrides: Mapping[str, str | float] | None
                              "give its arguments with --xacro-arg NAME:=VALUE")
         return _xacro_load(text, label, base, tip, cache, xacro)
     if xacro.given():
-        raise InputError(f"{xacro.given()}: {label} is not a xacro file (a name ending in .xacro)")
+        raise InputError(f"{xacro.given()}: {label} is not a xacro file (a name ending in .xacro, "
+                         "or XML with <xacro:...> elements)")
     if is_urdf(label, text):
         if overrides:
             raise InputError(_no_parameters(overrides, label))

@@ -23,8 +23,9 @@ to what jaccli reads (:data:`_READ`: links, joints, origins, axes, limits, mimic
 masses), so simulator and viewer content (meshes, gazebo, transmissions, other
 namespaces) is never parsed, and yourdfpy parses that entity-free serialisation.
 xacro content left in the file (xacro-namespace elements, ``${...}``/``$(...)`` in what
-jaccli reads) is refused with the command to expand it (a file named .xacro is expanded
-first, by :mod:`jaccli.xacrofile`). yourdfpy (with trimesh) is
+jaccli reads) is refused with the command to expand it (a file named .xacro, or with
+``<xacro:...>`` elements, is expanded first, by :mod:`jaccli.xacrofile`:
+:func:`jaccli.robotfile.is_xacro`). yourdfpy (with trimesh) is
 imported only here, when a URDF is read (and not at all for a cached chain,
 :mod:`jaccli.cache`); meshes are never loaded.
 """
@@ -105,8 +106,9 @@ def _syntax_message(exc, label: str) -> str:
         return f"{where}: not a URDF: larger than the XML parser's safety limits allow"
     prefix = re.match(r"Namespace prefix (\S+) on (\S+) is not defined", msg)
     if prefix and "xacro" in prefix.group(1).lower():
-        return (f"{where}: a xacro file (<{prefix.group(1)}:{prefix.group(2)}>); expand it first "
-                f"(xacro {label} > robot.urdf), or name it .xacro for jaccli to expand it")
+        return (f"{where}: a xacro file (<{prefix.group(1)}:{prefix.group(2)}>) that does not declare the "
+                f"prefix {prefix.group(1)}; add xmlns:{prefix.group(1)}=\"http://www.ros.org/wiki/xacro\" "
+                "to <robot>")
     if prefix:
         return (f"{where}: not well-formed XML: the prefix {prefix.group(1)!r} of <{prefix.group(1)}:"
                 f"{prefix.group(2)}> is not declared (add xmlns:{prefix.group(1)}=\"...\" to <robot>)")
@@ -197,8 +199,9 @@ def _check_structure(root, label: str) -> None:
         raise InputError(f"{label}: XML, but not a URDF robot (the root element is <{local or root.tag}>, "
                          "not <robot>)")
     for el in root.xpath("//*[contains(translate(namespace-uri(), 'XACRO', 'xacro'), 'xacro')]"):
-        raise InputError(f"{label}:{el.sourceline}: a xacro file (<{el.prefix or 'xacro'}:{_local(el)}>); "
-                         f"expand it first (xacro {label} > robot.urdf), or name it .xacro for jaccli to expand it")
+        advice = (f"expand it first (xacro {label} > robot.urdf)" if el.prefix == "xacro" else
+                  f"xacro expands only elements written with the prefix xacro: (<xacro:{_local(el)}>)")
+        raise InputError(f"{label}:{el.sourceline}: a xacro file (<{el.prefix or 'xacro'}:{_local(el)}>); {advice}")
     from lxml import etree
 
     _prune(root, etree)

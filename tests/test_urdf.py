@@ -473,7 +473,6 @@ def test_rpy_round_trip_near_gimbal_lock():
     ("missing_child.urdf", "joint 'j' has no <child link="),
     ("unknown_link.urdf", "no link named 'uper_arm'; nearest: upper_arm"),
     ("only_fixed.urdf", "the chain has no moving joints"),
-    ("xacro_macro.urdf", "a xacro file (<xacro:property>); expand it first"),
     ("cycle.urdf", "the joints form a cycle through links b, c"),
 ])
 def test_untrusted_and_broken_files(run, name, expect):
@@ -490,6 +489,24 @@ def test_untrusted_and_broken_files(run, name, expect):
     assert time.perf_counter() - t0 < 5  # the bomb fails fast
     res = run("validate", path)
     assert res.exit_code == 1 and expect in res.stdout
+
+
+def test_a_urdf_with_xacro_elements_loads_as_its_expansion(run):
+    """xacro_macro.urdf (a .urdf with <xacro:property name="L" value="0.5"/> and an origin
+    ${L} 0 0) is expanded like a .xacro: one continuous joint about x, 0.5 along x, so
+    T(q) = [[1, 0, 0, 0.5], [0, cos q, -sin q, 0], [0, sin q, cos q, 0]]."""
+    pytest.importorskip("xacro")
+    path = str(DATA / "xacro_macro.urdf")
+    q = 0.7
+    T = np.array(run_json(run, "fk", path, "-q", str(q))["T"])
+    c, s = math.cos(q), math.sin(q)
+    assert np.allclose(T, [[1, 0, 0, 0.5], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]], atol=1e-15)
+    for cmd in (["info", path], ["export", path], ["export", path, "--format", "urdf"]):
+        res = run(*cmd)
+        assert res.exit_code == 0 and res.stderr == "", (cmd, res.stderr)
+    assert "xacro" not in run("export", path, "--format", "urdf").stdout
+    res = run("validate", path)
+    assert res.exit_code == 0 and "valid" in res.stdout, res.stdout
 
 
 def test_urdf_on_stdin(run):

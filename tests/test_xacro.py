@@ -433,3 +433,107 @@ def test_find_takes_a_package_name_and_no_symbolic_link_out_of_the_tree(tmp_path
     res = run("info", robot)
     one_error(res, "no package 'private_pkg' found")
     assert "SECRET" not in res.stdout + res.stderr
+
+
+# ---------------------------------------------------------------- xacro named .urdf or .xml
+
+
+def test_a_urdf_with_xacro_elements_is_the_same_robot_as_named_xacro(tmp_path):
+    """A .urdf (or .xml) with <xacro:...> elements is expanded as if named .xacro: same
+    chain, --xacro-arg, --base/--tip, info's arguments, export --format urdf."""
+    pkg = workspace(tmp_path)
+    named = pkg / "urdf" / "arm.urdf.xacro"
+    q = (0.3, -0.8)
+    for suffix in (".urdf", ".xml"):
+        robot = pkg / "urdf" / f"arm{suffix}"
+        robot.write_text(ARM)
+        for extra in ([], ["--xacro-arg", "L1:=1.25"], ["--base", "upper", "--tip", "tip"]):
+            qs = ["-q", "0.7"] if "--base" in extra else ["-q", "0.3,-0.8"]
+            a = run("jacobian", robot, *qs, "--json", *extra)
+            b = run("jacobian", named, *qs, "--json", *extra)
+            assert a.exit_code == 0 and b.exit_code == 0, a.stderr + b.stderr
+            assert json.loads(a.stdout) == json.loads(b.stdout)
+        assert np.allclose(tip_xy(run("fk", robot, "-q", "0.3,-0.8", "--json", "--xacro-arg", "L1:=1.25")),
+                           planar(1.25, 0.3, *q))
+        assert json.loads(run("info", robot, "--json").stdout)["xacro_args"] == {"L1": "0.5"}
+        res = run("export", robot, "--format", "urdf")
+        assert res.exit_code == 0 and res.stdout == run("export", named, "--format", "urdf").stdout
+
+
+def test_xacro_in_a_comment_or_a_namespace_alone_is_not_expanded(monkeypatch):
+    """xacro's output keeps xmlns:xacro, and published URDFs keep xacro elements in
+    comments (11 of example-robot-data's): such a file is read as a URDF, not expanded."""
+    from jaccli import xacrofile
+    from jaccli.robotfile import is_xacro, load_text
+
+    def refuse(*a, **k):
+        raise AssertionError("expanded")
+
+    monkeypatch.setattr(xacrofile, "expand", refuse)
+    text = robot_with("0.5").replace("<link", '<!-- <xacro:stairs n="15"/> --><![CDATA[<xacro:x/>]]><link', 1)
+    assert not is_xacro("t.urdf", text) and is_xacro("t.urdf", robot_with("0.5", '<xacro:property name="p"/>'))
+    assert not is_xacro("t.yaml", "# <xacro:macro>\nconvention: chain\n")
+    t0 = time.perf_counter()  # one pass, not a pass per comment
+    assert not is_xacro("t.urdf", "<robot><xacro:" + "<!--" * 250_000)
+    assert is_xacro("t.urdf", "<robot>" + "<!---->" * 100_000 + "<xacro:a/>")
+    assert time.perf_counter() - t0 < 1
+    assert load_text(text, "t.urdf", cache=False).variables == ["j"]
+
+
+@FEW
+@given(st.sampled_from(ESCAPES), st.sampled_from(range(len(PLACES))), st.sampled_from([".urdf", ".xml"]))
+def test_escape_attempts_in_a_urdf_named_file_are_refused(tmp_path_factory, expr, place, suffix):
+    """With <xacro:...> elements the file is expanded under the same rules as a .xacro;
+    with a ${...} or $(eval ...) in an origin alone it is a URDF, whose unexpanded
+    expression is refused unevaluated (jaccli.urdf)."""
+    folder = tmp_path_factory.mktemp("evil")
+    marker = folder / "MARKER"
+    robot = folder / f"evil{suffix}"
+    text = PLACES[place](expr.replace("MARKER", str(marker)))
+    robot.write_text(text)
+    t0 = time.perf_counter()
+    commands = [["info", robot], ["fk", robot, "-q", "0"], ["export", robot, "--format", "urdf"]]
+    for cmd in commands if "<xacro:" in text else commands[:2]:
+        line = one_error(run(*cmd), str(robot))
+        assert "<xacro:" in text or "an unexpanded" in line, line
+    assert time.perf_counter() - t0 < 10  # three commands
+    assert not marker.exists()
+
+
+def test_a_urdf_named_file_reads_nothing_outside_and_no_environment(tmp_path, monkeypatch):
+    pkg, secret = outside_files(tmp_path)
+    monkeypatch.setenv("JACCLI_TEST_SECRET", "s3cr3t-value")
+    robot = pkg / "evil.urdf"
+    for attempt, says in ((f'<xacro:include filename="{secret}/secret.xacro"/>', "outside the packages"),
+                          ('<xacro:include filename="link.xacro"/>', "outside the packages"),
+                          ('<xacro:property name="p" value="1"/><link name="$(env JACCLI_TEST_SECRET)"/>',
+                           "--xacro-env JACCLI_TEST_SECRET=VALUE")):
+        robot.write_text(robot_with("0", attempt))
+        res = run("info", robot, "--json")
+        one_error(res, says)
+        assert "SECRET_LINK_NAME" not in res.stdout + res.stderr and "s3cr3t" not in res.stdout + res.stderr
+
+
+def test_the_cache_keys_a_urdf_with_xacro_elements_by_every_file_read(tmp_path, monkeypatch):
+    """Its entry is a xacro entry: an edited YAML or included file is seen; unedited, a
+    warm call does not expand again."""
+    from jaccli import xacrofile
+    from jaccli.robotfile import load
+
+    pkg = workspace(tmp_path)
+    robot = pkg / "urdf" / "arm.urdf"
+    robot.write_text(ARM)
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [0.8, 0])
+    (pkg / "config" / "arm.yaml").write_text("L2: 0.7\n")
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [1.2, 0])
+    (pkg / "urdf" / "macros.xacro").write_text(MACROS.replace('<origin xyz="${x} 0 0"/>',
+                                                              '<origin xyz="${2*x} 0 0"/>'))
+    assert np.allclose(tip_xy(run("fk", robot, "-q", "0,0", "--json")), [1.7, 0])
+    cold = load(str(robot))
+
+    def refuse(*a, **k):
+        raise AssertionError("expanded again")
+
+    monkeypatch.setattr(xacrofile, "expand", refuse)
+    warm = load(str(robot))
+    assert warm.variables == cold.variables and warm.xacro_args == {"L1": "0.5"}

@@ -56,5 +56,6 @@ def _urdf(robot, params, base, tip, xacro) -> str:
     elif not is_urdf(label, text):
         raise InputError(f"--format urdf: {label} is a jaccli robot file, not a URDF or a xacro file")
     elif xacro.given():
-        raise InputError(f"{xacro.given()}: {label} is not a xacro file (a name ending in .xacro)")
+        raise InputError(f"{xacro.given()}: {label} is not a xacro file (a name ending in .xacro, "
+                         "or XML with <xacro:...> elements)")
     return text if text.endswith("\n") else text + "\n"
