@@ -59,6 +59,7 @@ anywhere else; split apart, each piece would need the others' private state.
 
 from __future__ import annotations
 
+import itertools
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -104,6 +105,9 @@ SMALL_BATCH = 128
 
 FREE_STARTS = 64
 """Starts of the search without limits for targets the limited search does not solve."""
+
+REACH_CHOICES = 10
+"""Chains of up to this many joints get the tightest sphere of :func:`reach_bound`."""
 
 SINGULAR_RATIO = 1e-6
 """σ_min ≤ SINGULAR_RATIO · σ_max of J_s: the configuration is called singular."""
@@ -585,17 +589,24 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
+    texts: list = []
+    ratio = np.ones(0)
     if len(failed):
         if diagnose:
             assert free is not None  # a failed target had no converged attempt: it was searched unlimited
-            unlimited = free.q[np.searchsorted(missing, failed)]
-            texts, distance[failed] = _diagnose(chain, Td[failed], rows, bounds, q[failed], unlimited, tol, max_iter,
-                                                starts)
+            mine = np.searchsorted(missing, failed)
+            ft2, fk2, fq2 = free.found
+            keep = np.isin(ft2, mine)
+            of_failed = Search(first=free.first[mine], q=free.q[mine], iterations=free.iterations[mine],
+                               attempts=free.attempts[mine],
+                               found=(np.searchsorted(mine, ft2[keep]), fk2[keep], fq2[keep]))
+            texts, distance[failed], ratio = _diagnose(chain, Td[failed], rows, bounds, q[failed], of_failed, tol,
+                                                       max_iter, starts)
         else:
-            texts = ["no solution found"] * len(failed)
-        for i, text in zip(failed, texts):
-            reason[i] = text
+            texts, ratio = [None] * len(failed), np.ones(len(failed))
     seconds = np.full(N, (time.perf_counter() - started) / max(N, 1))
+    for i, text, r in zip(failed, texts, ratio):
+        reason[i] = text if text is not None else _budget_text(int(found.attempts[i]), float(seconds[i]), r)
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
                      attempts=found.attempts, seconds=seconds, reason=reason, distance=distance, redundant=n > len(rows),
                      rows=rows, tol=tuple(tol))
@@ -674,52 +685,110 @@ def _sigma_ratio(chain: Chain, Q: np.ndarray, rows) -> np.ndarray:
     return np.divide(s[:, -1], s[:, 0], out=np.zeros(len(s)), where=s[:, 0] > 0)
 
 
-def _diagnose(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, best: np.ndarray, unlimited: np.ndarray, tol,
+def reach_bound(chain: Chain, bounds: Bounds) -> tuple[np.ndarray, float]:
+    """``(c (3,), R)``: every tool position p(q) with q within ``bounds`` has |p − c| ≤ R.
+
+    The chain is ``C_0 M_1(θ_1) C_1 … M_n(θ_n) C_n`` with constant ``C_j`` (base and
+    ``pre_1``; ``post_j`` and ``pre_{j+1}``; ``post_n`` and tool). A revolute M_j commutes
+    with a translation along its own axis, and a prismatic one with any translation, so
+    that part of ``C_j``'s translation may move before M_j into ``C_{j−1}`` (from the tool
+    back to the base). Then c is the translation of ``C_0`` (a point of the first axis,
+    fixed) and, by the triangle inequality (rotations keep lengths), R = Σ_{j≥1} |t_j| +
+    Σ over prismatic joints of max |θ_j| over the limits (∞ without limits). Whether a
+    move helps depends on the moves before it: R is the least over every choice of moves
+    (for up to :data:`REACH_CHOICES` joints; beyond, over all or none)."""
+    joints = chain.joints
+    C0 = [chain.base @ joints[0].pre] + [a.post @ b.pre for a, b in zip(joints, joints[1:])] + \
+        [joints[-1].post @ chain.tool]
+    travel = 0.0
+    for joint in joints:
+        if joint.type != REVOLUTE:
+            lo, hi = bounds.lo[joint.source], bounds.hi[joint.source]
+            with np.errstate(invalid="ignore"):
+                ends = np.abs(joint.multiplier * np.array([lo, hi]) + joint.offset)
+            travel += float(np.nanmax(ends)) if joint.multiplier else abs(joint.offset)
+    n = len(joints)
+    choices = itertools.product((True, False), repeat=n) if n <= REACH_CHOICES else [(True,) * n, (False,) * n]
+    best: tuple[float, np.ndarray] = (np.inf, C0[0][:3, 3])
+    for moves in choices:
+        t = [np.array(c[:3, 3], dtype=float) for c in C0]
+        for j in range(n, 0, -1):
+            joint = joints[j - 1]
+            if moves[j - 1]:
+                axis = np.asarray(joint.axis, dtype=float)
+                moved = np.dot(t[j], axis) * axis if joint.type == REVOLUTE else t[j].copy()
+                t[j] = t[j] - moved
+                t[j - 1] = t[j - 1] + C0[j - 1][:3, :3] @ moved
+        radius = float(sum(np.linalg.norm(v) for v in t[1:]))
+        if radius < best[0]:
+            best = (radius, t[0])
+    return best[1], best[0] + travel
+
+
+def _diagnose(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, best: np.ndarray, free: Search, tol,
               max_iter, starts):
     """Why there is no solution, for targets (K, 4, 4) whose best attempts are ``best``:
-    ``(reasons, distance (K,))``. ``unlimited``: the best attempts of the search without
-    limits that :func:`solve` has run.
+    ``(reasons, distance (K,))``, a reason None where nothing is proven (the budget ran
+    out). ``free``: the search without limits that :func:`solve` ran for these targets
+    (every start run, every converged attempt in ``free.found``).
 
-    1. If that search converged (to a configuration outside the limits, or solve would
-       have taken it), the target is *blocked by joint limits*, as far as the search can
-       tell.
-    2. Otherwise, with position rows selected, the position alone without limits: if that
-       fails too, the position is *out of reach*, and the residual of its best attempt
-       (where LM stops: the point of the workspace boundary nearest the target, when the
-       search found the global minimum) estimates the distance to the workspace; if it
-       succeeds, the orientation is not reached at that position.
+    1. *Out of reach*, proven: the chosen position rows of p_d are farther from c than R
+       (:func:`reach_bound`: the ball every tool position lies in; its projection on the
+       chosen rows is a ball of radius R too). ``distance``: the residual of the best
+       attempt of a position-only search without limits (the distance of the target from
+       the nearest point the tool was found to reach; at least |p_d − c|_s − R).
+    2. *Blocked by joint limits*: the arm is not redundant (no more joints than rows, so
+       the solutions without limits are isolated points), the search without limits
+       found solutions, and every distinct one lies outside the limits (modulo 2π): the
+       joints outside in all of them are named, else those of each. (The solutions
+       found, from :data:`FREE_STARTS` starts: the text gives their number.)
     The best attempt's J_s is tested for a singularity (σ_min ≤ SINGULAR_RATIO · σ_max).
     """
     K = len(Td)
-    free = Bounds(chain, limits=False)
     names = chain.variables
-    reached = within(residual(forward(chain, unlimited).T, Td, rows), tol)
     lin = [r for r in rows if r < 3]
-    pos_reached = np.ones(K, dtype=bool)
     distance = np.full(K, np.nan)
-    if lin:
-        pos = search(chain, Td, lin, free, starts[:FREE_STARTS], tol, max_iter)
-        pos_reached = pos.first >= 0
-        d = residual(forward(chain, pos.q).T, Td, lin)[:, 0]
-        distance = np.where(pos_reached, np.nan, d)
+    beyond = np.zeros(K, dtype=bool)
+    centre, radius = reach_bound(chain, bounds)
+    if lin and np.isfinite(radius):
+        gap = np.linalg.norm(Td[:, :3, 3][:, lin] - centre[lin], axis=1) - radius
+        beyond = gap > 1e-9 * max(radius, 1.0)
+        if beyond.any():
+            idx = np.flatnonzero(beyond)
+            pos = search(chain, Td[idx], lin, Bounds(chain, limits=False), starts[:FREE_STARTS], tol, max_iter)
+            distance[idx] = np.maximum(residual(forward(chain, pos.q).T, Td[idx], lin)[:, 0], gap[idx])
+    ft, _, fq = free.found
+    distinct = _distinct(ft, fq, K, bounds, np.zeros(chain.dof))
     ratio = _sigma_ratio(chain, best, rows)
-    reasons = []
+    reasons: list[str | None] = []
     for k in range(K):
-        if reached[k]:
-            off = [names[j] for j in np.flatnonzero(~_inside_mod_2pi(unlimited[k], bounds))]
-            text = ("blocked by joint limits: no solution found within the limits; one outside them has "
-                    + ", ".join(off) + " beyond the limits")
-        elif not pos_reached[k]:
-            text = (f"out of reach: the target position is {distance[k]:.4g} from the nearest point the "
-                    "tool was found to reach (an estimate of the distance to the workspace boundary)")
-        elif lin:
-            text = "out of reach: the position is reachable, but no configuration found reaches this orientation there"
-        else:
-            text = "out of reach: no configuration found reaches this orientation"
-        if ratio[k] <= SINGULAR_RATIO:
+        text = None
+        if beyond[k]:
+            text = (f"out of reach: the target position is {distance[k]:.4g} from the nearest point the tool was "
+                    f"found to reach, and provably unreachable: farther than {radius:.4g} (the sum of the chain's "
+                    "offsets and prismatic travel) from the first joint's axis point")
+        elif chain.dof <= len(rows) and len(distinct[k]):
+            outside = [~_inside_mod_2pi(q, bounds) for q in distinct[k]]
+            if all(o.any() for o in outside):
+                common = np.logical_and.reduce(outside)
+                which = (", ".join(names[j] for j in np.flatnonzero(common)) + " beyond its limits in every one"
+                         if common.any() else "; ".join(
+                             ", ".join(names[j] for j in np.flatnonzero(o)) for o in outside) + " beyond the limits")
+                count = "the 1 solution found without limits lies" if len(outside) == 1 else \
+                    f"all {len(outside)} solutions found without limits lie"
+                text = f"blocked by joint limits: {count} outside them ({which})"
+        if text is not None and ratio[k] <= SINGULAR_RATIO:
             text += f"; the best attempt is at a singular configuration (sigma_min/sigma_max = {ratio[k]:.2g})"
         reasons.append(text)
-    return reasons, distance
+    return reasons, distance, ratio
+
+
+def _budget_text(attempts: int, seconds: float, ratio: float) -> str:
+    """The reason of a failure nothing proves: the search ran out of starts."""
+    text = f"not found within the budget ({attempts} attempts, {seconds:.3g} s)"
+    if ratio <= SINGULAR_RATIO:
+        text += f"; the best attempt is at a singular configuration (sigma_min/sigma_max = {ratio:.2g})"
+    return text
 
 
 def _inside_mod_2pi(q: np.ndarray, bounds: Bounds) -> np.ndarray:

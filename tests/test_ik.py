@@ -780,3 +780,111 @@ def test_grade_target_forms_are_for_ik_only(run, tmp_path):
                  "answers:\n  F: 0\n")
     res = run("grade", str(f))
     assert res.exit_code == 2 and "(F): fk does not take xyz" in res.stderr, res.stderr
+
+
+# ---------------------------------------------------------------- honest reasons
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "ur5", "planar-3r", "scara", "stanford"])
+def test_reach_bound_contains_every_reachable_position(robot):
+    """|p(q) - c| <= R at 2 000 random configurations within the limits, and R is no
+    looser than the sum of all offsets (the bound before any translation is moved)."""
+    chain = load(robot)
+    bounds = ik.Bounds(chain)
+    centre, radius = ik.reach_bound(chain, bounds)
+    Q = bounds.random(2000, np.random.default_rng(3))
+    d = np.linalg.norm(fk(chain, Q)[:, :3, 3] - centre, axis=1)
+    assert d.max() <= radius * (1 + 1e-12)
+    travel = sum(max(abs(bounds.lo[j.source]), abs(bounds.hi[j.source])) for j in chain.joints if j.type != "revolute")
+    assert radius <= ik.length_scale(chain) + travel + 1e-12
+
+
+def test_reach_bound_closed_forms():
+    """Planar 3R: the links' sum (3, about the base); Puma 560: at most a2 + sqrt(a3^2 + d4^2)
+    + d3 about (0, 0, d1) and at least the wrist centre's true reach."""
+    c, r = ik.reach_bound(load("planar-3r"), ik.Bounds(load("planar-3r")))
+    assert np.allclose(c, 0) and abs(r - 3.0) < 1e-12
+    puma = load("puma560")
+    c, r = ik.reach_bound(puma, ik.Bounds(puma))
+    assert np.allclose(c, [0, 0, PUMA["d1"]])
+    reach = math.hypot(PUMA["a2"] + math.hypot(PUMA["a3"], PUMA["d4"]), PUMA["d3"])
+    assert reach - 1e-12 <= r <= PUMA["a2"] + math.hypot(PUMA["a3"], PUMA["d4"]) + PUMA["d3"]
+
+
+def test_repro_planar_2r_near_the_base_is_not_called_out_of_reach(run):
+    """(-0.05, -0.03) is 0.058 from the base of a 2R with equal links: reachable. Without
+    restarts the search misses it; the reason says the budget ran out, not out of reach."""
+    res = run("ik", "planar-2r", "--task", "position", "--xyz", "-0.05,-0.03,0", "--all", "--restarts", "0",
+              "--json")
+    data = json.loads(res.stdout)
+    if not data["success"]:
+        assert data["reason"].startswith("not found within the budget ("), data["reason"]
+        assert "attempts, " in data["reason"] and "distance" not in data
+    # and the budget is enough with the default restarts
+    res = run("ik", "planar-2r", "--task", "position", "--xyz", "-0.05,-0.03,0", "--json")
+    assert json.loads(res.stdout)["success"]
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "ur5", "planar-3r", "scara"])
+def test_reachable_targets_never_claimed_unreachable(robot):
+    """Generated: fk of 60 configurations within the limits (all reachable), solved with
+    a starved budget (3 iterations, no restarts) so that many fail: every failure says the
+    budget ran out, none claims out of reach; blocked only on an arm that is not redundant."""
+    chain = load(robot)
+    Q, T = random_reachable(chain, 60, seed=21)
+    sol = ik.solve(chain, T, max_iter=3, restarts=0)
+    reasons = [r for r in sol.reason if r is not None]
+    assert reasons, "the starved search should fail somewhere"
+    for r in reasons:
+        assert not r.startswith("out of reach"), r
+        if chain.dof > 6:
+            assert r.startswith("not found within the budget ("), r
+
+
+def test_out_of_reach_only_beyond_the_bound():
+    """Planar 3R (reach 3): at 3.3 the reason is out of reach, the distance 0.3; at 2.9,
+    reachable but given a budget too small to find it, the reason is the budget. The
+    distance is what the (starved) search found, never less than the proven 0.3."""
+    chain = load("planar-3r")
+    T = np.tile(np.eye(4), (2, 1, 1))
+    T[:, 0, 3] = [3.3, 2.9]
+    sol = ik.solve(chain, T, rows=[0, 1], max_iter=1, restarts=0, guess=np.array([0.0, 3.0, 0.0]))
+    assert sol.reason[0].startswith("out of reach") and sol.distance[0] >= 0.3 - 1e-12
+    assert not sol.success[1] and sol.reason[1].startswith("not found within the budget (")
+    assert np.isnan(sol.distance[1])
+
+
+def test_blocked_only_on_an_arm_without_redundancy(tmp_path):
+    """The limited 2R of test_blocked_by_limits, with a third link: (1, 1) is still reached
+    only outside the limits by the first two joints, but the arm is redundant for a
+    position (a family of solutions, not all of them examined): no claim of limits."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "limited-3r.yaml"
+    path.write_text("name: limited 3R\nconvention: standard\nangle_unit: deg\njoints:\n"
+                    "  - {name: q1, a: 1, limits: [-10, 10]}\n  - {name: q2, a: 1, limits: [0, 80]}\n"
+                    "  - {name: q3, a: 0.01, limits: [-1, 1]}\n")
+    chain = load_file(str(path), {})
+    T = np.eye(4)
+    T[:2, 3] = [1.0, 1.0]
+    sol = ik.solve(chain, T, rows=[0, 1])
+    assert not sol.success[0]
+    assert sol.reason[0].startswith("not found within the budget ("), sol.reason[0]
+
+
+def test_blocked_names_the_joint(tmp_path):
+    """(1, 1) for the 2R limited to q1 in [-10, 10], q2 in [0, 80]: the solutions (90, -90)
+    and (0, 90) deg both have q2 outside [0, 80]; q1 is inside in the second, so only q2 is
+    named."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "limited-2r.yaml"
+    path.write_text("name: limited 2R\nconvention: standard\nangle_unit: deg\njoints:\n"
+                    "  - {name: q1, a: 1, limits: [-10, 10]}\n  - {name: q2, a: 1, limits: [0, 80]}\n")
+    chain = load_file(str(path), {})
+    T = np.eye(4)
+    T[:2, 3] = [1.0, 1.0]
+    reason = ik.solve(chain, T, rows=[0, 1]).reason[0]
+    assert reason.startswith(("blocked by joint limits: the 1 solution found without limits lies outside",
+                              "blocked by joint limits: all 2 solutions found without limits lie outside")), reason
+    assert reason.endswith("(q2 beyond its limits in every one)"), reason

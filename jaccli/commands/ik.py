@@ -38,9 +38,12 @@ Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
 A solution is reported only when fk of it, recomputed, matches the target
 within --tol on the chosen rows (position in the file's length unit,
 rotation in rad) and every joint is within its limits. Otherwise exit 1
-with the best attempt, its residual and a reason: out of reach (with the
-distance of the position from the workspace where estimated), blocked by
-joint limits, at a singular configuration. Solutions are distinct when a
+with the best attempt, its residual and a reason that claims only what is
+proven: out of reach (farther from the first axis than the sum of the
+chain's offsets and prismatic travel), blocked by joint limits (an arm
+without redundancy whose solutions found without limits all lie outside
+them, the joints named), else not found within the budget (N attempts,
+T s); at a singular configuration when so. Solutions are distinct when a
 joint differs by more than 1e-6 (revolute differences wrapped); --all sorts
 them by distance from -q (or zero). An arm with more joints than rows has
 families of solutions: --all lists the distinct ones found.
