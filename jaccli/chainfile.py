@@ -201,7 +201,7 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
         joints.append(Joint(
             name=s.name, type=REVOLUTE if rev else PRISMATIC, axis=s.axis, pre=link.pre,
             post=s.post, source=var_of[root], multiplier=mult, offset=off,
-            limits=s.limits if s.mimic is None else None,
+            limits=s.limits if s.mimic is None else _limits_on_variable(s.limits, mult, off),
             mimic=s.mimic[0] if s.mimic else None, mass=mass, com=com,
             variable=off_chain[root] if root in off_chain and first[root] == i else None))
         xyz, rpy = xyz_rpy_of(link.pre)
@@ -215,9 +215,40 @@ def build(specs: list[JointSpec], fail, name: str, base=None, tool=None, source:
             "folded": link.folded, "note": s.note})
     if specs[-1].child:
         table[-1]["tip"] = specs[-1].child  # the link the chain ends at (after any fixed joints)
+    warnings = tuple(warnings) + _empty_ranges(joints)
     return Chain(name=name, joints=tuple(joints), base=np.eye(4) if base is None else base,
                  tool=tool_T, source=source, convention=convention, table=tuple(table),
-                 warnings=tuple(warnings))
+                 warnings=warnings)
+
+
+def _limits_on_variable(limits, mult: float, off: float) -> tuple[float, float] | None:
+    """A mimic joint's limits lo ≤ θ ≤ hi on θ = m q + o as limits on its variable q
+    (:attr:`Joint.limits` is on q[source]): [(lo − o)/m, (hi − o)/m], ends swapped for
+    m < 0; None without limits or for m = 0 (θ does not move)."""
+    if limits is None or not mult:
+        return None
+    ends = sorted(((limits[0] - off) / mult, (limits[1] - off) / mult))
+    return (ends[0], ends[1])
+
+
+def _empty_ranges(joints: list) -> tuple[str, ...]:
+    """Warnings for a variable whose own limits and those its mimic joints put on it leave
+    no value: jaccli's IK then finds no configuration within the limits."""
+    lo: dict[int, tuple[float, list[str]]] = {}
+    hi: dict[int, tuple[float, list[str]]] = {}
+    for j in joints:
+        owner = j.variable or j
+        for name, lim in ((owner.name, owner.limits if j.mimic is None or j.variable else None),
+                          (j.name, j.limits if j.mimic is not None else None)):
+            if lim is None:
+                continue
+            if j.source not in lo or lim[0] > lo[j.source][0]:
+                lo[j.source] = (lim[0], [name])
+            if j.source not in hi or lim[1] < hi[j.source][0]:
+                hi[j.source] = (lim[1], [name])
+    return tuple(f"the limits of {lo[k][1][0]!r} and {hi[k][1][0]!r} leave no value of their common variable "
+                 f"(above {lo[k][0]:g} and below {hi[k][0]:g}); no configuration is within the limits"
+                 for k in lo if lo[k][0] > hi[k][0])
 
 
 def resolve_mimics(names: list[str], mimics: list, offsets: list[float], fail, fixed: set[str],

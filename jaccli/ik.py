@@ -117,17 +117,24 @@ SINGULAR_RATIO = 1e-6
 
 
 class Bounds:
-    """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none),
+    """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none; the
+    intersection of the variable's own limits and those of the mimic joints that follow
+    it, :attr:`jaccli.chain.Joint.limits`; the variables' own alone with ``mimic`` False),
     ``revolute`` (n,) bool, ``continuous`` (n,) bool (revolute without limits)."""
 
     __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "scale", "_arcs", "_wrapped")
 
-    def __init__(self, chain: Chain, limits: bool = True):
+    def __init__(self, chain: Chain, limits: bool = True, mimic: bool = True):
         joints = chain.variable_joints
         self.revolute = np.array([j.type == REVOLUTE for j in joints], dtype=bool)
         has = np.array([limits and j.limits is not None for j in joints], dtype=bool)
         self.lo = np.array([j.limits[0] if h and j.limits else -np.inf for j, h in zip(joints, has)])
         self.hi = np.array([j.limits[1] if h and j.limits else np.inf for j, h in zip(joints, has)])
+        for j in chain.joints if limits and mimic else ():  # a mimic joint's limits, on its variable: the intersection
+            if j.mimic is not None and j.limits is not None:
+                has[j.source] = True
+                self.lo[j.source] = max(self.lo[j.source], j.limits[0])
+                self.hi[j.source] = min(self.hi[j.source], j.limits[1])
         self.continuous = self.revolute & ~has
         self.circle = self.revolute & has  # revolute with limits: an arc of the circle
         self.scale = length_scale(chain)

@@ -184,8 +184,13 @@ YAML_RULES = 1
 part of a YAML entry's key, so entries written under other rules are not read."""
 
 
+URDF_RULES = 2
+"""Bump when jaccli/urdf.py or the chain build changes what a URDF text reads to (its
+warnings included): part of a URDF entry's key, as :data:`YAML_RULES` for YAML."""
+
+
 def urdf_key(text: str, base: str | None, tip: str | None) -> str:
-    return store.key(text, "urdf", base, tip)
+    return store.key(text, f"urdf-{URDF_RULES}", base, tip)
 
 
 def yaml_key(text: str) -> str:

@@ -386,15 +386,25 @@ class _Tree:
 
 
 def _limits(j, warnings: list) -> tuple[float, float] | None:
-    """A joint's (lower, upper), or None: continuous, no limit, lower = upper, or lower >
-    upper (Pinocchio and the simulators load such files; jaccli warns and takes none)."""
+    """A joint's (lower, upper), or None: continuous, no limit, lower = upper (or both left
+    out: URDF's default 0 for each), or lower > upper (Pinocchio and the simulators load
+    such files; jaccli warns for the last three and takes no limits)."""
     lim = j.limit
-    if j.type == "continuous" or lim is None or lim.lower is None or lim.upper is None:
+    if j.type == "continuous" or lim is None:
+        return None
+    if lim.lower is None and lim.upper is None:
+        warnings.append(f"joint {j.name!r}: its <limit> gives neither lower nor upper (URDF's default: both 0, a "
+                        "joint that cannot move); jaccli takes no limits for it")
+        return None
+    if lim.lower is None or lim.upper is None:
         return None
     lo, hi = float(lim.lower), float(lim.upper)
     if lo > hi:
         warnings.append(f"joint {j.name!r}: its lower limit {lo:g} is above its upper limit {hi:g}; "
                         "jaccli takes no limits for it")
+    elif lo == hi:
+        warnings.append(f"joint {j.name!r}: its lower and upper limits are both {lo:g} (a joint that cannot move, "
+                        "or both left out of <limit>); jaccli takes no limits for it")
     return (lo, hi) if lo < hi else None
 
 

@@ -888,3 +888,79 @@ def test_blocked_names_the_joint(tmp_path):
     assert reason.startswith(("blocked by joint limits: the 1 solution found without limits lies outside",
                               "blocked by joint limits: all 2 solutions found without limits lie outside")), reason
     assert reason.endswith("(q2 beyond its limits in every one)"), reason
+
+
+# ---------------------------------------------------------------- mimic joints' limits
+
+MIMIC_ARM = """<robot name="pm">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-0.3" upper="0.3" effort="1" velocity="1"/><mimic joint="j3" multiplier="-0.5" offset="0.1"/></joint>
+  <joint name="jz" type="revolute"><parent link="l3"/><child link="tip"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def mimic_theta(chain, Q):
+    """θ of the mimic joint j4 = m q[source] + o at each configuration."""
+    j4 = next(j for j in chain.joints if j.name == "j4")
+    return j4.multiplier * np.asarray(Q)[..., j4.source] + j4.offset
+
+
+def test_mimic_joint_limits_hold_in_every_solution(tmp_path):
+    """A mimic joint θ4 = -0.5 q3 + 0.1 limited to [-0.3, 0.3]: targets from fk of random
+    configurations with q3 anywhere in [-3, 3] (so often θ4 outside), solved on the planar
+    rows with --all: every reported solution has θ4 (computed from the file's multiplier
+    and offset) within [-0.3, 0.3], every solution reproduces its target."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "pm.urdf"
+    path.write_text(MIMIC_ARM)
+    chain = load_file(str(path), {})
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(-3, 3, size=(40, 3))
+    T = fk(chain, Q)
+    sol = ik.solve(chain, T, rows=[0, 1, 5], all_solutions=True, restarts=40)
+    outside_targets = np.abs(mimic_theta(chain, Q) + 0.0) > 0.3
+    assert outside_targets.sum() >= 10  # the generator does reach outside
+    for k, S in enumerate(sol.solutions):
+        for q in S:
+            theta = -0.5 * q[1] + 0.1
+            assert -0.3 - 1e-12 <= theta <= 0.3 + 1e-12, (k, q, theta)
+            assert np.abs(q).max() <= 3 + 1e-12
+        if len(S):
+            assert_solutions(chain, S, T[k], rows=[0, 1, 5])
+    # the issue's repro: q3 = -1.74 gives theta4 = 0.97; whatever is reported respects the limits
+    inside = np.flatnonzero(~outside_targets)
+    assert sol.success[inside].mean() > 0.9  # targets with a solution within the limits are solved
+
+
+def test_grade_ik_quantity_refuses_a_mimic_outside_its_limits(tmp_path):
+    """grade's ik check (ik_errors): an answer that reproduces the target but puts the
+    mimic joint at 0.97 (limits [-0.3, 0.3]) lies 0.67 outside the limits."""
+    from jaccli.grade.quantities import ik_errors
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "pm.urdf"
+    path.write_text(MIMIC_ARM)
+    chain = load_file(str(path), {})
+    q = np.array([[0.5, -1.74, 0.2], [0.5, 0.2, 0.2]])
+    err = ik_errors(chain, q, fk(chain, q), list(range(6)))
+    assert err[0, :2].max() < 1e-12 and abs(err[0, 2] - (0.97 - 0.3)) < 1e-9
+    assert err[1].max() < 1e-12
+
+
+def test_mimic_limits_that_leave_no_value_warn(tmp_path):
+    """j3 in [-3, 3] and its mimic θ4 = -0.5 q3 + 0.1 in [5, 6] (q3 in [-11.8, -9.8]):
+    no value of q3 is left, and loading says so."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "empty.urdf"
+    path.write_text(MIMIC_ARM.replace('lower="-0.3" upper="0.3"', 'lower="5" upper="6"'))
+    chain = load_file(str(path), {})
+    assert any("leave no value" in w and "'j3'" in w and "'j4'" in w for w in chain.warnings), chain.warnings

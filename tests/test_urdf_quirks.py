@@ -360,3 +360,24 @@ def test_the_off_chain_example_of_the_docs():
     refused_doc = dict(yaml.safe_load(block), off_chain=[{"name": "other"}])
     with pytest.raises(InputError, match="mimics 'drive', which is not a moving joint"):
         compile_document(refused_doc, "docs")
+
+
+@SETTINGS
+@given(lo=st.floats(-3, 3))
+def test_lower_equal_to_upper_warns_and_takes_no_limits(lo):
+    """lower = upper, as lower > upper: no limits, and a warning saying so."""
+    text = ARM.format(attrs="", extra="", limit=f'<limit lower="{lo!r}" upper="{lo!r}" effort="1" velocity="1"/>')
+    chain = load_urdf(text, "t.urdf")
+    assert chain.joints[0].limits is None
+    assert len(chain.warnings) == 1 and "joint 'shoulder'" in chain.warnings[0]
+    assert "lower and upper limits are both" in chain.warnings[0] and "no limits" in chain.warnings[0]
+
+
+def test_limit_without_lower_and_upper_warns():
+    """<limit effort velocity/> on a revolute joint: URDF's default is lower = upper = 0."""
+    text = ARM.format(attrs="", extra="", limit='<limit effort="1" velocity="1"/>')
+    chain = load_urdf(text, "t.urdf")
+    assert chain.joints[0].limits is None
+    assert len(chain.warnings) == 1 and "neither lower nor upper" in chain.warnings[0]
+    ok = ARM.format(attrs="", extra="", limit='<limit lower="-1" upper="1" effort="1" velocity="1"/>')
+    assert load_urdf(ok, "t.urdf").warnings == ()

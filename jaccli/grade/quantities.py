@@ -108,12 +108,18 @@ def expected_ik(chain, Q, opts):
 def ik_errors(chain, given, target, rows):
     """(M, 3): the position and rotation residuals of fk(given) against ``target`` on
     ``rows`` (:func:`jaccli.ik.residual`, 0 for a part not asked) and how far the answer
-    lies outside the joint limits (0 inside; rad or length)."""
+    lies outside the joint limits (0 inside; rad or length, of each joint's own value: a
+    mimic joint θ = m q + o with its limits on q (:attr:`jaccli.chain.Joint.limits`) is
+    |m| times as far outside as its variable)."""
     from ..ik import Bounds, residual
 
     res = np.nan_to_num(residual(forward(chain, given).T, target, rows), nan=0.0)
-    b = Bounds(chain)
+    b = Bounds(chain, mimic=False)
     outside = np.maximum(np.maximum(b.lo - given, given - b.hi), 0.0).max(axis=1)
+    for j in chain.joints:
+        if j.mimic is not None and j.limits is not None:
+            q = given[:, j.source]
+            outside = np.maximum(outside, abs(j.multiplier) * np.maximum(np.maximum(j.limits[0] - q, q - j.limits[1]), 0.0))
     return np.column_stack([res, outside])
 
 
