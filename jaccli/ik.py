@@ -596,23 +596,25 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
-    texts: list = []
-    ratio = np.ones(0)
-    if len(failed):
+    # A target the search counted solved whose check above failed (a tolerance near the
+    # rounding of fk) was not searched without limits: nothing is proven for it.
+    searched = failed[np.isin(failed, missing)] if free is not None else failed[:0]
+    texts_of: dict[int, tuple[str | None, float]] = {}
+    if len(searched):
         if diagnose:
-            assert free is not None  # a failed target had no converged attempt: it was searched unlimited
-            mine = np.searchsorted(missing, failed)
+            assert free is not None
+            mine = np.searchsorted(missing, searched)
             ft2, fk2, fq2 = free.found
             keep = np.isin(ft2, mine)
             of_failed = Search(first=free.first[mine], q=free.q[mine], iterations=free.iterations[mine],
                                attempts=free.attempts[mine],
                                found=(np.searchsorted(mine, ft2[keep]), fk2[keep], fq2[keep]))
-            texts, distance[failed], ratio = _diagnose(chain, Td[failed], rows, bounds, q[failed], of_failed, tol,
-                                                       max_iter, starts)
-        else:
-            texts, ratio = [None] * len(failed), np.ones(len(failed))
+            texts, distance[searched], ratio = _diagnose(chain, Td[searched], rows, bounds, q[searched], of_failed,
+                                                         tol, max_iter, starts)
+            texts_of = {int(i): (text, r) for i, text, r in zip(searched, texts, ratio)}
     seconds = np.full(N, (time.perf_counter() - started) / max(N, 1))
-    for i, text, r in zip(failed, texts, ratio):
+    for i in failed:
+        text, r = texts_of.get(int(i), (None, 1.0))
         reason[i] = text if text is not None else _budget_text(int(found.attempts[i]), float(seconds[i]), r)
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
                      attempts=found.attempts, seconds=seconds, reason=reason, distance=distance, redundant=n > len(rows),

@@ -93,6 +93,10 @@ def quaternion(values: np.ndarray, where: str) -> np.ndarray:
     from .errors import InputError
     from .transforms import quaternion_matrix
 
+    values = np.asarray(values, dtype=float)
+    big = float(np.max(np.abs(values))) if values.size else 0.0
+    if np.isfinite(big) and big > 0:  # normalised anyway: scaled first, so 1e300 does not overflow
+        values = values / big
     try:
         return quaternion_matrix(values)
     except ValueError as exc:

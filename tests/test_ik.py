@@ -964,3 +964,109 @@ def test_mimic_limits_that_leave_no_value_warn(tmp_path):
     path.write_text(MIMIC_ARM.replace('lower="-0.3" upper="0.3"', 'lower="5" upper="6"'))
     chain = load_file(str(path), {})
     assert any("leave no value" in w and "'j3'" in w and "'j4'" in w for w in chain.warnings), chain.warnings
+
+
+# ---------------------------------------------------------------- bounded options, one clear line
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+FUZZ = settings(max_examples=30, derandomize=True, deadline=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])  # run: a stateless CliRunner
+
+
+def one_clear_line(res):
+    """exit 2 with one 'Error: ' line, or exit 0/1 with output and no traceback."""
+    assert res.exit_code in (0, 1, 2), (res.exit_code, res.stderr)
+    if res.exit_code == 2:
+        lines = res.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("Error: "), res.stderr
+    else:
+        assert res.stdout and "Traceback" not in res.stderr and "Warning: floating" not in res.stderr, res.stderr
+
+
+@FUZZ
+@given(tol=st.floats(allow_nan=False, allow_infinity=False) | st.sampled_from([1e155, 1e-16, 1e-14, 1e6, 1e308]),
+       two=st.booleans())
+def test_fuzzed_tolerances_end_in_one_clear_line(run, tol, two):
+    text = f"{tol!r},{tol!r}" if two else repr(tol)
+    res = run("ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg", "--tol", text, "--json")
+    one_clear_line(res)
+    inside = ik_tol_range()[0] <= tol <= ik_tol_range()[1]
+    assert (res.exit_code != 2) == inside, (tol, res.stderr)
+    if res.exit_code == 0:
+        data = json.loads(res.stdout)
+        assert max(data["residual"]) <= tol
+
+
+def ik_tol_range():
+    from jaccli.commands.ik import TOL_MAX, TOL_MIN
+
+    assert 1e-15 < TOL_MIN and TOL_MAX < 1e150  # above float resolution, below overflow of tol**2
+    return TOL_MIN, TOL_MAX
+
+
+@FUZZ
+@given(w=st.floats(allow_nan=False, allow_infinity=False, width=64), x=st.floats(-1e308, 1e308),
+       y=st.sampled_from([0.0, 1e300, -1e-300, 5e-324]), z=st.floats(-1e3, 1e3))
+def test_fuzzed_quaternions_normalise_or_are_refused_in_one_line(run, w, x, y, z):
+    """Any finite, non-zero quaternion is a rotation (scaled, then normalised): 1e300,1e300,0,0
+    is the rotation of (1, 1, 0, 0)/sqrt(2); only the zero quaternion is refused."""
+    res = run("ik", "puma560", "--xyz", "0.4,0.1,0.3", "--quat", f"{w!r},{x!r},{y!r},{z!r}", "--json")
+    one_clear_line(res)
+    assert (res.exit_code == 2) == (max(abs(w), abs(x), abs(y), abs(z)) == 0), res.stderr
+
+
+def test_huge_quaternion_is_the_normalised_one(run):
+    a = json.loads(run("ik", "ur5", "--xyz", "0.3,0.2,0.4", "--quat", "1e300,1e300,0,0", "--json").stdout)
+    b = json.loads(run("ik", "ur5", "--xyz", "0.3,0.2,0.4", "--quat", "1,1,0,0", "--json").stdout)
+    assert np.allclose(a["target"], b["target"], atol=1e-15)
+    assert np.allclose(np.array(a["target"])[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-12)
+
+
+@FUZZ
+@given(p=st.floats(allow_nan=False, allow_infinity=False), axis=st.integers(0, 2))
+def test_fuzzed_positions_end_in_one_clear_line(run, p, axis):
+    """Any finite coordinate: a solution, an honest failure (out of reach when beyond the
+    sphere bound), or beyond 1e15 one Error line; never inf in the output."""
+    from jaccli.commands.ik import POSITION_MAX
+
+    xyz = [0.0, 0.0, 0.0]
+    xyz[axis] = p
+    res = run("ik", "puma560", "--task", "position", "--xyz", ",".join(map(repr, xyz)), "--json")
+    one_clear_line(res)
+    assert (res.exit_code == 2) == (abs(p) > POSITION_MAX)
+    if res.exit_code == 1:
+        data = json.loads(res.stdout)
+        chain = load("puma560")
+        centre, radius = ik.reach_bound(chain, ik.Bounds(chain))
+        if np.linalg.norm(np.array(xyz) - centre) > radius * 1.001:
+            assert data["reason"].startswith("out of reach") and math.isfinite(data["distance"])
+    for batch in (False, True):
+        if batch:
+            res = run("ik", "puma560", "--task", "position", "--batch", "-", "--json", input=" ".join(map(repr, xyz)))
+            one_clear_line(res) if res.exit_code != 2 else None
+            assert res.exit_code != 2 or res.stderr.startswith("Error: line 1: the target position")
+
+
+@FUZZ
+@given(bad=st.sampled_from([".nan", "nan", "2^2^2^2^2^2", "1e308*10", "inf"]), k=st.integers(0, 1))
+def test_grade_nan_or_overflowing_ik_answers_say_so(run, tmp_path_factory, bad, k):
+    """An ik answer with a NaN or an overflowing joint value is wrong, with a message that
+    says so (not 'a joint is outside its limits') and no nan in the report."""
+    tmp = tmp_path_factory.mktemp("g")
+    q = {"id": "ik", "robot": "planar-2r", "parameters": {"L1": 1, "L2": 0.5}, "xyz": [1.2, 0.6, 0], "rows": "vx,vy",
+         "quantity": "ik"}
+    answer: list = ["acos(0.55)", "acos(0.55)"]
+    answer[k] = bad if bad != ".nan" else float("nan")
+    path = tmp / "hw.yaml"
+    import yaml
+
+    path.write_text(yaml.safe_dump({"rtol": 1e-10, "atol": 1e-10, "questions": [q], "answers": {"ik": answer}}))
+    res = run("grade", str(path), "--json")
+    assert res.exit_code in (1, 2), res.stderr
+    if res.exit_code == 1:
+        check = json.loads(res.stdout)["submissions"][0]["questions"][0]
+        assert check["verdict"] != "correct"
+        if check["verdict"] == "wrong":
+            assert "limits" not in check["message"] and "finite" in check["message"], check["message"]

@@ -18,6 +18,12 @@ import numpy as np
 from .options import CONVENTIONS, ROWS, SEED, Output, Robot, Rows, argument, command, option, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
+TOL_MIN, TOL_MAX = 1e-14, 1e6
+"""--tol's range: above the rounding of fk (about 1e-16 of the chain's size: a smaller
+tolerance is met by the search and missed by the check) and far below overflow."""
+POSITION_MAX = 1e15
+"""The largest target coordinate ik takes (length units): far beyond any chain's reach,
+and far below where the residual's squares overflow."""
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
 
 IK_NOTES = """\b
@@ -97,8 +103,8 @@ class IkOptions(Robot, Rows, Output):
                                      "[default: starts near the target, from a seeded sample of the joint space; "
                                      "sorted from zero]")
     tol_text: str = option("--tol", metavar="POS[,ROT]", default="1e-10", show_default=True, group=SOLVER,
-                           help="Largest residual accepted: position (length units) and rotation (rad); one "
-                                "value for both.")
+                           help=f"Largest residual accepted: position (length units) and rotation (rad); one "
+                                f"value for both; each between {TOL_MIN:g} and {TOL_MAX:g}.")
     max_iter: int = option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
                            group=SOLVER, help="Iterations per attempt.")
     restarts: int | None = option("--restarts", type=click.IntRange(0, 100_000), group=SOLVER,
@@ -172,7 +178,8 @@ def ik(o: IkOptions):
         raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
     if o.keep_going:
         raise InputError("--keep-going goes with --batch FILE")
-    Td = _target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg, angular)
+    Td = _check_position(_target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg,
+                                 angular), "--xyz" if o.xyz_text is not None else "--T" if o.matrix_text else "stdin")
     result = _toward_rest(chain, core.solve(chain, Td[None], **options), Td[None], rest)
     from ..output import write
 
@@ -225,7 +232,21 @@ def _tolerance(text: str) -> tuple[float, float]:
     values = parse_vector(text, "--tol")
     if len(values) not in (1, 2) or not np.all(values > 0):
         raise InputError(f"--tol: expected one or two positive values (position[,rotation]), got {text!r}")
+    if not np.all((values >= TOL_MIN) & (values <= TOL_MAX)):
+        raise InputError(f"--tol: each value must be between {TOL_MIN:g} (above the rounding of fk) and "
+                         f"{TOL_MAX:g}, got {text!r}")
     return (float(values[0]), float(values[-1]))
+
+
+def _check_position(T: np.ndarray, where: str) -> np.ndarray:
+    """``T`` (4, 4), or an InputError when a coordinate of its position exceeds
+    :data:`POSITION_MAX`."""
+    from ..errors import InputError
+
+    if not np.all(np.abs(T[:3, 3]) <= POSITION_MAX):
+        raise InputError(f"{where}: the target position {np.abs(T[:3, 3]).max():.3g} is beyond {POSITION_MAX:g} "
+                         "length units, the largest ik takes (far out of any chain's reach)")
+    return T
 
 
 def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular) -> np.ndarray:
@@ -461,7 +482,7 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                 values = np.array([float(v) for t in tokens for v in t]).reshape(-1, 4, 4)
             except ValueError:
                 values = None
-            if values is not None and np.isfinite(values).all():
+            if values is not None and np.isfinite(values).all() and (np.abs(values[:, :3, 3]) <= POSITION_MAX).all():
                 numbers = np.arange(line + 1, line + 1 + len(rows))
                 try:
                     return numbers, checked_transforms(values, [f"line {k}" for k in numbers]), []
@@ -506,7 +527,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
         doc = parse_json(s, where)
         if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
             doc = [doc[4 * k:4 * k + 4] for k in range(4)]
-        return checked_transform(_matrix_of_json(doc, where), where)
+        return _check_position(checked_transform(_matrix_of_json(doc, where), where), where)
     items = _split(s, where)
     n = len(items)
     kinds = {16: "T", 6: orientation, 7: "quat", 3: "xyz"}
@@ -530,7 +551,8 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     if not np.all(np.isfinite(values)):
         raise InputError(f"{where}: every value must be a finite number")
     if kind == "T":
-        return checked_transform(values, where)
+        return _check_position(checked_transform(values, where), where)
+    _check_position(homogeneous(np.eye(3), values[:3]), where)
     if kind == "xyz":
         return homogeneous(np.eye(3), values)
     if kind == "quat":

@@ -156,6 +156,10 @@ def _judge(q: Question, given, expected, check: Check) -> bool:
     check.expected = _shown_expected(q, expected)
     if not _shape_ok(q, given, check):
         return False
+    if q.kind == "ik" and not np.all(np.isfinite(given)):  # nan, or a number that overflowed (2^2^…)
+        check.max_error = float("inf")
+        check.message = "the answer has a joint value that is not a finite number"
+        return False
     err, bad = _compare(q, given[None], expected[None])
     check.max_error = float(err.max()) if err.size else 0.0
     if bad.any():
