@@ -1070,3 +1070,58 @@ def test_grade_nan_or_overflowing_ik_answers_say_so(run, tmp_path_factory, bad, 
         assert check["verdict"] != "correct"
         if check["verdict"] == "wrong":
             assert "limits" not in check["message"] and "finite" in check["message"], check["message"]
+
+
+# ---------------------------------------------------------------- pipelines
+
+
+def fk_json_lines(run, robot, Q):
+    text = "\n".join(",".join(map(repr, q)) for q in np.asarray(Q).tolist()) + "\n"
+    res = run("fk", robot, "--batch", "-", "--json", input=text)
+    assert res.exit_code == 0, res.stderr
+    return res.stdout
+
+
+def test_ik_dash_with_several_json_lines_points_to_batch(run):
+    chain = load("puma560")
+    Q, _ = random_reachable(chain, 2, seed=31)
+    lines = fk_json_lines(run, "puma560", Q)
+    assert len(lines.splitlines()) == 2
+    res = run("ik", "puma560", "-", input=lines)
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1
+    assert res.stderr.startswith("Error: stdin: 2 JSON lines") and "--batch -" in res.stderr
+    # one line is one target, as before; the same lines with --batch - are solved
+    assert run("ik", "puma560", "-", input=lines.splitlines()[0] + "\n").exit_code == 0
+    res = run("ik", "puma560", "--batch", "-", "--json", input=lines)
+    assert res.exit_code == 0 and [json.loads(x)["success"] for x in res.stdout.splitlines()] == [True, True]
+
+
+def test_no_header_leaves_out_only_the_csv_header(run):
+    chain = load("puma560")
+    Q, _ = random_reachable(chain, 3, seed=32)
+    lines = fk_json_lines(run, "puma560", Q)
+    with_header = run("ik", "puma560", "--batch", "-", "--format", "csv", input=lines)
+    without = run("ik", "puma560", "--batch", "-", "--format", "csv", "--no-header", input=lines)
+    assert with_header.exit_code == without.exit_code == 0
+    head, *rows = with_header.stdout.splitlines()
+    assert head.startswith("line,success,") and without.stdout.splitlines() == rows and len(rows) == 3
+    for args in (["--batch", "-", "--json"], ["--xyz", "0.4,0.1,0.2", "--task", "position"]):
+        res = run("ik", "puma560", *args, "--no-header", input=lines)
+        assert res.exit_code == 2 and res.stderr == "Error: --no-header goes with --batch FILE --format csv\n"
+
+
+def test_fk_json_of_another_robot_warns_naming_both(run):
+    """fk's JSON names its robot: given to ik of another robot it is still a target (a pose
+    is a pose), with a warning naming both; the same robot gives no warning; a batch warns
+    once per robot named."""
+    Q = np.array([[0.1, -0.3, 0.2, -2.0, 0.1, 1.9, 0.5]])
+    one = fk_json_lines(run, "panda", Q)
+    res = run("ik", "puma560", "-", "--task", "position", input=one)
+    warnings = [x for x in res.stderr.splitlines() if x.startswith("Warning:")]
+    assert len(warnings) == 1 and "'Franka Emika Panda'" in warnings[0] and "'Puma 560'" in warnings[0]
+    res = run("ik", "panda", "-", input=one)
+    assert res.exit_code == 0 and "Warning" not in res.stderr
+    many = fk_json_lines(run, "panda", np.repeat(Q, 3, axis=0))
+    res = run("ik", "puma560", "--batch", "-", "--task", "position", "--json", input=many)
+    assert sum(x.startswith("Warning:") for x in res.stderr.splitlines()) == 1
+    assert "line 1" in res.stderr

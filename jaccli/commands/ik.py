@@ -62,10 +62,10 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
   expressions allowed, --deg for the angles, # comments. --format json:
   JSON Lines, each line the --json object of that target; csv: line,
   success, residuals, iterations, then the first solution (or best
-  attempt). Exit 1 if a target has no solution (its line is still written,
-  success false, with the reason). A bad line stops with 'Error: line N:
-  ...' (exit 2) after the lines before it; --keep-going reports and skips
-  bad lines, exit 1 at the end if any.
+  attempt); --no-header leaves out the header. Exit 1 if a target has no
+  solution (its line is still written, success false, with the reason). A
+  bad line stops with 'Error: line N: ...' (exit 2) after the lines before
+  it; --keep-going reports and skips bad lines, exit 1 at the end if any.
 """
 
 
@@ -98,6 +98,9 @@ class IkOptions(Robot, Rows, Output):
                               group=BATCH, help="With --batch: how a line of 6 numbers gives the orientation.")
     keep_going: bool = option("--keep-going", is_flag=True, group=BATCH,
                               help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    no_header: bool = option("--no-header", is_flag=True, group=BATCH,
+                             help="With --batch --format csv: rows only, no header line (to join the outputs "
+                                  "of parallel runs).")
     q_text: str | None = option("-q", metavar="VALUES", group=SOLVER,
                                 help="Initial guess (as -q of fk); solutions are sorted by distance from it.  "
                                      "[default: starts near the target, from a seeded sample of the joint space; "
@@ -169,8 +172,10 @@ def ik(o: IkOptions):
     if o.batch is not None:
         if given or o.rpy_text or o.zyz_text or o.quat_text:
             raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
+        if o.no_header and fmt != "csv":
+            raise InputError("--no-header goes with --batch FILE --format csv")
         status = _run_batch(chain, o.batch, o.deg, o.orientation, angular, options, fmt, o.precision, o.keep_going,
-                            rest)
+                            rest, header=not o.no_header)
         if status:
             sys.exit(status)
         return
@@ -178,8 +183,11 @@ def ik(o: IkOptions):
         raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
     if o.keep_going:
         raise InputError("--keep-going goes with --batch FILE")
+    if o.no_header:
+        raise InputError("--no-header goes with --batch FILE --format csv")
     Td = _check_position(_target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg,
-                                 angular), "--xyz" if o.xyz_text is not None else "--T" if o.matrix_text else "stdin")
+                                 angular, chain.name),
+                         "--xyz" if o.xyz_text is not None else "--T" if o.matrix_text else "stdin")
     result = _toward_rest(chain, core.solve(chain, Td[None], **options), Td[None], rest)
     from ..output import write
 
@@ -249,7 +257,7 @@ def _check_position(T: np.ndarray, where: str) -> np.ndarray:
     return T
 
 
-def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular) -> np.ndarray:
+def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, robot=None) -> np.ndarray:
     """The target transform (4, 4) from the options (one source, one orientation):
     :func:`jaccli.targets.target_pose`, or fk's JSON on stdin for TARGET '-'."""
     from ..errors import InputError
@@ -262,21 +270,37 @@ def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, a
         return T
     if target != "-":
         raise InputError(f"unexpected argument {target!r}: the target is '-' (fk's JSON on stdin) or an option")
-    return checked_transform(_transform_from_stdin(), "stdin")
+    return checked_transform(_transform_from_stdin(robot), "stdin")
 
 
-def _transform_from_stdin() -> np.ndarray:
-    """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list."""
+def _transform_from_stdin(robot=None) -> np.ndarray:
+    """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list;
+    several JSON lines (fk --batch --json) are an error that points to --batch."""
+    from ..errors import InputError
     from ..inputs import parse_json
     from ..robotfile import read_text
 
     text, _ = read_text("-", "target (JSON)")
-    return _matrix_of_json(parse_json(text, "stdin"), "stdin")
+    lines = [line.strip() for line in str(text).splitlines() if line.strip()]
+    if len(lines) > 1 and all(line[0] in "{[" and line[-1] in "}]" for line in lines):
+        raise InputError(f"stdin: {len(lines)} JSON lines, and `ik -` takes one target; for one target per line "
+                         "use --batch - (as `jaccli fk ... --batch ... --json | jaccli ik ROBOT --batch -`)")
+    return _matrix_of_json(parse_json(text, "stdin"), "stdin", robot)
 
 
-def _matrix_of_json(doc, where: str) -> np.ndarray:
+def _matrix_of_json(doc, where: str, robot=None, warned: set | None = None) -> np.ndarray:
+    """T of fk's JSON object or a 4x4 list. An object whose ``"robot"`` is not ``robot`` (the
+    chain's name) gets a warning on stderr naming both (once per name with ``warned``)."""
     from ..errors import InputError
 
+    if isinstance(doc, dict) and robot is not None and isinstance(doc.get("robot"), str) and doc["robot"] != robot \
+            and (warned is None or doc["robot"] not in warned):
+        from ..errors import one_line
+
+        stderr(one_line(f"Warning: {where}: the target is fk's output for robot {doc['robot']!r}, and ik solves "
+                        f"for {robot!r}"))
+        if warned is not None:
+            warned.add(doc["robot"])
     if isinstance(doc, dict):
         if "T" not in doc:
             raise InputError(f"{where}: the JSON object has no 'T' (as `jaccli fk --json` gives)")
@@ -381,7 +405,7 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
 
 
 def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
-               precision: int, keep_going: bool = False, rest=None) -> int:
+               precision: int, keep_going: bool = False, rest=None, header: bool = True) -> int:
     """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
     writing each chunk's output before reading on, through :func:`jaccli.batch.drive`: a
     bad line stops the run (InputError, exit 2) after the lines before it are written;
@@ -400,7 +424,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
             _data(chain, result, k, Td[k], every, rest) for k in range(len(Td))])
     elif fmt == "csv":
         writer = CsvRowsWriter(["line", "success", "residual_position", "residual_rotation", "iterations"]
-                               + chain.variables, out, precision, _csv_rows)
+                               + chain.variables, out, precision, _csv_rows, header=header)
     else:
         writer = ReportsWriter(out, precision, fmt, preamble_once=False,
                                report=lambda result, k, T, line: _report(chain, result, k, T, deg, every, fmt,
@@ -417,7 +441,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
         writer.write(result, Td, lines)
 
     try:
-        skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going), BATCH_BYTES),
+        skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going, chain.name), BATCH_BYTES),
                         lambda Td: _toward_rest(chain, core.solve(chain, Td, **options), Td, rest), write,
                         keep_going, stderr, refine=False)
     finally:
@@ -455,17 +479,20 @@ class _Targets:
     """The parser of ``ik --batch`` for :func:`jaccli.batch.chunks`: blocks of lines to
     (line numbers, targets (k, 4, 4), bad lines); ``line`` counts the lines read."""
 
-    def __init__(self, deg: bool, orientation: str, angular: bool, keep_going: bool):
+    def __init__(self, deg: bool, orientation: str, angular: bool, keep_going: bool, robot=None):
         self.deg, self.orientation, self.angular, self.keep_going = deg, orientation, angular, keep_going
+        self.robot, self.warned = robot, set[str]()
         self.line = 0
 
     def parse(self, block: bytes):
-        parsed = _batch_block(block, self.line, self.deg, self.orientation, self.angular, self.keep_going)
+        parsed = _batch_block(block, self.line, self.deg, self.orientation, self.angular, self.keep_going,
+                              self.robot, self.warned)
         self.line += block.count(b"\n")
         return parsed
 
 
-def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False):
+def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False,
+                 robot=None, warned: set | None = None):
     """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
     errors)``, ``errors`` ``(line, message)`` of the bad lines: every one with ``keep_going``
     (the good lines all kept), else the first (the targets before it kept). A block of
@@ -493,7 +520,7 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
     errors: list = []
     for k, raw in enumerate(block.split(b"\n")[:-1]):
         try:
-            T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
+            T = _batch_line(raw, line + k + 1, deg, orientation, angular, robot, warned)  # checked there
         except InputError as exc:
             errors.append((line + k + 1, exc.message))
             if keep_going:
@@ -505,7 +532,8 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
     return np.array(kept, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
 
 
-def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
+def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool, robot=None,
+                warned: set | None = None):
     """One batch line as a target (4, 4), or None for a blank or comment line."""
     from ..inputs import parse_json
 
@@ -527,7 +555,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
         doc = parse_json(s, where)
         if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
             doc = [doc[4 * k:4 * k + 4] for k in range(4)]
-        return _check_position(checked_transform(_matrix_of_json(doc, where), where), where)
+        return _check_position(checked_transform(_matrix_of_json(doc, where, robot, warned), where), where)
     items = _split(s, where)
     n = len(items)
     kinds = {16: "T", 6: orientation, 7: "quat", 3: "xyz"}
