@@ -103,6 +103,13 @@ assert SEEDS % SEED_GROUPS == 0, "the groups are equal parts of the samples"
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
 
+PERTURBED = 48
+"""Attempts from perturbations of the best attempt, for a target the random starts leave
+unsolved (:func:`_from_the_best`)."""
+
+PERTURB_SCALES = (0.02, 0.1, 0.3)
+"""The perturbations' sizes, as fractions of each joint's half range, in turn."""
+
 FREE_STARTS = 64
 """Starts of the search without limits for targets the limited search does not solve."""
 
@@ -561,6 +568,8 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         limited = near.shape[1] + restarts
         found = search(chain, Td, rows, bounds, np.concatenate([samples, starts[1:]]), tol, max_iter, order=near,
                        shared=len(samples))
+    if not all_solutions:
+        limited += _from_the_best(chain, Td, rows, bounds, found, tol, max_iter, seed, limited)
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
@@ -619,6 +628,37 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
                      attempts=found.attempts, seconds=seconds, reason=reason, distance=distance, redundant=n > len(rows),
                      rows=rows, tol=tuple(tol))
+
+
+def _from_the_best(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, found: Search, tol, max_iter: int, seed: int,
+                   offset: int) -> int:
+    """For the targets ``found`` left unsolved, :data:`PERTURBED` more attempts within the
+    limits from perturbations of each one's best attempt (the lowest residual): q_best +
+    s·h·u, u uniform in [−1, 1]ⁿ (seeded), h each range's half width (π for a continuous
+    joint, the length scale for an unlimited prismatic one), s = :data:`PERTURB_SCALES`
+    in turn, from a near neighbour to a fresh start. A best attempt is often in the right
+    basin and stopped against a limit or in a narrow valley. What converges is merged into
+    ``found`` as attempts ``offset …`` (after the others); returns the attempts added."""
+    unsolved = np.flatnonzero(found.first < 0)
+    if not len(unsolved):
+        return 0
+    n, P = chain.dof, PERTURBED
+    lo = np.where(np.isfinite(bounds.lo), bounds.lo, np.where(bounds.revolute, -np.pi, -bounds.scale))
+    hi = np.where(np.isfinite(bounds.hi), bounds.hi, np.where(bounds.revolute, np.pi, bounds.scale))
+    u = np.random.default_rng([seed, 2]).uniform(-1.0, 1.0, size=(P, n))
+    u *= np.resize(PERTURB_SCALES, P)[:, None] * 0.5 * (hi - lo)
+    starts = (found.q[unsolved][:, None, :] + u[None]).reshape(-1, n)
+    order = np.arange(len(starts)).reshape(len(unsolved), P)
+    more = search(chain, Td[unsolved], rows, bounds, starts, tol, max_iter, order=order, shared=len(starts))
+    solved = more.first >= 0
+    found.first[unsolved[solved]] = more.first[solved] + offset
+    found.q[unsolved[solved]] = more.q[solved]
+    found.iterations[unsolved] += more.iterations
+    found.attempts[unsolved] += more.attempts
+    t, k, q = more.found
+    ft, fk, fq = found.found
+    found.found = (np.concatenate([ft, unsolved[t]]), np.concatenate([fk, k + offset]), np.concatenate([fq, q]))
+    return P
 
 
 def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> tuple[np.ndarray, np.ndarray]:

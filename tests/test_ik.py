@@ -1125,3 +1125,39 @@ def test_fk_json_of_another_robot_warns_naming_both(run):
     res = run("ik", "puma560", "--batch", "-", "--task", "position", "--json", input=many)
     assert sum(x.startswith("Warning:") for x in res.stderr.splitlines()) == 1
     assert "line 1" in res.stderr
+
+
+# ---------------------------------------------------------------- the corpus
+
+
+@pytest.mark.skipif(not __import__("corpus").urdf_paths(), reason="example-robot-data is not installed")
+def test_corpus_reachable_targets_solved_and_never_called_unreachable():
+    """Every chain of 3+ joints that tests/corpus.py picks from example-robot-data: 20
+    targets each, fk of configurations uniform within the limits (so all reachable), full
+    pose at 6+ joints, position below, default options. At least 99.9% are solved, every
+    solution reproduces its target within 1e-10 with every joint (mimic joints included)
+    within its limits, and no failure claims unreachability or limits."""
+    import corpus
+    from jaccli.robotfile import load as load_file
+
+    total = solved = 0
+    for path in corpus.urdf_paths():
+        for base, tip in corpus.chains(path):
+            chain = load_file(str(path), base=base, tip=tip)
+            if chain.dof < 3:
+                continue
+            bounds = ik.Bounds(chain)
+            Q = bounds.project(bounds.random(20, np.random.default_rng(1)))
+            T = fk(chain, Q)
+            rows = list(range(6)) if chain.dof >= 6 else [0, 1, 2]
+            sol = ik.solve(chain, T, rows=rows)
+            total += len(T)
+            solved += int(sol.success.sum())
+            for k in np.flatnonzero(sol.success):
+                q = sol.solutions[k]
+                assert bounds.inside(q).all(), (corpus.name(path), tip)
+                res = ik.residual(fk(chain, q), T[k], rows)
+                assert np.nanmax(res) <= 1e-10, (corpus.name(path), tip, res)
+            for r in sol.reason:
+                assert r is None or r.startswith("not found within the budget ("), (corpus.name(path), tip, r)
+    assert total >= 2000 and solved / total >= 0.999, (solved, total)
