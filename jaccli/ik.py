@@ -62,6 +62,7 @@ anywhere else; split apart, each piece would need the others' private state.
 
 from __future__ import annotations
 
+import itertools
 import math
 import operator
 import time
@@ -113,8 +114,18 @@ converges)."""
 SMALL_BATCH = 128
 """Fewer systems than this are solved by LAPACK, more by the batched Cholesky."""
 
+PERTURBED = 48
+"""Attempts from perturbations of the best attempt, for a target the random starts leave
+unsolved (:func:`_from_the_best`)."""
+
+PERTURB_SCALES = (0.02, 0.1, 0.3)
+"""The perturbations' sizes, as fractions of each joint's half range, in turn."""
+
 FREE_STARTS = 64
 """Starts of the search without limits for targets the limited search does not solve."""
+
+REACH_CHOICES = 10
+"""Chains of up to this many joints get the tightest sphere of :func:`reach_bound`."""
 
 SINGULAR_RATIO = 1e-6
 """σ_min ≤ SINGULAR_RATIO · σ_max of J_s: the configuration is called singular."""
@@ -124,17 +135,24 @@ SINGULAR_RATIO = 1e-6
 
 
 class Bounds:
-    """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none),
+    """Joint limits of a chain's variables: ``lo``, ``hi`` (n,) (±inf when none; the
+    intersection of the variable's own limits and those of the mimic joints that follow
+    it, :attr:`jaccli.chain.Joint.limits`; the variables' own alone with ``mimic`` False),
     ``revolute`` (n,) bool, ``continuous`` (n,) bool (revolute without limits)."""
 
     __slots__ = ("lo", "hi", "revolute", "continuous", "circle", "scale", "_arcs", "_wrapped")
 
-    def __init__(self, chain: Chain, limits: bool = True):
+    def __init__(self, chain: Chain, limits: bool = True, mimic: bool = True):
         joints = chain.variable_joints
         self.revolute = np.array([j.type == REVOLUTE for j in joints], dtype=bool)
         has = np.array([limits and j.limits is not None for j in joints], dtype=bool)
         self.lo = np.array([j.limits[0] if h and j.limits else -np.inf for j, h in zip(joints, has)])
         self.hi = np.array([j.limits[1] if h and j.limits else np.inf for j, h in zip(joints, has)])
+        for j in chain.joints if limits and mimic else ():  # a mimic joint's limits, on its variable: the intersection
+            if j.mimic is not None and j.limits is not None:
+                has[j.source] = True
+                self.lo[j.source] = max(self.lo[j.source], j.limits[0])
+                self.hi[j.source] = min(self.hi[j.source], j.limits[1])
         self.continuous = self.revolute & ~has
         self.circle = self.revolute & has  # revolute with limits: an arc of the circle
         self.scale = length_scale(chain)
@@ -745,6 +763,8 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
         seeded = _cached(chain, ("seeded starts", seed, tuple(rows), first.tobytes(), restarts),
                          lambda: np.concatenate([samples, starts[1:]]))
         found = search(chain, Td, rows, bounds, seeded, tol, max_iter, order=near, shared=len(samples))
+    if not all_solutions:
+        limited += _from_the_best(chain, Td, rows, bounds, found, tol, max_iter, seed, limited)
     ft, fk, fq = found.found
     # Targets no attempt converged for (every target with all_solutions): the same search
     # without limits, from some of the starts (all with all_solutions). What it finds counts
@@ -787,20 +807,60 @@ def solve(chain: Chain, targets, rows=range(6), guess=None, tol=TOL, max_iter: i
     reason: list = [None] * N
     distance = np.full(N, np.nan)
     failed = np.flatnonzero(~success)
-    if len(failed):
+    # A target the search counted solved whose check above failed (a tolerance near the
+    # rounding of fk) was not searched without limits: nothing is proven for it.
+    searched = failed[np.isin(failed, missing)] if free is not None else failed[:0]
+    texts_of: dict[int, tuple[str | None, float]] = {}
+    if len(searched):
         if diagnose:
-            assert free is not None  # a failed target had no converged attempt: it was searched unlimited
-            unlimited = free.q[np.searchsorted(missing, failed)]
-            texts, distance[failed] = _diagnose(chain, Td[failed], rows, bounds, q[failed], unlimited, tol, max_iter,
-                                                starts)
-        else:
-            texts = ["no solution found"] * len(failed)
-        for i, text in zip(failed, texts):
-            reason[i] = text
+            assert free is not None
+            mine = np.searchsorted(missing, searched)
+            ft2, fk2, fq2 = free.found
+            keep = np.isin(ft2, mine)
+            of_failed = Search(first=free.first[mine], q=free.q[mine], iterations=free.iterations[mine],
+                               attempts=free.attempts[mine],
+                               found=(np.searchsorted(mine, ft2[keep]), fk2[keep], fq2[keep]))
+            texts, distance[searched], ratio = _diagnose(chain, Td[searched], rows, bounds, q[searched], of_failed,
+                                                         tol, max_iter, starts)
+            texts_of = {int(i): (text, r) for i, text, r in zip(searched, texts, ratio)}
     seconds = np.full(N, (time.perf_counter() - started) / max(N, 1))
+    for i in failed:
+        text, r = texts_of.get(int(i), (None, 1.0))
+        reason[i] = text if text is not None else _budget_text(int(found.attempts[i]), float(seconds[i]), r)
     return Solutions(success=success, q=q, residual=res, solutions=solutions, iterations=found.iterations,
                      attempts=found.attempts, seconds=seconds, reason=reason, distance=distance, redundant=n > len(rows),
                      rows=rows, tol=tuple(tol))
+
+
+def _from_the_best(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, found: Search, tol, max_iter: int, seed: int,
+                   offset: int) -> int:
+    """For the targets ``found`` left unsolved, :data:`PERTURBED` more attempts within the
+    limits from perturbations of each one's best attempt (the lowest residual): q_best +
+    s·h·u, u uniform in [−1, 1]ⁿ (seeded), h each range's half width (π for a continuous
+    joint, the length scale for an unlimited prismatic one), s = :data:`PERTURB_SCALES`
+    in turn, from a near neighbour to a fresh start. A best attempt is often in the right
+    basin and stopped against a limit or in a narrow valley. What converges is merged into
+    ``found`` as attempts ``offset …`` (after the others); returns the attempts added."""
+    unsolved = np.flatnonzero(found.first < 0)
+    if not len(unsolved):
+        return 0
+    n, P = chain.dof, PERTURBED
+    lo = np.where(np.isfinite(bounds.lo), bounds.lo, np.where(bounds.revolute, -np.pi, -bounds.scale))
+    hi = np.where(np.isfinite(bounds.hi), bounds.hi, np.where(bounds.revolute, np.pi, bounds.scale))
+    u = np.random.default_rng([seed, 2]).uniform(-1.0, 1.0, size=(P, n))
+    u *= np.resize(PERTURB_SCALES, P)[:, None] * 0.5 * (hi - lo)
+    starts = (found.q[unsolved][:, None, :] + u[None]).reshape(-1, n)
+    order = np.arange(len(starts)).reshape(len(unsolved), P)
+    more = search(chain, Td[unsolved], rows, bounds, starts, tol, max_iter, order=order, shared=len(starts))
+    solved = more.first >= 0
+    found.first[unsolved[solved]] = more.first[solved] + offset
+    found.q[unsolved[solved]] = more.q[solved]
+    found.iterations[unsolved] += more.iterations
+    found.attempts[unsolved] += more.attempts
+    t, k, q = more.found
+    ft, fk, fq = found.found
+    found.found = (np.concatenate([ft, unsolved[t]]), np.concatenate([fk, k + offset]), np.concatenate([fq, q]))
+    return P
 
 
 def _nearest(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -928,52 +988,110 @@ def _sigma_ratio(chain: Chain, Q: np.ndarray, rows) -> np.ndarray:
     return np.divide(s[:, -1], s[:, 0], out=np.zeros(len(s)), where=s[:, 0] > 0)
 
 
-def _diagnose(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, best: np.ndarray, unlimited: np.ndarray, tol,
+def reach_bound(chain: Chain, bounds: Bounds) -> tuple[np.ndarray, float]:
+    """``(c (3,), R)``: every tool position p(q) with q within ``bounds`` has |p − c| ≤ R.
+
+    The chain is ``C_0 M_1(θ_1) C_1 … M_n(θ_n) C_n`` with constant ``C_j`` (base and
+    ``pre_1``; ``post_j`` and ``pre_{j+1}``; ``post_n`` and tool). A revolute M_j commutes
+    with a translation along its own axis, and a prismatic one with any translation, so
+    that part of ``C_j``'s translation may move before M_j into ``C_{j−1}`` (from the tool
+    back to the base). Then c is the translation of ``C_0`` (a point of the first axis,
+    fixed) and, by the triangle inequality (rotations keep lengths), R = Σ_{j≥1} |t_j| +
+    Σ over prismatic joints of max |θ_j| over the limits (∞ without limits). Whether a
+    move helps depends on the moves before it: R is the least over every choice of moves
+    (for up to :data:`REACH_CHOICES` joints; beyond, over all or none)."""
+    joints = chain.joints
+    C0 = [chain.base @ joints[0].pre] + [a.post @ b.pre for a, b in zip(joints, joints[1:])] + \
+        [joints[-1].post @ chain.tool]
+    travel = 0.0
+    for joint in joints:
+        if joint.type != REVOLUTE:
+            lo, hi = bounds.lo[joint.source], bounds.hi[joint.source]
+            with np.errstate(invalid="ignore"):
+                ends = np.abs(joint.multiplier * np.array([lo, hi]) + joint.offset)
+            travel += float(np.nanmax(ends)) if joint.multiplier else abs(joint.offset)
+    n = len(joints)
+    choices = itertools.product((True, False), repeat=n) if n <= REACH_CHOICES else [(True,) * n, (False,) * n]
+    best: tuple[float, np.ndarray] = (np.inf, C0[0][:3, 3])
+    for moves in choices:
+        t = [np.array(c[:3, 3], dtype=float) for c in C0]
+        for j in range(n, 0, -1):
+            joint = joints[j - 1]
+            if moves[j - 1]:
+                axis = np.asarray(joint.axis, dtype=float)
+                moved = np.dot(t[j], axis) * axis if joint.type == REVOLUTE else t[j].copy()
+                t[j] = t[j] - moved
+                t[j - 1] = t[j - 1] + C0[j - 1][:3, :3] @ moved
+        radius = float(sum(np.linalg.norm(v) for v in t[1:]))
+        if radius < best[0]:
+            best = (radius, t[0])
+    return best[1], best[0] + travel
+
+
+def _diagnose(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, best: np.ndarray, free: Search, tol,
               max_iter, starts):
     """Why there is no solution, for targets (K, 4, 4) whose best attempts are ``best``:
-    ``(reasons, distance (K,))``. ``unlimited``: the best attempts of the search without
-    limits that :func:`solve` has run.
+    ``(reasons, distance (K,))``, a reason None where nothing is proven (the budget ran
+    out). ``free``: the search without limits that :func:`solve` ran for these targets
+    (every start run, every converged attempt in ``free.found``).
 
-    1. If that search converged (to a configuration outside the limits, or solve would
-       have taken it), the target is *blocked by joint limits*, as far as the search can
-       tell.
-    2. Otherwise, with position rows selected, the position alone without limits: if that
-       fails too, the position is *out of reach*, and the residual of its best attempt
-       (where LM stops: the point of the workspace boundary nearest the target, when the
-       search found the global minimum) estimates the distance to the workspace; if it
-       succeeds, the orientation is not reached at that position.
+    1. *Out of reach*, proven: the chosen position rows of p_d are farther from c than R
+       (:func:`reach_bound`: the ball every tool position lies in; its projection on the
+       chosen rows is a ball of radius R too). ``distance``: the residual of the best
+       attempt of a position-only search without limits (the distance of the target from
+       the nearest point the tool was found to reach; at least |p_d − c|_s − R).
+    2. *Blocked by joint limits*: the arm is not redundant (no more joints than rows, so
+       the solutions without limits are isolated points), the search without limits
+       found solutions, and every distinct one lies outside the limits (modulo 2π): the
+       joints outside in all of them are named, else those of each. (The solutions
+       found, from :data:`FREE_STARTS` starts: the text gives their number.)
     The best attempt's J_s is tested for a singularity (σ_min ≤ SINGULAR_RATIO · σ_max).
     """
     K = len(Td)
-    free = Bounds(chain, limits=False)
     names = chain.variables
-    reached = within(residual(forward(chain, unlimited).T, Td, rows), tol)
     lin = [r for r in rows if r < 3]
-    pos_reached = np.ones(K, dtype=bool)
     distance = np.full(K, np.nan)
-    if lin:
-        pos = search(chain, Td, lin, free, starts[:FREE_STARTS], tol, max_iter)
-        pos_reached = pos.first >= 0
-        d = residual(forward(chain, pos.q).T, Td, lin)[:, 0]
-        distance = np.where(pos_reached, np.nan, d)
+    beyond = np.zeros(K, dtype=bool)
+    centre, radius = reach_bound(chain, bounds)
+    if lin and np.isfinite(radius):
+        gap = np.linalg.norm(Td[:, :3, 3][:, lin] - centre[lin], axis=1) - radius
+        beyond = gap > 1e-9 * max(radius, 1.0)
+        if beyond.any():
+            idx = np.flatnonzero(beyond)
+            pos = search(chain, Td[idx], lin, Bounds(chain, limits=False), starts[:FREE_STARTS], tol, max_iter)
+            distance[idx] = np.maximum(residual(forward(chain, pos.q).T, Td[idx], lin)[:, 0], gap[idx])
+    ft, _, fq = free.found
+    distinct = _distinct(ft, fq, K, bounds, np.zeros(chain.dof))
     ratio = _sigma_ratio(chain, best, rows)
-    reasons = []
+    reasons: list[str | None] = []
     for k in range(K):
-        if reached[k]:
-            off = [names[j] for j in np.flatnonzero(~_inside_mod_2pi(unlimited[k], bounds))]
-            text = ("blocked by joint limits: no solution found within the limits; one outside them has "
-                    + ", ".join(off) + " beyond the limits")
-        elif not pos_reached[k]:
-            text = (f"out of reach: the target position is {distance[k]:.4g} from the nearest point the "
-                    "tool was found to reach (an estimate of the distance to the workspace boundary)")
-        elif lin:
-            text = "out of reach: the position is reachable, but no configuration found reaches this orientation there"
-        else:
-            text = "out of reach: no configuration found reaches this orientation"
-        if ratio[k] <= SINGULAR_RATIO:
+        text = None
+        if beyond[k]:
+            text = (f"out of reach: the target position is {distance[k]:.4g} from the nearest point the tool was "
+                    f"found to reach, and provably unreachable: farther than {radius:.4g} (the sum of the chain's "
+                    "offsets and prismatic travel) from the first joint's axis point")
+        elif chain.dof <= len(rows) and len(distinct[k]):
+            outside = [~_inside_mod_2pi(q, bounds) for q in distinct[k]]
+            if all(o.any() for o in outside):
+                common = np.logical_and.reduce(outside)
+                which = (", ".join(names[j] for j in np.flatnonzero(common)) + " beyond its limits in every one"
+                         if common.any() else "; ".join(
+                             ", ".join(names[j] for j in np.flatnonzero(o)) for o in outside) + " beyond the limits")
+                count = "the 1 solution found without limits lies" if len(outside) == 1 else \
+                    f"all {len(outside)} solutions found without limits lie"
+                text = f"blocked by joint limits: {count} outside them ({which})"
+        if text is not None and ratio[k] <= SINGULAR_RATIO:
             text += f"; the best attempt is at a singular configuration (sigma_min/sigma_max = {ratio[k]:.2g})"
         reasons.append(text)
-    return reasons, distance
+    return reasons, distance, ratio
+
+
+def _budget_text(attempts: int, seconds: float, ratio: float) -> str:
+    """The reason of a failure nothing proves: the search ran out of starts."""
+    text = f"not found within the budget ({attempts} attempts, {seconds:.3g} s)"
+    if ratio <= SINGULAR_RATIO:
+        text += f"; the best attempt is at a singular configuration (sigma_min/sigma_max = {ratio:.2g})"
+    return text
 
 
 def _inside_mod_2pi(q: np.ndarray, bounds: Bounds) -> np.ndarray:

@@ -780,3 +780,384 @@ def test_grade_target_forms_are_for_ik_only(run, tmp_path):
                  "answers:\n  F: 0\n")
     res = run("grade", str(f))
     assert res.exit_code == 2 and "(F): fk does not take xyz" in res.stderr, res.stderr
+
+
+# ---------------------------------------------------------------- honest reasons
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "ur5", "planar-3r", "scara", "stanford"])
+def test_reach_bound_contains_every_reachable_position(robot):
+    """|p(q) - c| <= R at 2 000 random configurations within the limits, and R is no
+    looser than the sum of all offsets (the bound before any translation is moved)."""
+    chain = load(robot)
+    bounds = ik.Bounds(chain)
+    centre, radius = ik.reach_bound(chain, bounds)
+    Q = bounds.random(2000, np.random.default_rng(3))
+    d = np.linalg.norm(fk(chain, Q)[:, :3, 3] - centre, axis=1)
+    assert d.max() <= radius * (1 + 1e-12)
+    travel = sum(max(abs(bounds.lo[j.source]), abs(bounds.hi[j.source])) for j in chain.joints if j.type != "revolute")
+    assert radius <= ik.length_scale(chain) + travel + 1e-12
+
+
+def test_reach_bound_closed_forms():
+    """Planar 3R: the links' sum (3, about the base); Puma 560: at most a2 + sqrt(a3^2 + d4^2)
+    + d3 about (0, 0, d1) and at least the wrist centre's true reach."""
+    c, r = ik.reach_bound(load("planar-3r"), ik.Bounds(load("planar-3r")))
+    assert np.allclose(c, 0) and abs(r - 3.0) < 1e-12
+    puma = load("puma560")
+    c, r = ik.reach_bound(puma, ik.Bounds(puma))
+    assert np.allclose(c, [0, 0, PUMA["d1"]])
+    reach = math.hypot(PUMA["a2"] + math.hypot(PUMA["a3"], PUMA["d4"]), PUMA["d3"])
+    assert reach - 1e-12 <= r <= PUMA["a2"] + math.hypot(PUMA["a3"], PUMA["d4"]) + PUMA["d3"]
+
+
+def test_repro_planar_2r_near_the_base_is_not_called_out_of_reach(run):
+    """(-0.05, -0.03) is 0.058 from the base of a 2R with equal links: reachable. Without
+    restarts the search misses it; the reason says the budget ran out, not out of reach."""
+    res = run("ik", "planar-2r", "--task", "position", "--xyz", "-0.05,-0.03,0", "--all", "--restarts", "0",
+              "--json")
+    data = json.loads(res.stdout)
+    if not data["success"]:
+        assert data["reason"].startswith("not found within the budget ("), data["reason"]
+        assert "attempts, " in data["reason"] and "distance" not in data
+    # and the budget is enough with the default restarts
+    res = run("ik", "planar-2r", "--task", "position", "--xyz", "-0.05,-0.03,0", "--json")
+    assert json.loads(res.stdout)["success"]
+
+
+@pytest.mark.parametrize("robot", ["puma560", "panda", "ur5", "planar-3r", "scara"])
+def test_reachable_targets_never_claimed_unreachable(robot):
+    """Generated: fk of 60 configurations within the limits (all reachable), solved with
+    a starved budget (3 iterations, no restarts) so that many fail: every failure says the
+    budget ran out, none claims out of reach; blocked only on an arm that is not redundant."""
+    chain = load(robot)
+    Q, T = random_reachable(chain, 60, seed=21)
+    sol = ik.solve(chain, T, max_iter=3, restarts=0)
+    reasons = [r for r in sol.reason if r is not None]
+    assert reasons, "the starved search should fail somewhere"
+    for r in reasons:
+        assert not r.startswith("out of reach"), r
+        if chain.dof > 6:
+            assert r.startswith("not found within the budget ("), r
+
+
+def test_out_of_reach_only_beyond_the_bound():
+    """Planar 3R (reach 3): at 3.3 the reason is out of reach, the distance 0.3; at 2.9,
+    reachable but given a budget too small to find it, the reason is the budget. The
+    distance is what the (starved) search found, never less than the proven 0.3."""
+    chain = load("planar-3r")
+    T = np.tile(np.eye(4), (2, 1, 1))
+    T[:, 0, 3] = [3.3, 2.9]
+    sol = ik.solve(chain, T, rows=[0, 1], max_iter=1, restarts=0, guess=np.array([0.0, 3.0, 0.0]))
+    assert sol.reason[0].startswith("out of reach") and sol.distance[0] >= 0.3 - 1e-12
+    assert not sol.success[1] and sol.reason[1].startswith("not found within the budget (")
+    assert np.isnan(sol.distance[1])
+
+
+def test_blocked_only_on_an_arm_without_redundancy(tmp_path):
+    """The limited 2R of test_blocked_by_limits, with a third link: (1, 1) is still reached
+    only outside the limits by the first two joints, but the arm is redundant for a
+    position (a family of solutions, not all of them examined): no claim of limits."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "limited-3r.yaml"
+    path.write_text("name: limited 3R\nconvention: standard\nangle_unit: deg\njoints:\n"
+                    "  - {name: q1, a: 1, limits: [-10, 10]}\n  - {name: q2, a: 1, limits: [0, 80]}\n"
+                    "  - {name: q3, a: 0.01, limits: [-1, 1]}\n")
+    chain = load_file(str(path), {})
+    T = np.eye(4)
+    T[:2, 3] = [1.0, 1.0]
+    sol = ik.solve(chain, T, rows=[0, 1])
+    assert not sol.success[0]
+    assert sol.reason[0].startswith("not found within the budget ("), sol.reason[0]
+
+
+def test_blocked_names_the_joint(tmp_path):
+    """(1, 1) for the 2R limited to q1 in [-10, 10], q2 in [0, 80]: the solutions (90, -90)
+    and (0, 90) deg both have q2 outside [0, 80]; q1 is inside in the second, so only q2 is
+    named."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "limited-2r.yaml"
+    path.write_text("name: limited 2R\nconvention: standard\nangle_unit: deg\njoints:\n"
+                    "  - {name: q1, a: 1, limits: [-10, 10]}\n  - {name: q2, a: 1, limits: [0, 80]}\n")
+    chain = load_file(str(path), {})
+    T = np.eye(4)
+    T[:2, 3] = [1.0, 1.0]
+    reason = ik.solve(chain, T, rows=[0, 1]).reason[0]
+    assert reason.startswith(("blocked by joint limits: the 1 solution found without limits lies outside",
+                              "blocked by joint limits: all 2 solutions found without limits lie outside")), reason
+    assert reason.endswith("(q2 beyond its limits in every one)"), reason
+
+
+# ---------------------------------------------------------------- mimic joints' limits
+
+MIMIC_ARM = """<robot name="pm">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+  <joint name="j4" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-0.3" upper="0.3" effort="1" velocity="1"/><mimic joint="j3" multiplier="-0.5" offset="0.1"/></joint>
+  <joint name="jz" type="revolute"><parent link="l3"/><child link="tip"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def mimic_theta(chain, Q):
+    """θ of the mimic joint j4 = m q[source] + o at each configuration."""
+    j4 = next(j for j in chain.joints if j.name == "j4")
+    return j4.multiplier * np.asarray(Q)[..., j4.source] + j4.offset
+
+
+def test_mimic_joint_limits_hold_in_every_solution(tmp_path):
+    """A mimic joint θ4 = -0.5 q3 + 0.1 limited to [-0.3, 0.3]: targets from fk of random
+    configurations with q3 anywhere in [-3, 3] (so often θ4 outside), solved on the planar
+    rows with --all: every reported solution has θ4 (computed from the file's multiplier
+    and offset) within [-0.3, 0.3], every solution reproduces its target."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "pm.urdf"
+    path.write_text(MIMIC_ARM)
+    chain = load_file(str(path), {})
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(-3, 3, size=(40, 3))
+    T = fk(chain, Q)
+    sol = ik.solve(chain, T, rows=[0, 1, 5], all_solutions=True, restarts=40)
+    outside_targets = np.abs(mimic_theta(chain, Q) + 0.0) > 0.3
+    assert outside_targets.sum() >= 10  # the generator does reach outside
+    for k, S in enumerate(sol.solutions):
+        for q in S:
+            theta = -0.5 * q[1] + 0.1
+            assert -0.3 - 1e-12 <= theta <= 0.3 + 1e-12, (k, q, theta)
+            assert np.abs(q).max() <= 3 + 1e-12
+        if len(S):
+            assert_solutions(chain, S, T[k], rows=[0, 1, 5])
+    # the issue's repro: q3 = -1.74 gives theta4 = 0.97; whatever is reported respects the limits
+    inside = np.flatnonzero(~outside_targets)
+    assert sol.success[inside].mean() > 0.9  # targets with a solution within the limits are solved
+
+
+def test_grade_ik_quantity_refuses_a_mimic_outside_its_limits(tmp_path):
+    """grade's ik check (ik_errors): an answer that reproduces the target but puts the
+    mimic joint at 0.97 (limits [-0.3, 0.3]) lies 0.67 outside the limits."""
+    from jaccli.grade.quantities import ik_errors
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "pm.urdf"
+    path.write_text(MIMIC_ARM)
+    chain = load_file(str(path), {})
+    q = np.array([[0.5, -1.74, 0.2], [0.5, 0.2, 0.2]])
+    err = ik_errors(chain, q, fk(chain, q), list(range(6)))
+    assert err[0, :2].max() < 1e-12 and abs(err[0, 2] - (0.97 - 0.3)) < 1e-9
+    assert err[1].max() < 1e-12
+
+
+def test_mimic_limits_that_leave_no_value_warn(tmp_path):
+    """j3 in [-3, 3] and its mimic θ4 = -0.5 q3 + 0.1 in [5, 6] (q3 in [-11.8, -9.8]):
+    no value of q3 is left, and loading says so."""
+    from jaccli.robotfile import load as load_file
+
+    path = tmp_path / "empty.urdf"
+    path.write_text(MIMIC_ARM.replace('lower="-0.3" upper="0.3"', 'lower="5" upper="6"'))
+    chain = load_file(str(path), {})
+    assert any("leave no value" in w and "'j3'" in w and "'j4'" in w for w in chain.warnings), chain.warnings
+
+
+# ---------------------------------------------------------------- bounded options, one clear line
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+FUZZ = settings(max_examples=30, derandomize=True, deadline=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])  # run: a stateless CliRunner
+
+
+def one_clear_line(res):
+    """exit 2 with one 'Error: ' line, or exit 0/1 with output and no traceback."""
+    assert res.exit_code in (0, 1, 2), (res.exit_code, res.stderr)
+    if res.exit_code == 2:
+        lines = res.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("Error: "), res.stderr
+    else:
+        assert res.stdout and "Traceback" not in res.stderr and "Warning: floating" not in res.stderr, res.stderr
+
+
+@FUZZ
+@given(tol=st.floats(allow_nan=False, allow_infinity=False) | st.sampled_from([1e155, 1e-16, 1e-14, 1e6, 1e308]),
+       two=st.booleans())
+def test_fuzzed_tolerances_end_in_one_clear_line(run, tol, two):
+    text = f"{tol!r},{tol!r}" if two else repr(tol)
+    res = run("ik", "puma560", "--xyz", "0.5,0.2,0.3", "--rpy", "0,90,0", "--deg", "--tol", text, "--json")
+    one_clear_line(res)
+    inside = ik_tol_range()[0] <= tol <= ik_tol_range()[1]
+    assert (res.exit_code != 2) == inside, (tol, res.stderr)
+    if res.exit_code == 0:
+        data = json.loads(res.stdout)
+        assert max(data["residual"]) <= tol
+
+
+def ik_tol_range():
+    from jaccli.commands.ik import TOL_MAX, TOL_MIN
+
+    assert 1e-15 < TOL_MIN and TOL_MAX < 1e150  # above float resolution, below overflow of tol**2
+    return TOL_MIN, TOL_MAX
+
+
+@FUZZ
+@given(w=st.floats(allow_nan=False, allow_infinity=False, width=64), x=st.floats(-1e308, 1e308),
+       y=st.sampled_from([0.0, 1e300, -1e-300, 5e-324]), z=st.floats(-1e3, 1e3))
+def test_fuzzed_quaternions_normalise_or_are_refused_in_one_line(run, w, x, y, z):
+    """Any finite, non-zero quaternion is a rotation (scaled, then normalised): 1e300,1e300,0,0
+    is the rotation of (1, 1, 0, 0)/sqrt(2); only the zero quaternion is refused."""
+    res = run("ik", "puma560", "--xyz", "0.4,0.1,0.3", "--quat", f"{w!r},{x!r},{y!r},{z!r}", "--json")
+    one_clear_line(res)
+    assert (res.exit_code == 2) == (max(abs(w), abs(x), abs(y), abs(z)) == 0), res.stderr
+
+
+def test_huge_quaternion_is_the_normalised_one(run):
+    a = json.loads(run("ik", "ur5", "--xyz", "0.3,0.2,0.4", "--quat", "1e300,1e300,0,0", "--json").stdout)
+    b = json.loads(run("ik", "ur5", "--xyz", "0.3,0.2,0.4", "--quat", "1,1,0,0", "--json").stdout)
+    assert np.allclose(a["target"], b["target"], atol=1e-15)
+    assert np.allclose(np.array(a["target"])[:3, :3], [[1, 0, 0], [0, 0, -1], [0, 1, 0]], atol=1e-12)
+
+
+@FUZZ
+@given(p=st.floats(allow_nan=False, allow_infinity=False), axis=st.integers(0, 2))
+def test_fuzzed_positions_end_in_one_clear_line(run, p, axis):
+    """Any finite coordinate: a solution, an honest failure (out of reach when beyond the
+    sphere bound), or beyond 1e15 one Error line; never inf in the output."""
+    from jaccli.commands.ik import POSITION_MAX
+
+    xyz = [0.0, 0.0, 0.0]
+    xyz[axis] = p
+    res = run("ik", "puma560", "--task", "position", "--xyz", ",".join(map(repr, xyz)), "--json")
+    one_clear_line(res)
+    assert (res.exit_code == 2) == (abs(p) > POSITION_MAX)
+    if res.exit_code == 1:
+        data = json.loads(res.stdout)
+        chain = load("puma560")
+        centre, radius = ik.reach_bound(chain, ik.Bounds(chain))
+        if np.linalg.norm(np.array(xyz) - centre) > radius * 1.001:
+            assert data["reason"].startswith("out of reach") and math.isfinite(data["distance"])
+    for batch in (False, True):
+        if batch:
+            res = run("ik", "puma560", "--task", "position", "--batch", "-", "--json", input=" ".join(map(repr, xyz)))
+            one_clear_line(res) if res.exit_code != 2 else None
+            assert res.exit_code != 2 or res.stderr.startswith("Error: line 1: the target position")
+
+
+@FUZZ
+@given(bad=st.sampled_from([".nan", "nan", "2^2^2^2^2^2", "1e308*10", "inf"]), k=st.integers(0, 1))
+def test_grade_nan_or_overflowing_ik_answers_say_so(run, tmp_path_factory, bad, k):
+    """An ik answer with a NaN or an overflowing joint value is wrong, with a message that
+    says so (not 'a joint is outside its limits') and no nan in the report."""
+    tmp = tmp_path_factory.mktemp("g")
+    q = {"id": "ik", "robot": "planar-2r", "parameters": {"L1": 1, "L2": 0.5}, "xyz": [1.2, 0.6, 0], "rows": "vx,vy",
+         "quantity": "ik"}
+    answer: list = ["acos(0.55)", "acos(0.55)"]
+    answer[k] = bad if bad != ".nan" else float("nan")
+    path = tmp / "hw.yaml"
+    import yaml
+
+    path.write_text(yaml.safe_dump({"rtol": 1e-10, "atol": 1e-10, "questions": [q], "answers": {"ik": answer}}))
+    res = run("grade", str(path), "--json")
+    assert res.exit_code in (1, 2), res.stderr
+    if res.exit_code == 1:
+        check = json.loads(res.stdout)["submissions"][0]["questions"][0]
+        assert check["verdict"] != "correct"
+        if check["verdict"] == "wrong":
+            assert "limits" not in check["message"] and "finite" in check["message"], check["message"]
+
+
+# ---------------------------------------------------------------- pipelines
+
+
+def fk_json_lines(run, robot, Q):
+    text = "\n".join(",".join(map(repr, q)) for q in np.asarray(Q).tolist()) + "\n"
+    res = run("fk", robot, "--batch", "-", "--json", input=text)
+    assert res.exit_code == 0, res.stderr
+    return res.stdout
+
+
+def test_ik_dash_with_several_json_lines_points_to_batch(run):
+    chain = load("puma560")
+    Q, _ = random_reachable(chain, 2, seed=31)
+    lines = fk_json_lines(run, "puma560", Q)
+    assert len(lines.splitlines()) == 2
+    res = run("ik", "puma560", "-", input=lines)
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1
+    assert res.stderr.startswith("Error: stdin: 2 JSON lines") and "--batch -" in res.stderr
+    # one line is one target, as before; the same lines with --batch - are solved
+    assert run("ik", "puma560", "-", input=lines.splitlines()[0] + "\n").exit_code == 0
+    res = run("ik", "puma560", "--batch", "-", "--json", input=lines)
+    assert res.exit_code == 0 and [json.loads(x)["success"] for x in res.stdout.splitlines()] == [True, True]
+
+
+def test_no_header_leaves_out_only_the_csv_header(run):
+    chain = load("puma560")
+    Q, _ = random_reachable(chain, 3, seed=32)
+    lines = fk_json_lines(run, "puma560", Q)
+    with_header = run("ik", "puma560", "--batch", "-", "--format", "csv", input=lines)
+    without = run("ik", "puma560", "--batch", "-", "--format", "csv", "--no-header", input=lines)
+    assert with_header.exit_code == without.exit_code == 0
+    head, *rows = with_header.stdout.splitlines()
+    assert head.startswith("line,success,") and without.stdout.splitlines() == rows and len(rows) == 3
+    for args in (["--batch", "-", "--json"], ["--xyz", "0.4,0.1,0.2", "--task", "position"]):
+        res = run("ik", "puma560", *args, "--no-header", input=lines)
+        assert res.exit_code == 2 and res.stderr == "Error: --no-header goes with --batch FILE --format csv\n"
+
+
+def test_fk_json_of_another_robot_warns_naming_both(run):
+    """fk's JSON names its robot: given to ik of another robot it is still a target (a pose
+    is a pose), with a warning naming both; the same robot gives no warning; a batch warns
+    once per robot named."""
+    Q = np.array([[0.1, -0.3, 0.2, -2.0, 0.1, 1.9, 0.5]])
+    one = fk_json_lines(run, "panda", Q)
+    res = run("ik", "puma560", "-", "--task", "position", input=one)
+    warnings = [x for x in res.stderr.splitlines() if x.startswith("Warning:")]
+    assert len(warnings) == 1 and "'Franka Emika Panda'" in warnings[0] and "'Puma 560'" in warnings[0]
+    res = run("ik", "panda", "-", input=one)
+    assert res.exit_code == 0 and "Warning" not in res.stderr
+    many = fk_json_lines(run, "panda", np.repeat(Q, 3, axis=0))
+    res = run("ik", "puma560", "--batch", "-", "--task", "position", "--json", input=many)
+    assert sum(x.startswith("Warning:") for x in res.stderr.splitlines()) == 1
+    assert "line 1" in res.stderr
+
+
+# ---------------------------------------------------------------- the corpus
+
+
+@pytest.mark.skipif(not __import__("corpus").urdf_paths(), reason="example-robot-data is not installed")
+def test_corpus_reachable_targets_solved_and_never_called_unreachable():
+    """Every chain of 3+ joints that tests/corpus.py picks from example-robot-data: 20
+    targets each, fk of configurations uniform within the limits (so all reachable), full
+    pose at 6+ joints, position below, default options. At least 99.9% are solved, every
+    solution reproduces its target within 1e-10 with every joint (mimic joints included)
+    within its limits, and no failure claims unreachability or limits."""
+    import corpus
+    from jaccli.robotfile import load as load_file
+
+    total = solved = 0
+    for path in corpus.urdf_paths():
+        for base, tip in corpus.chains(path):
+            chain = load_file(str(path), base=base, tip=tip)
+            if chain.dof < 3:
+                continue
+            bounds = ik.Bounds(chain)
+            Q = bounds.project(bounds.random(20, np.random.default_rng(1)))
+            T = fk(chain, Q)
+            rows = list(range(6)) if chain.dof >= 6 else [0, 1, 2]
+            sol = ik.solve(chain, T, rows=rows)
+            total += len(T)
+            solved += int(sol.success.sum())
+            for k in np.flatnonzero(sol.success):
+                q = sol.solutions[k]
+                assert bounds.inside(q).all(), (corpus.name(path), tip)
+                res = ik.residual(fk(chain, q), T[k], rows)
+                assert np.nanmax(res) <= 1e-10, (corpus.name(path), tip, res)
+            for r in sol.reason:
+                assert r is None or r.startswith("not found within the budget ("), (corpus.name(path), tip, r)
+    assert total >= 2000 and solved / total >= 0.999, (solved, total)

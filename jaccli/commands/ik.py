@@ -18,6 +18,12 @@ import numpy as np
 from .options import CONVENTIONS, ROWS, SEED, Output, Robot, Rows, argument, command, option, stderr
 
 MAX_ITER, RESTARTS, RESTARTS_ALL = 100, 100, 400  # as in jaccli.ik (not imported at start-up)
+TOL_MIN, TOL_MAX = 1e-14, 1e6
+"""--tol's range: above the rounding of fk (about 1e-16 of the chain's size: a smaller
+tolerance is met by the search and missed by the check) and far below overflow."""
+POSITION_MAX = 1e15
+"""The largest target coordinate ik takes (length units): far beyond any chain's reach,
+and far below where the residual's squares overflow."""
 BATCH_BYTES = 1 << 20  # targets read (and solved together) per chunk: about 3 000 lines of 16 numbers
 
 IK_NOTES = """\b
@@ -32,15 +38,20 @@ Method: Levenberg-Marquardt on the geometric Jacobian J_s (the chosen rows):
   within --tol, after --max-iter iterations, or when it stalls. Starts: -q,
   or the 16 nearest the target in task space of 4096 seeded samples (one
   per group of 256); then --restarts seeded random ones (--seed) while
-  unsolved. --all starts from -q or the middle of the ranges, then runs
-  every random start.
+  unsolved; then 48 from perturbations of the best attempt; then 64
+  without limits (solutions within the limits mod 2 pi count). That is the
+  budget, each attempt at most --max-iter iterations. --all starts from -q
+  or the middle of the ranges, then runs every random start.
 \b
 A solution is reported only when fk of it, recomputed, matches the target
 within --tol on the chosen rows (position in the file's length unit,
 rotation in rad) and every joint is within its limits. Otherwise exit 1
-with the best attempt, its residual and a reason: out of reach (with the
-distance of the position from the workspace where estimated), blocked by
-joint limits, at a singular configuration. Solutions are distinct when a
+with the best attempt, its residual and a reason that claims only what is
+proven: out of reach (farther from the first axis than the sum of the
+chain's offsets and prismatic travel), blocked by joint limits (an arm
+without redundancy whose solutions found without limits all lie outside
+them, the joints named), else not found within the budget (N attempts,
+T s); at a singular configuration when so. Solutions are distinct when a
 joint differs by more than 1e-6 (revolute differences wrapped); --all sorts
 them by distance from -q (or zero). An arm with more joints than rows has
 families of solutions: --all lists the distinct ones found.
@@ -53,10 +64,10 @@ Batch (--batch FILE, '-' for stdin): one target per line: 16 numbers (T
   expressions allowed, --deg for the angles, # comments. --format json:
   JSON Lines, each line the --json object of that target; csv: line,
   success, residuals, iterations, then the first solution (or best
-  attempt). Exit 1 if a target has no solution (its line is still written,
-  success false, with the reason). A bad line stops with 'Error: line N:
-  ...' (exit 2) after the lines before it; --keep-going reports and skips
-  bad lines, exit 1 at the end if any.
+  attempt); --no-header leaves out the header. Exit 1 if a target has no
+  solution (its line is still written, success false, with the reason). A
+  bad line stops with 'Error: line N: ...' (exit 2) after the lines before
+  it; --keep-going reports and skips bad lines, exit 1 at the end if any.
 """
 
 
@@ -89,13 +100,16 @@ class IkOptions(Robot, Rows, Output):
                               group=BATCH, help="With --batch: how a line of 6 numbers gives the orientation.")
     keep_going: bool = option("--keep-going", is_flag=True, group=BATCH,
                               help="With --batch: skip bad lines (exit 1) instead of stopping.")
+    no_header: bool = option("--no-header", is_flag=True, group=BATCH,
+                             help="With --batch --format csv: rows only, no header line (to join the outputs "
+                                  "of parallel runs).")
     q_text: str | None = option("-q", metavar="VALUES", group=SOLVER,
                                 help="Initial guess (as -q of fk); solutions are sorted by distance from it.  "
                                      "[default: starts near the target, from a seeded sample of the joint space; "
                                      "sorted from zero]")
     tol_text: str = option("--tol", metavar="POS[,ROT]", default="1e-10", show_default=True, group=SOLVER,
-                           help="Largest residual accepted: position (length units) and rotation (rad); one "
-                                "value for both.")
+                           help=f"Largest residual accepted: position (length units) and rotation (rad); one "
+                                f"value for both; each between {TOL_MIN:g} and {TOL_MAX:g}.")
     max_iter: int = option("--max-iter", type=click.IntRange(1, 100_000), default=MAX_ITER, show_default=True,
                            group=SOLVER, help="Iterations per attempt.")
     restarts: int | None = option("--restarts", type=click.IntRange(0, 100_000), group=SOLVER,
@@ -160,8 +174,10 @@ def ik(o: IkOptions):
     if o.batch is not None:
         if given or o.rpy_text or o.zyz_text or o.quat_text:
             raise InputError(f"give the targets with --batch FILE, or one target with {given[0] if given else 'an orientation option'}, not both")
+        if o.no_header and fmt != "csv":
+            raise InputError("--no-header goes with --batch FILE --format csv")
         status = _run_batch(chain, o.batch, o.deg, o.orientation, angular, options, fmt, o.precision, o.keep_going,
-                            rest)
+                            rest, header=not o.no_header)
         if status:
             sys.exit(status)
         return
@@ -169,7 +185,11 @@ def ik(o: IkOptions):
         raise InputError("--orientation goes with --batch FILE (for one target use --zyz)")
     if o.keep_going:
         raise InputError("--keep-going goes with --batch FILE")
-    Td = _target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg, angular)
+    if o.no_header:
+        raise InputError("--no-header goes with --batch FILE --format csv")
+    Td = _check_position(_target(o.target, o.matrix_text, o.xyz_text, o.rpy_text, o.zyz_text, o.quat_text, o.deg,
+                                 angular, chain.name),
+                         "--xyz" if o.xyz_text is not None else "--T" if o.matrix_text else "stdin")
     result = _toward_rest(chain, core.solve(chain, Td[None], **options), Td[None], rest)
     from ..output import write
 
@@ -222,10 +242,24 @@ def _tolerance(text: str) -> tuple[float, float]:
     values = parse_vector(text, "--tol")
     if len(values) not in (1, 2) or not np.all(values > 0):
         raise InputError(f"--tol: expected one or two positive values (position[,rotation]), got {text!r}")
+    if not np.all((values >= TOL_MIN) & (values <= TOL_MAX)):
+        raise InputError(f"--tol: each value must be between {TOL_MIN:g} (above the rounding of fk) and "
+                         f"{TOL_MAX:g}, got {text!r}")
     return (float(values[0]), float(values[-1]))
 
 
-def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular) -> np.ndarray:
+def _check_position(T: np.ndarray, where: str) -> np.ndarray:
+    """``T`` (4, 4), or an InputError when a coordinate of its position exceeds
+    :data:`POSITION_MAX`."""
+    from ..errors import InputError
+
+    if not np.all(np.abs(T[:3, 3]) <= POSITION_MAX):
+        raise InputError(f"{where}: the target position {np.abs(T[:3, 3]).max():.3g} is beyond {POSITION_MAX:g} "
+                         "length units, the largest ik takes (far out of any chain's reach)")
+    return T
+
+
+def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, angular, robot=None) -> np.ndarray:
     """The target transform (4, 4) from the options (one source, one orientation):
     :func:`jaccli.targets.target_pose`, or fk's JSON on stdin for TARGET '-'."""
     from ..errors import InputError
@@ -238,21 +272,37 @@ def _target(target, matrix_text, xyz_text, rpy_text, zyz_text, quat_text, deg, a
         return T
     if target != "-":
         raise InputError(f"unexpected argument {target!r}: the target is '-' (fk's JSON on stdin) or an option")
-    return checked_transform(_transform_from_stdin(), "stdin")
+    return checked_transform(_transform_from_stdin(robot), "stdin")
 
 
-def _transform_from_stdin() -> np.ndarray:
-    """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list."""
+def _transform_from_stdin(robot=None) -> np.ndarray:
+    """The 16 entries of T from JSON on stdin: fk's object (with "T") or a 4x4 nested list;
+    several JSON lines (fk --batch --json) are an error that points to --batch."""
+    from ..errors import InputError
     from ..inputs import parse_json
     from ..robotfile import read_text
 
     text, _ = read_text("-", "target (JSON)")
-    return _matrix_of_json(parse_json(text, "stdin"), "stdin")
+    lines = [line.strip() for line in str(text).splitlines() if line.strip()]
+    if len(lines) > 1 and all(line[0] in "{[" and line[-1] in "}]" for line in lines):
+        raise InputError(f"stdin: {len(lines)} JSON lines, and `ik -` takes one target; for one target per line "
+                         "use --batch - (as `jaccli fk ... --batch ... --json | jaccli ik ROBOT --batch -`)")
+    return _matrix_of_json(parse_json(text, "stdin"), "stdin", robot)
 
 
-def _matrix_of_json(doc, where: str) -> np.ndarray:
+def _matrix_of_json(doc, where: str, robot=None, warned: set | None = None) -> np.ndarray:
+    """T of fk's JSON object or a 4x4 list. An object whose ``"robot"`` is not ``robot`` (the
+    chain's name) gets a warning on stderr naming both (once per name with ``warned``)."""
     from ..errors import InputError
 
+    if isinstance(doc, dict) and robot is not None and isinstance(doc.get("robot"), str) and doc["robot"] != robot \
+            and (warned is None or doc["robot"] not in warned):
+        from ..errors import one_line
+
+        stderr(one_line(f"Warning: {where}: the target is fk's output for robot {doc['robot']!r}, and ik solves "
+                        f"for {robot!r}"))
+        if warned is not None:
+            warned.add(doc["robot"])
     if isinstance(doc, dict):
         if "T" not in doc:
             raise InputError(f"{where}: the JSON object has no 'T' (as `jaccli fk --json` gives)")
@@ -357,7 +407,7 @@ def _report(chain, result, i: int, Td: np.ndarray, deg: bool, all_solutions: boo
 
 
 def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, options: dict, fmt: str,
-               precision: int, keep_going: bool = False, rest=None) -> int:
+               precision: int, keep_going: bool = False, rest=None, header: bool = True) -> int:
     """Solve the targets of ``source`` chunk by chunk (each chunk one vectorised solve),
     writing each chunk's output before reading on, through :func:`jaccli.batch.drive`: a
     bad line stops the run (InputError, exit 2) after the lines before it are written;
@@ -376,7 +426,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
             _data(chain, result, k, Td[k], every, rest) for k in range(len(Td))])
     elif fmt == "csv":
         writer = CsvRowsWriter(["line", "success", "residual_position", "residual_rotation", "iterations"]
-                               + chain.variables, out, precision, _csv_rows)
+                               + chain.variables, out, precision, _csv_rows, header=header)
     else:
         writer = ReportsWriter(out, precision, fmt, preamble_once=False,
                                report=lambda result, k, T, line: _report(chain, result, k, T, deg, every, fmt,
@@ -393,7 +443,7 @@ def _run_batch(chain, source: str, deg: bool, orientation: str, angular: bool, o
         writer.write(result, Td, lines)
 
     try:
-        skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going), BATCH_BYTES),
+        skipped = drive(chunks(stream, _Targets(deg, orientation, angular, keep_going, chain.name), BATCH_BYTES),
                         lambda Td: _toward_rest(chain, core.solve(chain, Td, **options), Td, rest), write,
                         keep_going, stderr, refine=False)
     finally:
@@ -431,17 +481,20 @@ class _Targets:
     """The parser of ``ik --batch`` for :func:`jaccli.batch.chunks`: blocks of lines to
     (line numbers, targets (k, 4, 4), bad lines); ``line`` counts the lines read."""
 
-    def __init__(self, deg: bool, orientation: str, angular: bool, keep_going: bool):
+    def __init__(self, deg: bool, orientation: str, angular: bool, keep_going: bool, robot=None):
         self.deg, self.orientation, self.angular, self.keep_going = deg, orientation, angular, keep_going
+        self.robot, self.warned = robot, set[str]()
         self.line = 0
 
     def parse(self, block: bytes):
-        parsed = _batch_block(block, self.line, self.deg, self.orientation, self.angular, self.keep_going)
+        parsed = _batch_block(block, self.line, self.deg, self.orientation, self.angular, self.keep_going,
+                              self.robot, self.warned)
         self.line += block.count(b"\n")
         return parsed
 
 
-def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False):
+def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: bool, keep_going: bool = False,
+                 robot=None, warned: set | None = None):
     """The targets of a block of lines after line ``line``: ``(line numbers, Td (k, 4, 4),
     errors)``, ``errors`` ``(line, message)`` of the bad lines: every one with ``keep_going``
     (the good lines all kept), else the first (the targets before it kept). A block of
@@ -458,7 +511,7 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
                 values = np.array([float(v) for t in tokens for v in t]).reshape(-1, 4, 4)
             except ValueError:
                 values = None
-            if values is not None and np.isfinite(values).all():
+            if values is not None and np.isfinite(values).all() and (np.abs(values[:, :3, 3]) <= POSITION_MAX).all():
                 numbers = np.arange(line + 1, line + 1 + len(rows))
                 try:
                     return numbers, checked_transforms(values, [f"line {k}" for k in numbers]), []
@@ -469,7 +522,7 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
     errors: list = []
     for k, raw in enumerate(block.split(b"\n")[:-1]):
         try:
-            T = _batch_line(raw, line + k + 1, deg, orientation, angular)  # checked there
+            T = _batch_line(raw, line + k + 1, deg, orientation, angular, robot, warned)  # checked there
         except InputError as exc:
             errors.append((line + k + 1, exc.message))
             if keep_going:
@@ -481,7 +534,8 @@ def _batch_block(block: bytes, line: int, deg: bool, orientation: str, angular: 
     return np.array(kept, dtype=int), np.array(Ts).reshape(-1, 4, 4), errors
 
 
-def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool):
+def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: bool, robot=None,
+                warned: set | None = None):
     """One batch line as a target (4, 4), or None for a blank or comment line."""
     from ..inputs import parse_json
 
@@ -503,7 +557,7 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
         doc = parse_json(s, where)
         if isinstance(doc, list) and len(doc) == 16 and all(not isinstance(v, list) for v in doc):
             doc = [doc[4 * k:4 * k + 4] for k in range(4)]
-        return checked_transform(_matrix_of_json(doc, where), where)
+        return _check_position(checked_transform(_matrix_of_json(doc, where, robot, warned), where), where)
     items = _split(s, where)
     n = len(items)
     kinds = {16: "T", 6: orientation, 7: "quat", 3: "xyz"}
@@ -527,7 +581,8 @@ def _batch_line(raw: bytes, line: int, deg: bool, orientation: str, angular: boo
     if not np.all(np.isfinite(values)):
         raise InputError(f"{where}: every value must be a finite number")
     if kind == "T":
-        return checked_transform(values, where)
+        return _check_position(checked_transform(values, where), where)
+    _check_position(homogeneous(np.eye(3), values[:3]), where)
     if kind == "xyz":
         return homogeneous(np.eye(3), values)
     if kind == "quat":
