@@ -239,6 +239,14 @@ def _positive_sign(V: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------- JSON
 
 
+def not_finite(sk: Skeleton, ell: Ellipsoid | None = None) -> str | None:
+    """The name of the first field of the drawing with an inf or nan in it, else None."""
+    fields = [("points", sk.points), ("axes", sk.axis_origin), ("axes", sk.axis_direction), ("frames", sk.frames)]
+    if ell is not None:
+        fields += [("ellipsoid", ell.center), ("ellipsoid", ell.sigma), ("ellipsoid", ell.directions)]
+    return next((name for name, values in fields if not np.isfinite(values).all()), None)
+
+
 def as_dict(chain: Chain, q, sk: Skeleton, i: int, ell: Ellipsoid | None = None, planar: bool = False) -> dict:
     """The ``draw --format json`` object of configuration ``i`` (schemas/draw.schema.json)."""
     data = {"robot": chain.name, "joints": chain.variables, "q": q, "points": sk.points[i],

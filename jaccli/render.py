@@ -16,6 +16,12 @@ A planar arm (:func:`jaccli.drawing.is_planar`) and ``view="top"`` are drawn in 
 looking down the base z axis: axes along ±z show as ⊙ / ⊗ (out of / into the page).
 Several configurations (``--batch``, ``--path``) are drawn faded behind the last one,
 with the tool's trajectory; a ``.gif`` file is an animation, one frame each.
+
+Text is drawn as text (``parse_math=False``): a ``$`` in a title or a robot's name is a
+dollar sign. ``title_math=True`` reads the title as mathtext, parsed first so that bad
+mathtext is an InputError. A picture whose coordinates (everything drawn, ellipsoid and
+triad tips included) are not finite or exceed :data:`MAX_COORDINATE` in magnitude is an
+InputError.
 """
 
 from __future__ import annotations
@@ -34,6 +40,7 @@ FORMATS = ("png", "svg", "pdf", "gif")
 VIEWS = {"iso": (25.0, -60.0), "front": (0.0, -90.0), "side": (0.0, 0.0), "top": (90.0, -90.0)}
 MAX_GHOSTS = 24  # faded configurations drawn behind the last one
 MAX_FRAMES = 120  # frames of an animation
+MAX_COORDINATE = 1e100  # larger coordinates are refused: matplotlib squares them (1e155 overflows)
 RGB = ("#d62728", "#2ca02c", "#1f77b4")
 LINK = "#37474f"
 REVOLUTE_COLOR = "#e65100"
@@ -77,6 +84,8 @@ def nice_scale(longest: float, target: float) -> float:
     if not (longest > 0 and math.isfinite(longest)):
         return 1.0
     raw = target / longest
+    if not 1e-300 < raw < 1e300:  # 10 ** (e + 1) would overflow
+        return 1.0
     e = math.floor(math.log10(raw))
     return min((m * 10.0 ** k for k in (e, e + 1) for m in (1, 2, 5)), key=lambda f: abs(math.log(f / raw)))
 
@@ -93,23 +102,36 @@ class Scene:
     of all, and ``index`` says where each of ``Q`` is among them."""
 
     def __init__(self, chain, Q, sk, ell=None, title=None, view=VIEWS["iso"], unit="m", trajectory=None,
-                 index=None, planar=None, animate=False):
+                 index=None, planar=None, animate=False, title_math=False):
         self.chain, self.Q, self.sk, self.ell, self.title, self.unit = chain, np.atleast_2d(Q), sk, ell, title, unit
+        self.title_math = title_math
         self.trajectory = trajectory  # (K, 3) tool origins of all configurations, or None
         self.index = np.arange(len(self.Q)) if index is None else np.asarray(index)  # into trajectory
         self.total = len(self.Q) if trajectory is None else len(trajectory)
         self.planar = (view == "top" or drawing.is_planar(chain, sk)) if planar is None else planar
         self.view = VIEWS["iso"] if view == "top" else view
+        _drawable(sk.points if trajectory is None else np.vstack([sk.points.reshape(-1, 3), trajectory]))
         self.L = drawing.reach(sk)
         self.scale = 1.0
         if ell is not None:  # one scale for every configuration an animation shows; a still shows the last
             shown = range(len(sk.points)) if animate else [len(sk.points) - 1]
             longest = max(ell.semi_axes(i)[1][:1].max(initial=0.0) for i in shown)
             self.scale = nice_scale(longest, 0.22 * self.L)
+        _drawable(np.concatenate(_extent(self)))
 
     @property
     def N(self) -> int:
         return len(self.sk.points)
+
+
+def _drawable(X: np.ndarray) -> None:
+    """An InputError unless every coordinate of ``X`` is finite and within ±MAX_COORDINATE."""
+    big = float(np.max(np.abs(X), initial=0.0))
+    if not big <= MAX_COORDINATE:  # nan too
+        what = f"a coordinate is {big:.3g}" if math.isfinite(big) else "a coordinate overflows to inf or nan"
+        raise InputError(f"the picture cannot be drawn: {what}, and what is drawn must be within "
+                         f"±{MAX_COORDINATE:.0e}".replace("e+", "e") + " in each coordinate; give -q and -p "
+                         "values of a sensible size")
 
 
 def render(path: str, scene: Scene) -> None:
@@ -122,6 +144,8 @@ def render(path: str, scene: Scene) -> None:
     import matplotlib
 
     matplotlib.rcParams["svg.fonttype"] = "none"  # SVG text stays text (searchable, small)
+    if scene.title_math:
+        _check_mathtext(scene.title)
     fig = plt.figure(figsize=(7.0, 6.4), dpi=100)
     try:
         if fmt == "gif":
@@ -136,6 +160,18 @@ def render(path: str, scene: Scene) -> None:
                 fig.savefig(tmp, format=fmt, dpi=110, metadata=meta, bbox_inches="tight", pad_inches=0.12)
     finally:
         plt.close(fig)
+
+
+def _check_mathtext(text: str) -> None:
+    """``text`` as matplotlib would lay it out as mathtext, or an InputError with the parser's reason."""
+    from matplotlib.mathtext import MathTextParser
+
+    try:
+        MathTextParser("path").parse(text)
+    except Exception as e:  # pyparsing's and matplotlib's errors: bad mathtext, whatever the kind
+        reason = " ".join(str(e).split())[:120]
+        raise InputError(f"--title-math: the title is not valid mathtext ({reason}); "
+                         "without --title-math it is drawn as plain text") from None
 
 
 def _animate(fig, scene: Scene, path: str) -> None:
@@ -226,7 +262,7 @@ def _setup(fig, ax, scene: Scene, limits=None):
 def _finish(ax, scene: Scene, i: int) -> None:
     """Title and legend."""
     title = scene.title if scene.title is not None else _default_title(scene, i)
-    ax.set_title(title, fontsize=11)
+    ax.set_title(title, fontsize=11, parse_math=scene.title_math and scene.title is not None)
     ax.legend(handles=_legend(scene, i), loc="upper center", ncol=2, fontsize=8.5, frameon=False,
               bbox_to_anchor=(0.5, -0.1 if scene.planar else -0.01), handlelength=2.2, columnspacing=1.5)
 
@@ -236,7 +272,8 @@ def _default_title(scene: Scene, i: int) -> str:
     chain, q = scene.chain, scene.Q[i]
     values = [f"{math.degrees(v):.4g}°" if j.type == REVOLUTE else f"{v:.4g}"
               for j, v in zip(chain.variable_joints, q)]
-    text = f"{chain.name}, q = ({', '.join(values)})"
+    name = chain.name if len(chain.name) <= 80 else chain.name[:79] + "…"
+    text = f"{name}, q = ({', '.join(values)})"
     if scene.total > 1:
         text += f"\nconfiguration {scene.index[i] + 1} of {scene.total}"
     return text

@@ -477,3 +477,113 @@ def test_batch_bad_line_is_named(draw, tmp_path):
     batch.write_text("0,0\n1,x\n")
     res = draw("planar-2r", "--batch", batch, "--json")
     assert res.exit_code == 2 and "line 2" in res.stderr and res.stderr.startswith("Error: --batch")
+
+
+# ---------------------------------------------------------------- hostile titles and sizes (issue 30)
+
+from hypothesis import example, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+TEXISH = st.lists(st.sampled_from(["$", "\\frac", "{", "}", "^", "_", "\\foo", "\\alpha", "x", " ", "\\", "%"]),
+                  max_size=12).map("".join)
+
+
+def _invoke(*args):
+    from click.testing import CliRunner
+
+    from jaccli.cli import main
+
+    return CliRunner().invoke(main, [str(a) for a in args], catch_exceptions=False)
+
+
+def _one_error_line(res):
+    assert res.exit_code == 2, (res.exit_code, res.stderr)
+    assert res.stderr.startswith("Error: ") and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert "Traceback" not in res.stderr
+
+
+@settings(max_examples=8, derandomize=True, deadline=None)
+@given(title=TEXISH)
+@example(title="$\\frac{$")
+@example(title="$\\foo$ costs $5")
+def test_titles_are_text_unless_title_math(tmp_path_factory, title):
+    """A title is drawn as it is typed, $ and all; with --title-math it is mathtext, and bad
+    mathtext is one error line."""
+    from xml.sax.saxutils import escape
+
+    out = tmp_path_factory.mktemp("title") / "arm.svg"
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "--title", title, "-o", out)
+    assert res.exit_code == 0, res.stderr
+    if title.strip():
+        assert escape(title.strip()) in out.read_text()
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "--title-math", "--title", title, "-o", out)
+    if res.exit_code != 0:
+        _one_error_line(res)
+        assert "--title-math: the title is not valid mathtext" in res.stderr
+    if title in ("$\\frac{$", "$\\foo$ costs $5"):
+        assert res.exit_code == 2
+
+
+def test_title_math_draws_mathtext(tmp_path):
+    out = tmp_path / "arm.svg"
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "--title-math", "--title", r"$\alpha^2$", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    assert ">α</tspan>" in out.read_text()  # laid out as math, not as the typed text
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "--title", r"$\alpha^2$", "-o", out)
+    assert res.exit_code == 0 and ">α</tspan>" not in out.read_text()
+
+
+@settings(max_examples=6, derandomize=True, deadline=None)
+@given(length=st.integers(201, 20_000))
+@example(length=20_000)
+@example(length=100_000)
+def test_long_titles_are_refused_quickly(tmp_path_factory, length):
+    import time
+
+    out = tmp_path_factory.mktemp("long") / "arm.png"
+    start = time.perf_counter()
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "--title", "W" * length, "-o", out)
+    assert time.perf_counter() - start < 2.0
+    _one_error_line(res)
+    assert f"--title: {length} characters; a title has at most 200" in res.stderr
+    assert not out.exists()
+
+
+HUGE = st.one_of(st.floats(1e101, 1e308), st.floats(-1e308, -1e101))
+
+
+@settings(max_examples=8, derandomize=True, deadline=None)
+@given(L1=HUGE, L2=st.one_of(HUGE, st.just(1.0)), q=st.sampled_from(["0,0", "30,45", "90,-90"]),
+       ellipsoid=st.booleans())
+@example(L1=1e300, L2=1.0, q="30,45", ellipsoid=False)
+@example(L1=1e308, L2=1e308, q="0,0", ellipsoid=False)
+@example(L1=1.3407807929942597e+154, L2=1.0, q="0,0", ellipsoid=True)  # the round scale overflowed
+def test_sizes_that_cannot_be_drawn_are_one_error_line(tmp_path_factory, L1, L2, q, ellipsoid):
+    """Beyond ±1e100 the picture is refused in one line; the JSON is written only when every
+    number in it is finite."""
+    import json
+
+    out = tmp_path_factory.mktemp("huge") / "arm.png"
+    args = ["draw", "planar-2r", "-q", q, "--deg", "-p", f"L1={L1!r}", "-p", f"L2={L2!r}"]
+    args += ["--ellipsoid", "force"] if ellipsoid else []
+    res = _invoke(*args, "-o", out)
+    _one_error_line(res)
+    assert "the picture cannot be drawn" in res.stderr and not out.exists()
+    res = _invoke(*args, "--json")
+    if res.exit_code == 0:
+        json.loads(res.stdout, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+        assert "null" not in res.stdout
+    else:
+        _one_error_line(res)
+        assert "is not finite" in res.stderr
+    if (L1, L2, q) == (1e308, 1e308, "0,0"):
+        assert res.exit_code == 2
+
+
+@pytest.mark.parametrize("size", [1e-9, 1e6, 1e99])
+def test_sizes_within_the_bound_are_drawn(tmp_path, size):
+    out = tmp_path / "arm.png"
+    res = _invoke("draw", "planar-2r", "-q", "30,45", "--deg", "-p", f"L1={size}", "-p", f"L2={size}",
+                  "--ellipsoid", "velocity", "-o", out)
+    assert res.exit_code == 0, res.stderr
+    _png_size(out)

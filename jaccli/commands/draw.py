@@ -16,6 +16,7 @@ from .options import CONVENTIONS, robot_options, stderr
 MAX_CONFIGURATIONS = 1_000_000  # --batch / --path: more is refused (memory)
 MAX_PATH_BYTES = 256 * 1024 * 1024  # --path: the largest JSON document read
 JSON_CHUNK = 2048  # configurations per pass when writing JSON Lines
+MAX_TITLE = 200  # --title: longer is refused (matplotlib lays out long text slowly, in much memory)
 
 DRAW_NOTES = """\b
 What is drawn (base coordinates, the file's length unit):
@@ -58,7 +59,12 @@ What is drawn (base coordinates, the file's length unit):
               help="Draw the manipulability ellipsoid of the rows vx,vy,vz (or --rows) at the tool.")
 @click.option("--rows", "rows_text", metavar="ROWS",
               help="The ellipsoid's rows, from vx,vy,vz (default vx,vy,vz; vx,vy for a 2-D picture).")
-@click.option("--title", metavar="TEXT", help="Title of the picture (default: the robot and q).")
+@click.option("--title", metavar="TEXT",
+              help=f"Title of the picture (default: the robot and q); plain text, $ included, "
+                   f"at most {MAX_TITLE} characters.")
+@click.option("--title-math", "title_math", is_flag=True,
+              help="Read --title as matplotlib mathtext: $...$ is TeX-like math (checked first; "
+                   "bad mathtext is refused).")
 @click.option("--view", default="iso", show_default=True, metavar="iso|front|side|top|AZ,EL",
               help="Where from: iso; front (the xz plane), side (the yz plane), top (the xy plane, in 2-D); "
                    "or AZ,EL, azimuth and elevation in degrees.")
@@ -68,7 +74,8 @@ What is drawn (base coordinates, the file's length unit):
 @click.option("--format", "fmt", type=click.Choice(["image", "json"]), default="image", show_default=True,
               help="image: the picture -o FILE; json: the drawing's data on stdout (JSON Lines with --batch/--path).")
 @click.option("--json", "as_json", is_flag=True, help="Shorthand for --format json.")
-def draw(chain, q_text, deg, output, all_frames, kind, rows_text, title, view, batch, from_path, fmt, as_json):
+def draw(chain, q_text, deg, output, all_frames, kind, rows_text, title, title_math, view, batch, from_path, fmt,
+         as_json):
     """A picture of the arm at q: links, joint axes, frames, ellipsoids.
 
     Written to -o FILE (PNG, SVG or PDF by the extension; needs matplotlib,
@@ -95,6 +102,10 @@ def draw(chain, q_text, deg, output, all_frames, kind, rows_text, title, view, b
     from ..render import MAX_FRAMES, Scene, file_format, parse_view, render
 
     fmt = "json" if as_json else fmt
+    if title is not None and len(title) > MAX_TITLE:
+        raise InputError(f"--title: {len(title)} characters; a title has at most {MAX_TITLE}")
+    if title_math and title is None:
+        raise InputError("--title-math reads --title as mathtext; give --title TEXT")
     parsed_view = parse_view(view)
     if fmt == "image":
         if not output:
@@ -145,7 +156,7 @@ def draw(chain, q_text, deg, output, all_frames, kind, rows_text, title, view, b
         from ..kinematics import fk
 
         trajectory = np.concatenate([fk(chain, Q[s:s + JSON_CHUNK])[:, :3, 3] for s in range(0, len(Q), JSON_CHUNK)])
-    render(output, Scene(chain, Q[pick], sk, ell, title=title, view=parsed_view, unit=_unit(chain),
+    render(output, Scene(chain, Q[pick], sk, ell, title=title, title_math=title_math, view=parsed_view, unit=_unit(chain),
                          trajectory=trajectory, index=pick, planar=flat,
                          animate=file_format(output) == "gif"))
 
@@ -176,6 +187,12 @@ def _write_json(chain, Q, all_frames, kind, ell_rows, planar) -> None:
         block = Q[s:s + JSON_CHUNK]
         sk = drawing.skeleton(chain, block, frames=all_frames)
         ell = drawing.ellipsoid(chain, block, kind, ell_rows) if kind else None
+        bad = drawing.not_finite(sk, ell)
+        if bad:
+            from ..errors import InputError
+
+            raise InputError(f"the drawing's {bad} is not finite (inf or nan): the arithmetic overflows with "
+                             "these inputs (-q, -p); give values of a sensible size")
         writer.write((sk, ell), block, None)
 
 
