@@ -40,6 +40,33 @@ def test_jacobian_json_fields(run):
                                        [math.cos(q1) + math.cos(q12), math.cos(q12)]], atol=1e-15)
 
 
+def test_jacobian_rows_print_only_the_selected_rows(run):
+    """--rows vx,vy: the 2 x 2 J_v of the 2R arm, closed form, in every format; with
+    --dot/--hessian/--symbolic the same rows; --analytic refuses."""
+    q1, q12 = math.radians(30), math.radians(75)
+    Jv = [[-math.sin(q1) - math.sin(q12), -math.sin(q12)], [math.cos(q1) + math.cos(q12), math.cos(q12)]]
+    args = ("jacobian", "planar-2r", "-q", "30,45", "--deg")
+    data = run_json(run, *args, "--rows", "vx,vy")
+    check_schema("jacobian", data)
+    assert data["rows"] == ["vx", "vy"] and np.allclose(data["J"], Jv, atol=1e-15)
+    table = run(*args, "--rows", "vx,vy").stdout
+    assert "rows vx,vy" in table and "vx" in table and "wz" not in table
+    csv = run(*args, "--rows", "vx,vy", "--format", "csv").stdout.split()
+    assert np.allclose([[float(x) for x in line.split(",")] for line in csv], Jv, atol=1e-15)
+    latex = run(*args, "--rows", "vx,vy", "--format", "latex").stdout
+    assert latex.count("\\\\") == 1 and "rows vx,vy" in latex  # two rows
+    data = run_json(run, *args, "--task", "planar", "--qdot", "1,0.5", "--dot", "--hessian")
+    check_schema("jacobian", data)
+    full = run_json(run, *args, "--qdot", "1,0.5", "--dot", "--hessian")
+    assert np.array_equal(data["Jdot"], np.array(full["Jdot"])[[0, 1, 5]])
+    assert np.array_equal(data["H"], np.array(full["H"])[:, [0, 1, 5]])
+    sym = run_json(run, "jacobian", "planar-2r", "--symbolic", "--rows", "vx,vy")
+    assert len(sym["J"]) == 2 and sym["rows"] == ["vx", "vy"]
+    res = run(*args, "--analytic", "zyz", "--rows", "vx,vy")
+    assert res.exit_code == 2 and "--rows" in res.stderr and "Traceback" not in res.stderr
+    assert "--rows" in run("jacobian", "--help").stdout
+
+
 @pytest.mark.parametrize("name", BUILTINS)
 def test_json_of_every_builtin_validates_and_matches_core(run, name):
     chain = load(name)

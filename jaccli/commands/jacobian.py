@@ -12,31 +12,58 @@ import dataclasses
 import click
 import numpy as np
 
-from .options import CONVENTIONS, PerConfiguration, Symbolic, option, per_configuration
+from .options import CONVENTIONS, PerConfiguration, Rows, Symbolic, option, per_configuration
 
 
-def jacobian_report(model, fmt: str, short: bool, frame: str = "base", dot: bool = False):
-    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω]; with --dot
-    J̇ in the joint variables and their rates (symbols qd1, …)."""
-    from ..output import TWIST_ROWS
+def jacobian_report(model, fmt: str, short: bool, frame: str = "base", dot: bool = False,
+                    rows: list[int] | None = None):
+    """``jaccli jacobian --symbolic``: the 6×n J in closed form, rows [v; ω] (those of
+    --rows/--task); with --dot J̇ in the joint variables and their rates (symbols qd1, …)."""
     from ..symbolic import rate_names, symbolic_jacobian, symbolic_jacobian_dot
     from .closed_forms import report
 
+    rows = list(range(6)) if rows is None else rows
+    TWIST_ROWS, rows_text = _labels(rows)
+
     if dot:
         rates = rate_names(model)
-        title = f"Jdot = dJ/dt ({frame} frame, rows [v; w] of the tool origin; rates {', '.join(rates)})"
+        title = f"Jdot = dJ/dt ({frame} frame, {rows_text} of the tool origin; rates {', '.join(rates)})"
         symbols = {**model.symbols(), **{r: {"kind": "joint rate", "of": v, "joint_type": t,
                                              "unit": "rad/s" if t == "revolute" else "length/s"}
                                          for r, v, t in zip(rates, model.variables, model.types)}}
         return report(model, [("Jdot", title, "\\dot{J}", TWIST_ROWS, model.variables,
-                               symbolic_jacobian_dot(model, frame))], fmt, short, {"frame": frame, "symbols": symbols})
-    title = f"J ({frame} frame, rows [v; w] of the tool origin)"
-    return report(model, [("J", title, "J", TWIST_ROWS, model.variables, symbolic_jacobian(model, frame))],
-                  fmt, short, {"frame": frame})
+                               _select(symbolic_jacobian_dot(model, frame), rows))], fmt, short,
+                      {"frame": frame, "symbols": symbols, **_rows_constant(rows)})
+    title = f"J ({frame} frame, {rows_text} of the tool origin)"
+    return report(model, [("J", title, "J", TWIST_ROWS, model.variables,
+                           _select(symbolic_jacobian(model, frame), rows))], fmt, short,
+                  {"frame": frame, **_rows_constant(rows)})
+
+
+def _labels(rows):
+    """The row labels of J's selected ``rows`` and the words for them in a title."""
+    from ..output import TWIST_ROWS
+    from ..rows import names
+
+    if len(rows) == len(TWIST_ROWS):
+        return TWIST_ROWS, "rows [v; w]"
+    return [TWIST_ROWS[r] for r in rows], f"rows {','.join(names(rows))}"
+
+
+def _rows_constant(rows):
+    """JSON ``rows`` (their names) when --rows/--task selects fewer than all six."""
+    from ..rows import ROWS, names
+
+    return {} if len(rows) == len(ROWS) else {"rows": names(rows)}
+
+
+def _select(M, rows):
+    """The rows ``rows`` of the sympy Matrix ``M``."""
+    return M.extract(rows, list(range(M.cols)))
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
-class JacobianOptions(PerConfiguration, Symbolic):
+class JacobianOptions(PerConfiguration, Rows, Symbolic):
     frame: str = option("--frame", type=click.Choice(["base", "tool"]), default="base", show_default=True,
                         group="Jacobian", help="Axes of both halves of J: base (as RTB jacob0) or tool (as RTB jacobe).")
     analytic: str | None = option("--analytic", type=click.Choice(["zyz", "rpy"]), group="Jacobian",
@@ -63,15 +90,21 @@ def _rates(o):
         raise InputError("--qdot goes with --dot (the rates along which J changes)")
     if (o.dot or o.hessian) and o.analytic:
         raise InputError(f"{'--dot' if o.dot else '--hessian'} is for the geometric Jacobian: drop --analytic")
+    if o.analytic and o.given & {"rows_text", "task"}:
+        raise InputError(f"--rows/--task select rows of the geometric J (vx ... wz); J_a's rows differ: "
+                         f"drop --rows/--task or --analytic {o.analytic}")
     return ("qdot",) if o.dot else ()
 
 
 @per_configuration(JacobianOptions, symbolic=jacobian_report, rates=_rates, epilog=CONVENTIONS)
-def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
+def jacobian(chain, Q, frame, analytic, dot, hessian, rows, qdot=None):
     """The 6xn geometric Jacobian of the tool origin.
 
     Rows are vx vy vz wx wy wz ([v; w]); column i belongs to joint i:
     revolute [z_{i-1} x (O_n - O_{i-1}); z_{i-1}], prismatic [z_{i-1}; 0].
+    --rows/--task print only those rows of J (and of Jdot, H[k] and the closed
+    form), labelled; e.g. --rows vx,vy: the 2 x 2 J_v of a planar 2R arm. JSON
+    then holds the selected rows and their names (rows). Not with --analytic.
 
     With --analytic zyz: J_a = blkdiag(I3, B^-1) J maps qdot to [p_dot; phi_dot
     theta_dot psi_dot], where w = B(phi, theta) [phi_dot theta_dot psi_dot]^T and
@@ -101,6 +134,7 @@ def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
     \b
     Examples:
       jaccli jacobian planar-2r -q 30,45 --deg
+      jaccli jacobian planar-2r -q 30,45 --deg --rows vx,vy --format latex
       jaccli jacobian scara -q 0,90,0.1,0 --deg --format latex
       jaccli jacobian ur5 -q 0,-90,90,0,90,0 --deg --frame tool --json
       jaccli jacobian puma560 -q 0,45,-45,0,30,0 --deg --analytic zyz
@@ -112,35 +146,39 @@ def jacobian(chain, Q, frame, analytic, dot, hessian, qdot=None):
       jaccli jacobian planar-2r --symbolic --dot --short
     """
     from ..kinematics import forward, jacobian_from_pose
-    from ..output import TWIST_ROWS, Field, Result
+    from ..output import Field, Result
 
     pose = forward(chain, Q)
     J = jacobian_from_pose(chain, pose, frame)
     if analytic:
         return _analytic_result(chain, pose, J, frame, analytic)
-    title = f"J ({frame} frame, rows [v; w] of the tool origin)"
     if dot or hessian:
-        return _second_order_result(chain, Q, J, frame, qdot if dot else None, hessian)
-    return Result({"J": J}, constants={"frame": frame}, show=[Field("J", title, "J", TWIST_ROWS, chain.variables)])
+        return _second_order_result(chain, Q, J, frame, qdot if dot else None, hessian, rows)
+    labels, rows_text = _labels(rows)
+    return Result({"J": J[:, rows]}, constants={"frame": frame, **_rows_constant(rows)},
+                  show=[Field("J", f"J ({frame} frame, {rows_text} of the tool origin)", "J", labels,
+                              chain.variables)])
 
 
-def _second_order_result(chain, Q, J, frame, qdot, with_hessian):
-    """jacobian --dot (J̇ along ``qdot``) and/or --hessian (H[k] = ∂J/∂q_k), with J."""
-    from ..output import TWIST_ROWS, Field, Result
+def _second_order_result(chain, Q, J, frame, qdot, with_hessian, rows):
+    """jacobian --dot (J̇ along ``qdot``) and/or --hessian (H[k] = ∂J/∂q_k), with J; the
+    rows ``rows`` of each."""
+    from ..output import Field, Result
     from ..second_order import hessian, jacobian_dot
 
-    fields, matrices, show = {"J": J}, {}, []
+    labels, rows_text = _labels(rows)
+    fields, matrices, show = {"J": J[:, rows]}, {}, []
     if qdot is not None:
-        fields["Jdot"] = jacobian_dot(chain, Q, qdot, frame)
-        show.append(Field("Jdot", f"Jdot = dJ/dt ({frame} frame, rows [v; w] of the tool origin)", "\\dot{J}",
-                          TWIST_ROWS, chain.variables))
+        fields["Jdot"] = jacobian_dot(chain, Q, qdot, frame)[:, rows]
+        show.append(Field("Jdot", f"Jdot = dJ/dt ({frame} frame, {rows_text} of the tool origin)", "\\dot{J}",
+                          labels, chain.variables))
     if with_hessian:
-        fields["H"] = H = hessian(chain, Q, frame)
+        fields["H"] = H = hessian(chain, Q, frame)[:, :, rows]
         for k, name in enumerate(chain.variables):
             matrices[f"H_{name}"] = H[:, k]
             show.append(Field(f"H_{name}", f"∂J/∂{name} ({frame} frame; H[{k + 1}] of the Hessian)",
-                              f"\\frac{{\\partial J}}{{\\partial {name}}}", TWIST_ROWS, chain.variables))
-    return Result(fields, constants={"frame": frame}, matrices=matrices, show=show)
+                              f"\\frac{{\\partial J}}{{\\partial {name}}}", labels, chain.variables))
+    return Result(fields, constants={"frame": frame, **_rows_constant(rows)}, matrices=matrices, show=show)
 
 
 def _analytic_result(chain, pose, J, frame, form="zyz"):
