@@ -52,14 +52,15 @@ class Block:
     ``cols`` as its head and ``rows`` as its first column (``symbol`` heads that column).
     With ``row_symbols`` (one LaTeX name per row) LaTeX writes each row as its own
     equation (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
+    ``latex_unit``: LaTeX after each finite number (``^\\circ`` for angles in degrees).
     """
 
-    __slots__ = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols")
+    __slots__ = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols", "latex_unit")
 
     def __init__(self, title: str, symbol: str, data: Any, rows: list, cols: list, kind: str = "matrix",
-                 row_symbols: list | None = None):
+                 row_symbols: list | None = None, latex_unit: str = ""):
         self.title, self.symbol, self.data, self.rows, self.cols = title, symbol, data, rows, cols
-        self.kind, self.row_symbols = kind, row_symbols
+        self.kind, self.row_symbols, self.latex_unit = kind, row_symbols, latex_unit
 
     __repr__ = _repr
 
@@ -67,17 +68,17 @@ class Block:
 class Field:
     """How to show one per-configuration field as a labelled matrix (see :class:`Result`).
 
-    ``Field(name, title, symbol, rows, cols, row_symbols=None, keys=None)``
-    (``row_symbols``: see :class:`Block`); ``keys``: ASCII names of the rows for csv
-    headers, as JSON names them (``sigma_min``), instead of the rows' table labels.
+    ``Field(name, title, symbol, rows, cols, row_symbols=None, keys=None, latex_unit="")``
+    (``row_symbols``, ``latex_unit``: see :class:`Block`); ``keys``: ASCII names of the rows
+    for csv headers, as JSON names them (``sigma_min``), instead of the rows' table labels.
     """
 
-    __slots__ = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys")
+    __slots__ = ("name", "title", "symbol", "rows", "cols", "row_symbols", "keys", "latex_unit")
 
     def __init__(self, name: str, title: str, symbol: str, rows: list, cols: list, row_symbols: list | None = None,
-                 keys: list | None = None):
+                 keys: list | None = None, latex_unit: str = ""):
         self.name, self.title, self.symbol, self.rows, self.cols = name, title, symbol, rows, cols
-        self.row_symbols, self.keys = row_symbols, keys
+        self.row_symbols, self.keys, self.latex_unit = row_symbols, keys, latex_unit
 
     __repr__ = _repr
 
@@ -125,8 +126,8 @@ class Result:
         data = dict(data)
         data.update({k: v[i] for k, v in self.fields.items()})
         data.update(self.constants)
-        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, row_symbols=f.row_symbols)
-                  for f in self.show]
+        blocks = [Block(f.title, f.symbol, self.matrix(f.name, i), f.rows, f.cols, row_symbols=f.row_symbols,
+                        latex_unit=f.latex_unit) for f in self.show]
         extra = list(self.lines(i)) if self.lines else []
         return Report(data, blocks, header=header, footer=extra)
 
@@ -225,7 +226,7 @@ LATEX_NEEDS = "% needs \\usepackage{amsmath} (align*, bmatrix)"
 LATEX_MATRIX_COLUMNS = 10  # amsmath's MaxMatrixCols: a wider bmatrix needs the counter raised
 
 
-def _latex_cell(v, precision: int) -> str:
+def _latex_cell(v, precision: int, unit: str = "") -> str:
     if isinstance(v, str):
         return v
     s = fmt_number(float(v), precision)
@@ -233,7 +234,7 @@ def _latex_cell(v, precision: int) -> str:
         return LATEX_NON_FINITE[s]
     if "." in s:
         s = s.rstrip("0").rstrip(".")
-    return "0" if s in ("-0", "") else s
+    return ("0" if s in ("-0", "") else s) + unit
 
 
 def _latex_value(rows: list[list[str]]) -> str:
@@ -266,7 +267,7 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
             close()
             parts.append(_tabular(block, lambda v: _latex_cell(v, precision)))
             continue
-        cells = [[_latex_cell(v, precision) for v in row] for row in np.atleast_2d(block.data)]
+        cells = [[_latex_cell(v, precision, block.latex_unit) for v in row] for row in np.atleast_2d(block.data)]
         widest = max([widest] + [len(row) for row in cells])
         title = " ".join(str(block.title).split())
         if block.row_symbols:

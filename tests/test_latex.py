@@ -32,6 +32,7 @@ COMMANDS = [
     ["euler-zyz", "--angles", "30,45,60", "--deg", "--homogeneous"],
     ["fk", "scara", "--symbolic", "--short"],
     ["jacobian", "planar-2r", "--symbolic"],
+    ["jacobian", "planar-2r", "-q", "30,45", "--deg", "--rows", "vx,vy"],
     ["singularities", "planar-2r", "--rows", "vx,vy", "--symbolic"],
     ["statics", "planar-2r", "--symbolic", "--wrench-frame", "tool", "--short"],
     ["jacobian", "planar-2r", "--batch", "-"],
@@ -80,6 +81,15 @@ def test_measures_and_torques_are_named(run, tmp_path):
     assert "\\kappa &= \\infty" in text
     text = latex_of(run, tmp_path, COMMANDS[3])
     assert "\\setcounter{MaxMatrixCols}{12}" in text  # amsmath stops at 10 columns otherwise
+
+
+def test_euler_angles_in_degrees_have_a_degree_sign(run, tmp_path):
+    """euler-zyz --deg: each angle in the LaTeX is NUMBER^\\circ (-90, 90, 180 and 90, -90, 0 for
+    this R); in radians none has."""
+    args = ["euler-zyz", "--matrix", "0,-1,0, 0,0,-1, 1,0,0"]
+    rows = re.findall(r"&= \\begin\{bmatrix\}\n  (.*)\n", latex_of(run, tmp_path, [*args, "--deg"]))
+    assert rows[1:] == ["-90^\\circ & 90^\\circ & 180^\\circ", "90^\\circ & -90^\\circ & 0^\\circ"]
+    assert "circ" not in latex_of(run, tmp_path, args)
 
 
 PDFLATEX = shutil.which("pdflatex")

@@ -313,7 +313,8 @@ def _euler_inverse(R, tol, out_deg):
                   show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
                         Field("solutions", title, r"(\phi, \theta, \psi)", ["solution 1", "solution 2"],
                               ["phi", "theta", "psi"],
-                              row_symbols=[r"(\phi_1, \theta_1, \psi_1)", r"(\phi_2, \theta_2, \psi_2)"])],
+                              row_symbols=[r"(\phi_1, \theta_1, \psi_1)", r"(\phi_2, \theta_2, \psi_2)"],
+                              latex_unit="^\\circ" if out_deg else "")],
                   lines=lines)
 
 
