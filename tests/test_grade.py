@@ -703,3 +703,19 @@ def test_a_robot_file_given_as_a_submission_says_what_a_submission_needs(run):
     assert res.exit_code == 2
     assert "'answers' mapping (a submission)" in res.stderr
     assert "Puma" not in res.stderr and len(res.stderr) < 600
+
+
+def test_a_long_hostile_answer_is_shortened_in_its_message(run, tmp_path):
+    """A 1 201-character answer is quoted by its first 40 and last 8 characters and its
+    length, however many times the message names it, for every kind of answer."""
+    long = "x" * 1200 + "y"
+    qs = [question("a", "singular", q=[0.3, 0.0], rows="vx,vy"), question("b", "singularities", rows="vx,vy"),
+          question("c", "det", q=[0.3, 0.5], rows="vx,vy"), question("d", "jacobian", q=[0.3, 0.5])]
+    answers = {"a": long, "b": [long], "c": "q1+" + long, "d": [[long, "1"], ["1", "1"]]}
+    code, got, data = self_check(run, tmp_path, qs, answers)
+    assert got == dict.fromkeys("abcd", "invalid")
+    for check in data["submissions"][0]["questions"]:
+        message = check["message"]
+        assert len(message) < 300 and "x" * 41 not in message, message
+        assert "'" + "x" * 40 + "…" + "x" * 7 + "y' (1201 characters)" in message or \
+               "'q1+" + "x" * 37 + "…" in message, message

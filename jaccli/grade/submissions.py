@@ -7,6 +7,7 @@ file from being graded).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -19,8 +20,33 @@ from .points import samples
 from .singular_sets import grade_singularities
 
 
+#: A quoted value in a message (a repr, 'text' or "text", with backslash escapes).
+_QUOTED = re.compile(r"'(?:[^'\\\n]|\\.)*'|\"(?:[^\"\\\n]|\\.)*\"")
+
+
+def shorten_values(message: str, n: int = 60) -> str:
+    """``message`` with each quoted value longer than ``n`` characters cut to its first 40
+    and last 8, and its length: ``'xxxx…xx' (1201 characters)``. A hostile answer is
+    echoed by its error messages (sometimes twice); the report stays readable."""
+    def cut(m):
+        text = m.group()
+        if len(text) <= n:
+            return text
+        inner = text[1:-1]
+        return f"{text[0]}{inner[:40]}…{inner[-8:]}{text[0]} ({len(inner)} characters)"
+
+    return _QUOTED.sub(cut, message)
+
+
 def grade_answer(q: Question, answer, seed: int) -> Check:
-    """Grade one answer to question ``q``."""
+    """Grade one answer to question ``q``; long values its message quotes are shortened
+    (:func:`shorten_values`)."""
+    check = _grade_answer(q, answer, seed)
+    check.message = shorten_values(check.message)
+    return check
+
+
+def _grade_answer(q: Question, answer, seed: int) -> Check:
     check = Check(q.id, q.quantity, "wrong", 0.0, q.points)
     if answer is None:
         check.verdict, check.message = "missing", "no answer"
