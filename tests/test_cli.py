@@ -344,3 +344,19 @@ def test_styles_on_a_terminal_and_no_colour_with_NO_COLOR(monkeypatch):
 def test_named_values_and_row_errors(run, args, expect):
     res = run(*args)
     assert res.exit_code == 2 and expect in res.stderr, res.stderr
+
+
+def test_info_ur5_says_how_the_urdf_differs(run):
+    """The built-in ur5 and the UR5 URDF give different poses for the same q; info ur5 says
+    so, and what it says holds: T_urdf(q) = Rz(180°) T_ur5(q)."""
+    res = run("info", "ur5")
+    assert res.exit_code == 0 and "URDF" in res.stdout and "Rz(180°)" in res.stdout
+    data = run_json(run, "info", "ur5")
+    check_schema("info", data)
+    assert "URDF" in data["note"]
+    assert "note" not in run_json(run, "info", "puma560")
+    q = "0.1,0.2,0.3,0.4,0.5,0.6"
+    ours = np.array(run_json(run, "fk", "ur5", "-q", q)["T"])
+    urdf = np.array(run_json(run, "fk", str(DATA / "urdf" / "ur5.urdf"), "--tip", "tool0", "-q", q)["T"])
+    assert not np.allclose(ours, urdf)
+    assert np.allclose(np.diag([-1, -1, 1, 1]) @ ours, urdf, atol=1e-12)

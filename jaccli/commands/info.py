@@ -85,6 +85,14 @@ def _xacro_lines(arguments: dict, xacro, text: str) -> list[str]:
     return ["Xacro arguments: " + ", ".join(escape_markup(shown(k, v)) for k, v in arguments.items())]
 
 
+#: What a user of a built-in must know that its table does not say (info's "Note:" line, JSON note).
+BUILTIN_NOTES = {
+    "ur5": "the UR5 URDF (base_link -> tool0) gives a different pose for the same q: "
+           "its base_link is UR's base frame turned 180° about z, so its tool0 pose is Rz(180°) times this "
+           "one (x and y negated); see docs/dh.md",
+}
+
+
 def _chain_report(chain, extra=()):
     from ..output import Report, escape_markup
 
@@ -100,6 +108,9 @@ def _chain_report(chain, extra=()):
     if chain.xacro_args:
         data["xacro_args"] = dict(chain.xacro_args)
     report.header += list(extra)
+    if chain.source in BUILTIN_NOTES:
+        data["note"] = BUILTIN_NOTES[chain.source]
+        report.header.append(f"Note: {data['note']}")
     if chain.parameters:
         report.header.append("Parameters: " + ", ".join(f"{escape_markup(k)} = {_fmt_length(v)}"
                                                          for k, v in chain.parameters.items()))
