@@ -52,7 +52,8 @@ class Block:
     ``cols`` as its head and ``rows`` as its first column (``symbol`` heads that column).
     With ``row_symbols`` (one LaTeX name per row) LaTeX writes each row as its own
     equation (``\\tau_g = [...]``, ``\\det J = 0.5``) instead of one matrix.
-    ``latex_unit``: LaTeX after each finite number (``^\\circ`` for angles in degrees).
+    ``latex_unit``: LaTeX after the value, the unit of every entry (``^\\circ``: angles in
+    degrees, ``[-90 & 90 & 180]^\\circ``).
     """
 
     __slots__ = ("title", "symbol", "data", "rows", "cols", "kind", "row_symbols", "latex_unit")
@@ -226,7 +227,7 @@ LATEX_NEEDS = "% needs \\usepackage{amsmath} (align*, bmatrix)"
 LATEX_MATRIX_COLUMNS = 10  # amsmath's MaxMatrixCols: a wider bmatrix needs the counter raised
 
 
-def _latex_cell(v, precision: int, unit: str = "") -> str:
+def _latex_cell(v, precision: int) -> str:
     if isinstance(v, str):
         return v
     s = fmt_number(float(v), precision)
@@ -234,7 +235,7 @@ def _latex_cell(v, precision: int, unit: str = "") -> str:
         return LATEX_NON_FINITE[s]
     if "." in s:
         s = s.rstrip("0").rstrip(".")
-    return ("0" if s in ("-0", "") else s) + unit
+    return "0" if s in ("-0", "") else s
 
 
 def _latex_value(rows: list[list[str]]) -> str:
@@ -267,15 +268,15 @@ def latex_text(report: Report, precision: int, preamble: bool = True) -> str:
             close()
             parts.append(_tabular(block, lambda v: _latex_cell(v, precision)))
             continue
-        cells = [[_latex_cell(v, precision, block.latex_unit) for v in row] for row in np.atleast_2d(block.data)]
+        cells = [[_latex_cell(v, precision) for v in row] for row in np.atleast_2d(block.data)]
         widest = max([widest] + [len(row) for row in cells])
         title = " ".join(str(block.title).split())
         if block.row_symbols:
             for k, (symbol, row) in enumerate(zip(block.row_symbols, cells)):
                 comment = f"% {title}: {block.rows[k]}" if k < len(block.rows) else f"% {title}"
-                equations.append(f"{comment}\n{symbol} &= {_latex_value([row])}")
+                equations.append(f"{comment}\n{symbol} &= {_latex_value([row])}{block.latex_unit}")
         else:
-            equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}")
+            equations.append(f"% {title}\n{block.symbol} &= {_latex_value(cells)}{block.latex_unit}")
     close()
     head = []
     if preamble and aligned:  # a tabular alone needs no amsmath

@@ -84,11 +84,12 @@ def test_measures_and_torques_are_named(run, tmp_path):
 
 
 def test_euler_angles_in_degrees_have_a_degree_sign(run, tmp_path):
-    """euler-zyz --deg: each angle in the LaTeX is NUMBER^\\circ (-90, 90, 180 and 90, -90, 0 for
-    this R); in radians none has."""
+    """euler-zyz --deg: each solution in the LaTeX is [φ θ ψ]^\\circ (-90, 90, 180 and 90,
+    -90, 0 for this R); in radians none has a degree sign."""
     args = ["euler-zyz", "--matrix", "0,-1,0, 0,0,-1, 1,0,0"]
-    rows = re.findall(r"&= \\begin\{bmatrix\}\n  (.*)\n", latex_of(run, tmp_path, [*args, "--deg"]))
-    assert rows[1:] == ["-90^\\circ & 90^\\circ & 180^\\circ", "90^\\circ & -90^\\circ & 0^\\circ"]
+    text = latex_of(run, tmp_path, [*args, "--deg"])
+    found = re.findall(r"&= \\begin\{bmatrix\}\n  (.*)\n\\end\{bmatrix\}(\^\\circ)?", text)
+    assert found == [("-90 & 90 & 180", "^\\circ"), ("90 & -90 & 0", "^\\circ")]
     assert "circ" not in latex_of(run, tmp_path, args)
 
 
