@@ -193,7 +193,8 @@ class CsvBatchWriter(BatchWriter):
         head = "" if self.header is not None else self._start(result)
         k = len(rows)
         try:
-            blocks = [np.asarray(result.values(f.name), dtype=float).reshape(k, -1) for f in result.csv or result.show]
+            values = [np.asarray(result.values(f.name)) for f in result.csv or result.show]
+            blocks = [v.astype(float).reshape(k, -1) for v in values]
         except (TypeError, ValueError):
             from .errors import InputError
 
@@ -201,7 +202,14 @@ class CsvBatchWriter(BatchWriter):
                              "use --format json") from None
         lead = rows if self.lead is None else self.lead(rows)
         table = np.concatenate([lead] + blocks, axis=1)
-        return head + csv_rows(table)
+        text = csv_rows(table)
+        whole = [v.dtype.kind in "biu" for v in values]  # flags and counts: 0/1, 3, not 0.0/1.0, 3.0
+        if any(whole):
+            columns = np.cumsum([lead.shape[1]] + [b.shape[1] for b in blocks])
+            ints = {j for w, a, b in zip(whole, columns[:-1], columns[1:]) if w for j in range(a, b)}
+            text = "".join(",".join(v.removesuffix(".0") if j in ints else v for j, v in enumerate(line.split(",")))
+                           + "\n" for line in text.splitlines())
+        return head + text
 
     def close(self, result_for_header=None) -> None:
         if self.header is None and result_for_header is not None:

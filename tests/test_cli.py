@@ -360,3 +360,13 @@ def test_info_ur5_says_how_the_urdf_differs(run):
     urdf = np.array(run_json(run, "fk", str(DATA / "urdf" / "ur5.urdf"), "--tip", "tool0", "-q", q)["T"])
     assert not np.allclose(ours, urdf)
     assert np.allclose(np.diag([-1, -1, 1, 1]) @ ours, urdf, atol=1e-12)
+
+
+def test_batch_csv_flags_are_0_1(run):
+    """euler-zyz --batch csv ends with singular, written 0/1 as docs/batch.md says (not 0.0/1.0):
+    planar 2R turns about z only, theta = 0, singular; the Puma at q2 = 0.2 is not."""
+    res = run("euler-zyz", "planar-2r", "--batch", "-", "--format", "csv", input="0.1,0.2\n0,0\n")
+    lines = res.stdout.splitlines()
+    assert lines[0].endswith(",psi2,singular") and [line.split(",")[-1] for line in lines[1:]] == ["1", "1"]
+    res = run("euler-zyz", "puma560", "--batch", "-", "--format", "csv", input="0.1,0.2,0,0,0,0\n")
+    assert res.stdout.splitlines()[1].split(",")[-1] == "0"

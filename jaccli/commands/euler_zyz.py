@@ -306,8 +306,9 @@ def _euler_inverse(R, tol, out_deg):
     # --batch csv: numbers only, phi1 theta1 psi1 phi2 theta2 psi2 singular (0/1); the second
     # solution is nan where there is only one (the singular case)
     second = np.where(singular[:, None], np.nan, shown[:, 1])
-    numeric = np.concatenate([shown[:, 0], second, singular[:, None]], axis=1)[:, None, :]
-    csv = [Field("", "", "", [""], ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2", "singular"])]
+    numeric = np.concatenate([shown[:, 0], second], axis=1)[:, None, :]
+    csv = [Field("", "", "", [""], ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2"]),
+           Field("singular", "", "", [""], [""])]
     return Result({"solutions": listed, "singular": singular, "determined": determined, "R": R},
                   constants={"unit": unit, "tol": tol}, matrices={"": numeric}, csv=csv,
                   show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
