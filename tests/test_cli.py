@@ -40,6 +40,33 @@ def test_jacobian_json_fields(run):
                                        [math.cos(q1) + math.cos(q12), math.cos(q12)]], atol=1e-15)
 
 
+def test_jacobian_rows_print_only_the_selected_rows(run):
+    """--rows vx,vy: the 2 x 2 J_v of the 2R arm, closed form, in every format; with
+    --dot/--hessian/--symbolic the same rows; --analytic refuses."""
+    q1, q12 = math.radians(30), math.radians(75)
+    Jv = [[-math.sin(q1) - math.sin(q12), -math.sin(q12)], [math.cos(q1) + math.cos(q12), math.cos(q12)]]
+    args = ("jacobian", "planar-2r", "-q", "30,45", "--deg")
+    data = run_json(run, *args, "--rows", "vx,vy")
+    check_schema("jacobian", data)
+    assert data["rows"] == ["vx", "vy"] and np.allclose(data["J"], Jv, atol=1e-15)
+    table = run(*args, "--rows", "vx,vy").stdout
+    assert "rows vx,vy" in table and "vx" in table and "wz" not in table
+    csv = run(*args, "--rows", "vx,vy", "--format", "csv").stdout.split()
+    assert np.allclose([[float(x) for x in line.split(",")] for line in csv], Jv, atol=1e-15)
+    latex = run(*args, "--rows", "vx,vy", "--format", "latex").stdout
+    assert latex.count("\\\\") == 1 and "rows vx,vy" in latex  # two rows
+    data = run_json(run, *args, "--task", "planar", "--qdot", "1,0.5", "--dot", "--hessian")
+    check_schema("jacobian", data)
+    full = run_json(run, *args, "--qdot", "1,0.5", "--dot", "--hessian")
+    assert np.array_equal(data["Jdot"], np.array(full["Jdot"])[[0, 1, 5]])
+    assert np.array_equal(data["H"], np.array(full["H"])[:, [0, 1, 5]])
+    sym = run_json(run, "jacobian", "planar-2r", "--symbolic", "--rows", "vx,vy")
+    assert len(sym["J"]) == 2 and sym["rows"] == ["vx", "vy"]
+    res = run(*args, "--analytic", "zyz", "--rows", "vx,vy")
+    assert res.exit_code == 2 and "--rows" in res.stderr and "Traceback" not in res.stderr
+    assert "--rows" in run("jacobian", "--help").stdout
+
+
 @pytest.mark.parametrize("name", BUILTINS)
 def test_json_of_every_builtin_validates_and_matches_core(run, name):
     chain = load(name)
@@ -317,3 +344,29 @@ def test_styles_on_a_terminal_and_no_colour_with_NO_COLOR(monkeypatch):
 def test_named_values_and_row_errors(run, args, expect):
     res = run(*args)
     assert res.exit_code == 2 and expect in res.stderr, res.stderr
+
+
+def test_info_ur5_says_how_the_urdf_differs(run):
+    """The built-in ur5 and the UR5 URDF give different poses for the same q; info ur5 says
+    so, and what it says holds: T_urdf(q) = Rz(180°) T_ur5(q)."""
+    res = run("info", "ur5")
+    assert res.exit_code == 0 and "URDF" in res.stdout and "Rz(180°)" in res.stdout
+    data = run_json(run, "info", "ur5")
+    check_schema("info", data)
+    assert "URDF" in data["note"]
+    assert "note" not in run_json(run, "info", "puma560")
+    q = "0.1,0.2,0.3,0.4,0.5,0.6"
+    ours = np.array(run_json(run, "fk", "ur5", "-q", q)["T"])
+    urdf = np.array(run_json(run, "fk", str(DATA / "urdf" / "ur5.urdf"), "--tip", "tool0", "-q", q)["T"])
+    assert not np.allclose(ours, urdf)
+    assert np.allclose(np.diag([-1, -1, 1, 1]) @ ours, urdf, atol=1e-12)
+
+
+def test_batch_csv_flags_are_0_1(run):
+    """euler-zyz --batch csv ends with singular, written 0/1 as docs/batch.md says (not 0.0/1.0):
+    planar 2R turns about z only, theta = 0, singular; the Puma at q2 = 0.2 is not."""
+    res = run("euler-zyz", "planar-2r", "--batch", "-", "--format", "csv", input="0.1,0.2\n0,0\n")
+    lines = res.stdout.splitlines()
+    assert lines[0].endswith(",psi2,singular") and [line.split(",")[-1] for line in lines[1:]] == ["1", "1"]
+    res = run("euler-zyz", "puma560", "--batch", "-", "--format", "csv", input="0.1,0.2,0,0,0,0\n")
+    assert res.stdout.splitlines()[1].split(",")[-1] == "0"

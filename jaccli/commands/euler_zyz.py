@@ -306,14 +306,16 @@ def _euler_inverse(R, tol, out_deg):
     # --batch csv: numbers only, phi1 theta1 psi1 phi2 theta2 psi2 singular (0/1); the second
     # solution is nan where there is only one (the singular case)
     second = np.where(singular[:, None], np.nan, shown[:, 1])
-    numeric = np.concatenate([shown[:, 0], second, singular[:, None]], axis=1)[:, None, :]
-    csv = [Field("", "", "", [""], ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2", "singular"])]
+    numeric = np.concatenate([shown[:, 0], second], axis=1)[:, None, :]
+    csv = [Field("", "", "", [""], ["phi1", "theta1", "psi1", "phi2", "theta2", "psi2"]),
+           Field("singular", "", "", [""], [""])]
     return Result({"solutions": listed, "singular": singular, "determined": determined, "R": R},
                   constants={"unit": unit, "tol": tol}, matrices={"": numeric}, csv=csv,
                   show=[Field("R", "R (the rotation used)", "R", T_ROWS[:3], T_COLS[:3]),
                         Field("solutions", title, r"(\phi, \theta, \psi)", ["solution 1", "solution 2"],
                               ["phi", "theta", "psi"],
-                              row_symbols=[r"(\phi_1, \theta_1, \psi_1)", r"(\phi_2, \theta_2, \psi_2)"])],
+                              row_symbols=[r"(\phi_1, \theta_1, \psi_1)", r"(\phi_2, \theta_2, \psi_2)"],
+                              latex_unit="^\\circ" if out_deg else "")],
                   lines=lines)
 
 
