@@ -150,3 +150,21 @@ def check_schema(command: str, obj) -> None:
     registry = Registry().with_resources(resources)
     schema = json.loads((SCHEMAS / f"{command}.schema.json").read_text())
     jsonschema.Draft7Validator(schema, registry=registry).validate(obj)
+
+
+def rtb_dh_robot(rtb, chain):
+    """The Robotics Toolbox's DHRobot of a DH chain (``rtb``: the imported roboticstoolbox),
+    links, base and tool as jaccli reads them: the oracle of the RTB tests."""
+    from spatialmath import SE3
+
+    links = []
+    for r in chain.table:
+        rev = r["type"] == "revolute"
+        if chain.convention == "standard":
+            cls = rtb.RevoluteDH if rev else rtb.PrismaticDH
+        else:
+            cls = rtb.RevoluteMDH if rev else rtb.PrismaticMDH
+        kw = dict(a=r["a"], alpha=r["alpha"], offset=r["offset"])
+        kw.update(d=r["d"]) if rev else kw.update(theta=r["theta"])
+        links.append(cls(**kw))
+    return rtb.DHRobot(links, base=SE3(chain.base, check=False), tool=SE3(chain.tool, check=False))

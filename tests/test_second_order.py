@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import BUILTINS, load, random_q
+from conftest import BUILTINS, load, random_q, rtb_dh_robot
 
 from jaccli.kinematics import fk, jacobian
 from jaccli.robotfile import load_text
@@ -411,20 +411,8 @@ def test_urdfs_against_pinocchio(key):
 @pytest.mark.parametrize("name", BUILTINS)
 def test_against_robotics_toolbox(name):
     rtb = pytest.importorskip("roboticstoolbox")
-    from spatialmath import SE3
-
     chain = load(name)
-    links = []
-    for r in chain.table:
-        rev = r["type"] == "revolute"
-        if chain.convention == "standard":
-            cls = rtb.RevoluteDH if rev else rtb.PrismaticDH
-        else:
-            cls = rtb.RevoluteMDH if rev else rtb.PrismaticMDH
-        kw = dict(a=r["a"], alpha=r["alpha"], offset=r["offset"])
-        kw.update(d=r["d"]) if rev else kw.update(theta=r["theta"])
-        links.append(cls(**kw))
-    robot = rtb.DHRobot(links, base=SE3(chain.base, check=False), tool=SE3(chain.tool, check=False))
+    robot = rtb_dh_robot(rtb, chain)
     for _ in range(10):
         q, qd, _ = sample(chain)
         assert close(jacobian_dot(chain, q, qd), robot.jacob0_dot(q, qd))
