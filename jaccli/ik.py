@@ -842,7 +842,7 @@ def _from_the_best(chain: Chain, Td: np.ndarray, rows, bounds: Bounds, found: Se
     basin and stopped against a limit or in a narrow valley. What converges is merged into
     ``found`` as attempts ``offset …`` (after the others); returns the attempts added."""
     unsolved = np.flatnonzero(found.first < 0)
-    if not len(unsolved):
+    if not len(unsolved) or PERTURBED == 0:
         return 0
     n, P = chain.dof, PERTURBED
     lo = np.where(np.isfinite(bounds.lo), bounds.lo, np.where(bounds.revolute, -np.pi, -bounds.scale))
